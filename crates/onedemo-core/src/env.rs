@@ -1,0 +1,253 @@
+//! The environment contract (environments.md, "The contract every
+//! environment keeps").
+
+use crate::task::Task;
+
+/// How an env's episodes are scored (evaluation.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// The reward of the last step: the paper's measure for every task but Hopper.
+    FinalReward,
+    /// The sum of rewards (Hopper, Pendulum).
+    Return,
+}
+
+impl Metric {
+    /// The metric's value on an episode's rewards; `None` for an empty episode.
+    pub fn score(self, rewards: &[f32]) -> Option<f64> {
+        match self {
+            Metric::FinalReward => rewards.last().map(|r| f64::from(*r)),
+            Metric::Return => {
+                (!rewards.is_empty()).then(|| rewards.iter().map(|r| f64::from(*r)).sum())
+            }
+        }
+    }
+
+    /// The name used in configs, files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::FinalReward => "final_reward",
+            Metric::Return => "return",
+        }
+    }
+}
+
+/// Which simulator implements a task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// The pure-Rust rapier3d backend (always built).
+    Rapier,
+    /// Closed-form dynamics, no physics engine (pendulum).
+    Analytic,
+    /// Debian's MuJoCo through `onedemo-mujoco-sys` (cargo feature `mujoco`).
+    Mujoco,
+}
+
+impl Backend {
+    /// The name used on the command line and in demo metadata.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Rapier => "rapier",
+            Backend::Analytic => "analytic",
+            Backend::Mujoco => "mujoco",
+        }
+    }
+
+    /// Parses [`Backend::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Backend::Rapier, Backend::Analytic, Backend::Mujoco]
+            .into_iter()
+            .find(|b| b.name() == name)
+    }
+}
+
+/// The static description of an env.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvSpec {
+    /// Registry id, e.g. `point-multi-goal`.
+    pub id: String,
+    /// Bumped whenever dynamics, observations or rewards change, so stored
+    /// demonstrations from an older version are recognised.
+    pub version: u32,
+    /// The simulator.
+    pub backend: Backend,
+    /// Observation size.
+    pub obs_dim: usize,
+    /// Action size; actions are normalised to [-1, 1].
+    pub act_dim: usize,
+    /// Horizon T: `truncated` is set on step T.
+    pub horizon: usize,
+    /// Control period in seconds (one `step`).
+    pub dt: f64,
+    /// The evaluation metric.
+    pub metric: Metric,
+    /// Number of distinct tasks (1 when the task is [`Task::Empty`]).
+    pub num_tasks: usize,
+}
+
+/// A named part of the reward, reported in the step info.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardPart {
+    /// e.g. `distance`, `control`.
+    pub name: &'static str,
+    /// Its contribution (the parts sum to the reward).
+    pub value: f32,
+}
+
+/// What one `step` returns, with Gymnasium's meaning of the flags.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOutcome {
+    /// The observation after the step.
+    pub obs: Vec<f32>,
+    /// The step's reward.
+    pub reward: f32,
+    /// A true terminal state was reached (stops bootstrapping).
+    pub terminated: bool,
+    /// The horizon T was reached (bootstrapping continues).
+    pub truncated: bool,
+    /// The reward's parts.
+    pub parts: Vec<RewardPart>,
+}
+
+/// Errors from an env. The env's state is unchanged after any of them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// The action has the wrong number of entries.
+    #[error("action has {found} entries, env `{env}` expects {expected}")]
+    ActionSize {
+        /// Env id.
+        env: String,
+        /// act_dim.
+        expected: usize,
+        /// What was given.
+        found: usize,
+    },
+    /// An action entry is NaN or infinite.
+    #[error("action entry {index} is {value}, not finite (env `{env}`)")]
+    NonFiniteAction {
+        /// Env id.
+        env: String,
+        /// The entry.
+        index: usize,
+        /// Its value.
+        value: f32,
+    },
+    /// `step` before `reset`, or after the episode ended.
+    #[error("env `{env}`: {why}")]
+    NotRunning {
+        /// Env id.
+        env: String,
+        /// Which of the two.
+        why: &'static str,
+    },
+    /// The task does not belong to this env.
+    #[error("env `{env}` has no task {task:?}")]
+    BadTask {
+        /// Env id.
+        env: String,
+        /// The rejected task.
+        task: Task,
+    },
+    /// The simulator produced a non-finite state.
+    #[error("env `{env}` diverged at step {step}: {what}")]
+    Diverged {
+        /// Env id.
+        env: String,
+        /// Step index.
+        step: usize,
+        /// What was non-finite.
+        what: String,
+    },
+}
+
+/// An environment, per environments.md.
+///
+/// Only [`crate::rollout::rollout`] calls [`Env::step`] in the project, so the
+/// episode bookkeeping (horizon, flags) lives in one place.
+pub trait Env: Send {
+    /// The env's static description.
+    fn spec(&self) -> &EnvSpec;
+
+    /// Starts an episode. Deterministic in `seed`; `task = None` draws the task
+    /// from the seed, `Some` imposes it (evaluation with a demo's task).
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError>;
+
+    /// The current episode's task.
+    fn task(&self) -> Task;
+
+    /// Advances one control period. Actions are clipped to [-1, 1]; a
+    /// non-finite entry or a wrong size is an error that leaves the env
+    /// unchanged.
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError>;
+}
+
+/// Checks an action against the contract: the size, and every entry finite.
+/// Returns the action clipped to [-1, 1].
+pub fn check_action(spec: &EnvSpec, action: &[f32]) -> Result<Vec<f32>, EnvError> {
+    if action.len() != spec.act_dim {
+        return Err(EnvError::ActionSize {
+            env: spec.id.clone(),
+            expected: spec.act_dim,
+            found: action.len(),
+        });
+    }
+    if let Some(index) = action.iter().position(|a| !a.is_finite()) {
+        return Err(EnvError::NonFiniteAction {
+            env: spec.id.clone(),
+            index,
+            value: action[index],
+        });
+    }
+    Ok(action.iter().map(|a| a.clamp(-1.0, 1.0)).collect())
+}
+
+/// Episode bookkeeping shared by env implementations: the step counter, the
+/// horizon and the "not running" errors.
+#[derive(Debug, Clone, Default)]
+pub struct EpisodeClock {
+    steps: usize,
+    running: bool,
+}
+
+impl EpisodeClock {
+    /// Marks an episode as started.
+    pub fn start(&mut self) {
+        self.steps = 0;
+        self.running = true;
+    }
+
+    /// Errors unless a step may be taken now.
+    pub fn check_running(&self, spec: &EnvSpec) -> Result<(), EnvError> {
+        if self.running {
+            Ok(())
+        } else if self.steps == 0 {
+            Err(EnvError::NotRunning {
+                env: spec.id.clone(),
+                why: "step called before reset",
+            })
+        } else {
+            Err(EnvError::NotRunning {
+                env: spec.id.clone(),
+                why: "step called after the episode ended; call reset",
+            })
+        }
+    }
+
+    /// Counts a completed step; returns `truncated` (horizon reached).
+    /// `terminated` ends the episode too.
+    pub fn tick(&mut self, spec: &EnvSpec, terminated: bool) -> bool {
+        self.steps += 1;
+        let truncated = self.steps >= spec.horizon && !terminated;
+        if terminated || truncated {
+            self.running = false;
+        }
+        truncated
+    }
+
+    /// Steps taken in this episode.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+}

@@ -1,0 +1,1 @@
+//! Integration tests live in `tests/`; this library only gives them shared helpers.
