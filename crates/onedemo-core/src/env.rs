@@ -85,6 +85,10 @@ pub struct EnvSpec {
     pub metric: Metric,
     /// Number of distinct tasks (1 when the task is [`Task::Empty`]).
     pub num_tasks: usize,
+    /// Per-dimension lower bound every observation respects.
+    pub obs_low: Vec<f32>,
+    /// Per-dimension upper bound every observation respects.
+    pub obs_high: Vec<f32>,
 }
 
 /// A named part of the reward, reported in the step info.

@@ -1,0 +1,38 @@
+//! # onedemo-envs
+//!
+//! The tasks of One-Demo, each in its own file with its spec, observation and
+//! action tables, reward parts and scripted expert:
+//!
+//! | id | backend | obs | act | T | metric |
+//! |---|---|---|---|---|---|
+//! | `point-chase` | rapier | 6 | 2 | 200 | final reward |
+//! | `point-multi-goal` | rapier | 12 | 2 | 200 | final reward |
+//! | `cylinder` | rapier | 12 | 2 | 300 | final reward |
+//! | `pendulum` | analytic | 3 | 1 | 200 | return |
+//!
+//! The point tasks run on rapier3d with its `enhanced-determinism` feature,
+//! and rebuild their physics world at every reset, so a seed fixes an
+//! episode bit for bit. The MuJoCo backend (the paper's Hopper, Reacher and
+//! Sawyer tasks) comes with the `mujoco` feature (issue 6).
+//!
+//! ```
+//! use onedemo_core::prelude::*;
+//!
+//! let mut env = onedemo_envs::make("point-multi-goal", None)?;
+//! let mut expert = onedemo_envs::expert("point-multi-goal")?;
+//! // Reset with seed 3 and the task "goal 2"; the expert is told the task.
+//! let episode = rollout(env.as_mut(), &mut expert, 3, Some(Task::Goal { index: 2 }))?;
+//! let score = episode.trajectory.score(env.spec().metric);
+//! assert!(score > -0.05, "the expert ends within 5 cm of goal 2: {score}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod cylinder;
+pub mod pendulum;
+pub mod point_chase;
+pub mod point_mass;
+pub mod point_multi_goal;
+mod rapier;
+pub mod registry;
+
+pub use registry::{EnvEntry, MakeError, entry, expert, list, make};

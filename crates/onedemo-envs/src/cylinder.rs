@@ -1,0 +1,242 @@
+//! Cylinder: push a cylinder onto a goal (beyond the paper: the task it
+//! could not solve).
+
+use crate::point_mass::{Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
+use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
+use onedemo_core::env::{
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+};
+use onedemo_core::policy::Policy;
+use onedemo_core::seed::{Rng, uniform};
+use onedemo_core::task::Task;
+use rand::SeedableRng;
+use rapier3d::prelude::RigidBodyHandle;
+
+/// Cylinder radius, m (environments.md).
+pub const CYLINDER_RADIUS: f32 = 0.05;
+/// Cylinder mass, kg.
+pub const CYLINDER_MASS: f32 = 0.5;
+/// The cylinder's floor friction as viscous damping over mass, 1/s: a
+/// released cylinder at speed v glides v/5 m.
+pub const CYLINDER_DAMPING: f32 = 5.0;
+/// The pusher's radius, m.
+pub const PUSHER_RADIUS: f32 = crate::point_mass::AGENT_RADIUS;
+
+/// **Cylinder** (`cylinder`, version 1, rapier backend).
+///
+/// The point mass of the other point tasks (here the pusher) must push a
+/// cylinder (radius 0.05 m, 0.5 kg, floor friction modelled as damping
+/// 5 s⁻¹) onto a goal. Contacts are frictionless and inelastic.
+///
+/// | obs | meaning | | action | meaning |
+/// |---|---|---|---|---|
+/// | 0, 1 | pusher x, y (m) | | 0 | force x = 10·a N |
+/// | 2, 3 | pusher vx, vy (m/s) | | 1 | force y = 10·a N |
+/// | 4, 5 | cylinder x, y (m) | | | |
+/// | 6, 7 | cylinder vx, vy (m/s) | | | |
+/// | 8, 9 | goal x, y (m) | | | |
+/// | 10, 11 | cylinder − goal (m) | | | |
+///
+/// * Reset: cylinder uniform in [-0.4, 0.4]²; goal uniform in [-0.6, 0.6]²
+///   at least 0.3 m from the cylinder; pusher uniform in [-0.6, 0.6]² at
+///   least 0.15 m from the cylinder. Task: empty (the goal is observed).
+/// * Reward: −‖cylinder − goal‖ (part `distance`; the authors' code measured
+///   pusher-to-cylinder by mistake). Metric: final-step reward.
+/// * Episode end: truncated at T = 300; never terminates.
+/// * Expert: [`CylinderExpert`].
+pub struct Cylinder {
+    spec: EnvSpec,
+    clock: EpisodeClock,
+    state: Option<State>,
+}
+
+struct State {
+    world: PlanarWorld,
+    pusher: RigidBodyHandle,
+    cylinder: RigidBodyHandle,
+    goal: [f32; 2],
+}
+
+impl State {
+    fn observe(&self) -> Vec<f32> {
+        let p = self.world.position(self.pusher);
+        let v = self.world.velocity(self.pusher);
+        let c = self.world.position(self.cylinder);
+        let w = self.world.velocity(self.cylinder);
+        let g = self.goal;
+        vec![p[0], p[1], v[0], v[1], c[0], c[1], w[0], w[1], g[0], g[1], c[0] - g[0], c[1] - g[1]]
+    }
+}
+
+fn draw_away(rng: &mut Rng, half: f64, from: [f32; 2], min_dist: f32) -> [f32; 2] {
+    loop {
+        let p = [uniform(rng, -half, half) as f32, uniform(rng, -half, half) as f32];
+        if dist(p, from) >= min_dist {
+            return p;
+        }
+    }
+}
+
+impl Cylinder {
+    /// The env's spec.
+    pub fn spec_for() -> EnvSpec {
+        use Dim::{Diff, Pos, Vel};
+        let (obs_low, obs_high) = bounds(&[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff]);
+        EnvSpec {
+            id: "cylinder".into(),
+            version: 1,
+            backend: Backend::Rapier,
+            obs_dim: 12,
+            act_dim: 2,
+            horizon: 300,
+            dt: 0.01,
+            metric: Metric::FinalReward,
+            num_tasks: 1,
+            obs_low,
+            obs_high,
+        }
+    }
+
+    /// A new env.
+    pub fn new() -> Self {
+        Self {
+            spec: Self::spec_for(),
+            clock: EpisodeClock::default(),
+            state: None,
+        }
+    }
+}
+
+impl Default for Cylinder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Env for Cylinder {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+        if let Some(t) = task.filter(|t| *t != Task::Empty) {
+            return Err(EnvError::BadTask {
+                env: self.spec.id.clone(),
+                task: t,
+            });
+        }
+        let mut rng = Rng::seed_from_u64(seed);
+        let c = [uniform(&mut rng, -0.4, 0.4) as f32, uniform(&mut rng, -0.4, 0.4) as f32];
+        let goal = draw_away(&mut rng, 0.6, c, 0.3);
+        let p = draw_away(&mut rng, 0.6, c, 0.15);
+        let (mut world, pusher) = arena_with_agent(p);
+        let cylinder = world.add(DiscSpec {
+            shape: DiscShape::Cylinder {
+                radius: CYLINDER_RADIUS,
+            },
+            position: c,
+            mass: CYLINDER_MASS,
+            damping: CYLINDER_DAMPING,
+        });
+        let state = State {
+            world,
+            pusher,
+            cylinder,
+            goal,
+        };
+        let obs = state.observe();
+        self.state = Some(state);
+        self.clock.start();
+        Ok(obs)
+    }
+
+    fn task(&self) -> Task {
+        Task::Empty
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        self.clock.check_running(&self.spec)?;
+        let action = check_action(&self.spec, action)?;
+        let Some(s) = self.state.as_mut() else {
+            return Err(EnvError::NotRunning {
+                env: self.spec.id.clone(),
+                why: "step called before reset",
+            });
+        };
+        s.world.set_force(s.pusher, force(&action));
+        s.world.step();
+        let obs = s.observe();
+        check_finite(&self.spec, self.clock.steps(), &obs)?;
+        let distance = dist([obs[4], obs[5]], s.goal);
+        let truncated = self.clock.tick(&self.spec, false);
+        Ok(StepOutcome {
+            obs,
+            reward: -distance,
+            terminated: false,
+            truncated,
+            parts: vec![RewardPart {
+                name: "distance",
+                value: -distance,
+            }],
+        })
+    }
+}
+
+/// The scripted expert: go around the cylinder to a point behind it on the
+/// goal line, then push along that line with a speed proportional to the
+/// remaining distance, re-aiming every step; re-stage when the contact slips.
+#[derive(Debug, Clone, Default)]
+pub struct CylinderExpert {
+    pushing: bool,
+}
+
+impl Policy for CylinderExpert {
+    fn reset(&mut self, _task: Task) {
+        self.pushing = false;
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let (p, v, c, g) = ([obs[0], obs[1]], [obs[2], obs[3]], [obs[4], obs[5]], [obs[8], obs[9]]);
+        let contact = CYLINDER_RADIUS + PUSHER_RADIUS;
+        let d = dist(c, g);
+        if d < 0.005 {
+            // At the goal: brake and stay clear.
+            action.copy_from_slice(&pd_action(p, v, p, [0.0, 0.0], 10.0));
+            return;
+        }
+        let u = [(g[0] - c[0]) / d, (g[1] - c[1]) / d];
+        let rel = [p[0] - c[0], p[1] - c[1]];
+        let along = rel[0] * u[0] + rel[1] * u[1];
+        let perp = [rel[0] - along * u[0], rel[1] - along * u[1]];
+        let perp_len = (perp[0].powi(2) + perp[1].powi(2)).sqrt();
+        let aligned = along < -0.7 * contact && perp_len < if self.pushing { 0.045 } else { 0.015 };
+        self.pushing = aligned;
+        let a = if aligned {
+            let speed = (3.0 * d + 0.05).min(1.0);
+            // Aim slightly into the cylinder to keep contact while pushing.
+            let reach = contact - 0.01;
+            let target = [c[0] - u[0] * reach, c[1] - u[1] * reach];
+            pd_action(p, v, target, [u[0] * speed, u[1] * speed], 10.0)
+        } else {
+            let stage = [c[0] - u[0] * (contact + 0.06), c[1] - u[1] * (contact + 0.06)];
+            // Pass the cylinder on the pusher's side if the way is blocked.
+            let blocked = along > -(contact + 0.03);
+            let target = if blocked {
+                let side = if perp_len > 1e-6 {
+                    [perp[0] / perp_len, perp[1] / perp_len]
+                } else {
+                    [-u[1], u[0]]
+                };
+                // From in front, first come alongside; from beside, drop back
+                // to the staging depth, then slide onto the line.
+                let r = contact + 0.06;
+                let back = if along > 0.03 { 0.0 } else { contact + 0.06 };
+                [c[0] + side[0] * r - u[0] * back, c[1] + side[1] * r - u[1] * back]
+            } else {
+                stage
+            };
+            pd_action(p, v, target, [0.0, 0.0], 12.0)
+        };
+        action.copy_from_slice(&a);
+    }
+}

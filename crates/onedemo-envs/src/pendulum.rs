@@ -1,0 +1,158 @@
+//! Pendulum: Gymnasium Pendulum-v1 semantics, analytic dynamics. A sanity
+//! task for SAC.
+
+use onedemo_core::env::{
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+};
+use onedemo_core::policy::Policy;
+use onedemo_core::seed::{Rng, uniform};
+use onedemo_core::task::Task;
+use rand::SeedableRng;
+use std::f64::consts::PI;
+
+/// Maximum angular speed, rad/s (Pendulum-v1).
+pub const MAX_SPEED: f64 = 8.0;
+/// Torque per unit action, N·m (Pendulum-v1's max_torque).
+pub const MAX_TORQUE: f64 = 2.0;
+const G: f64 = 10.0;
+const M: f64 = 1.0;
+const L: f64 = 1.0;
+const DT: f64 = 0.05;
+
+/// Wraps an angle to [-π, π).
+pub fn angle_normalize(x: f64) -> f64 {
+    (x + PI).rem_euclid(2.0 * PI) - PI
+}
+
+/// **Pendulum** (`pendulum`, version 1, analytic backend): Gymnasium
+/// Pendulum-v1.
+///
+/// | obs | meaning | | action | meaning |
+/// |---|---|---|---|---|
+/// | 0 | cos θ | | 0 | torque = 2·a N·m |
+/// | 1 | sin θ | | | |
+/// | 2 | θ̇ (rad/s, within ±8) | | | |
+///
+/// θ = 0 is upright. Dynamics (semi-implicit Euler, dt = 0.05, g = 10,
+/// m = l = 1): θ̇ ← clip(θ̇ + (3g/2l·sin θ + 3/(m l²)·u)·dt, ±8), θ ← θ + θ̇·dt.
+/// Reset: θ ~ U(−π, π), θ̇ ~ U(−1, 1). Reward (before the step's state
+/// update, as in Gymnasium): −(norm(θ)² + 0.1 θ̇² + 0.001 u²), parts `angle`,
+/// `speed`, `control`. Truncated at T = 200. Metric: return.
+/// Expert: [`PendulumExpert`] (energy pumping, then a PD balance).
+pub struct Pendulum {
+    spec: EnvSpec,
+    clock: EpisodeClock,
+    theta: f64,
+    theta_dot: f64,
+}
+
+impl Pendulum {
+    /// The env's spec.
+    pub fn spec_for() -> EnvSpec {
+        EnvSpec {
+            id: "pendulum".into(),
+            version: 1,
+            backend: Backend::Analytic,
+            obs_dim: 3,
+            act_dim: 1,
+            horizon: 200,
+            dt: DT,
+            metric: Metric::Return,
+            num_tasks: 1,
+            obs_low: vec![-1.0, -1.0, -MAX_SPEED as f32],
+            obs_high: vec![1.0, 1.0, MAX_SPEED as f32],
+        }
+    }
+
+    /// A new env.
+    pub fn new() -> Self {
+        Self {
+            spec: Self::spec_for(),
+            clock: EpisodeClock::default(),
+            theta: 0.0,
+            theta_dot: 0.0,
+        }
+    }
+
+    fn observe(&self) -> Vec<f32> {
+        vec![self.theta.cos() as f32, self.theta.sin() as f32, self.theta_dot as f32]
+    }
+}
+
+impl Default for Pendulum {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Env for Pendulum {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+        if let Some(t) = task.filter(|t| *t != Task::Empty) {
+            return Err(EnvError::BadTask {
+                env: self.spec.id.clone(),
+                task: t,
+            });
+        }
+        let mut rng = Rng::seed_from_u64(seed);
+        self.theta = uniform(&mut rng, -PI, PI);
+        self.theta_dot = uniform(&mut rng, -1.0, 1.0);
+        self.clock.start();
+        Ok(self.observe())
+    }
+
+    fn task(&self) -> Task {
+        Task::Empty
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        self.clock.check_running(&self.spec)?;
+        let action = check_action(&self.spec, action)?;
+        let u = MAX_TORQUE * f64::from(action[0]);
+        let (th, thdot) = (self.theta, self.theta_dot);
+        let angle = angle_normalize(th).powi(2);
+        let speed = 0.1 * thdot * thdot;
+        let control = 0.001 * u * u;
+        let new_thdot = (thdot + (3.0 * G / (2.0 * L) * th.sin() + 3.0 / (M * L * L) * u) * DT)
+            .clamp(-MAX_SPEED, MAX_SPEED);
+        self.theta = th + new_thdot * DT;
+        self.theta_dot = new_thdot;
+        let truncated = self.clock.tick(&self.spec, false);
+        let part = |name, v: f64| RewardPart {
+            name,
+            value: -v as f32,
+        };
+        Ok(StepOutcome {
+            obs: self.observe(),
+            reward: -(angle + speed + control) as f32,
+            terminated: false,
+            truncated,
+            parts: vec![part("angle", angle), part("speed", speed), part("control", control)],
+        })
+    }
+}
+
+/// The scripted expert: pump energy toward the upright energy with maximal
+/// torque, then balance with PD once near the top (|θ| < 0.6 rad).
+#[derive(Debug, Clone, Default)]
+pub struct PendulumExpert;
+
+impl Policy for PendulumExpert {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let th = f64::from(obs[1]).atan2(f64::from(obs[0]));
+        let thdot = f64::from(obs[2]);
+        // θ̈ = 15 sin θ + 3u, so E = ½θ̇² + 15(cos θ − 1) is 0 at rest upright.
+        let energy = 0.5 * thdot * thdot + 15.0 * (th.cos() - 1.0);
+        let u = if th.abs() < 0.6 {
+            -(25.0 * th + 5.0 * thdot)
+        } else if energy < 0.0 {
+            MAX_TORQUE * thdot.signum()
+        } else {
+            -0.5 * thdot
+        };
+        action[0] = (u / MAX_TORQUE).clamp(-1.0, 1.0) as f32;
+    }
+}

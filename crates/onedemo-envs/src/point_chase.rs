@@ -1,0 +1,199 @@
+//! Point Chase: a point mass chases a moving target.
+
+use crate::point_mass::{ARENA_HALF, DT, Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
+use crate::rapier::PlanarWorld;
+use onedemo_core::env::{
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+};
+use onedemo_core::policy::Policy;
+use onedemo_core::seed::{Rng, standard_normal, uniform};
+use onedemo_core::task::Task;
+use rand::SeedableRng;
+use rapier3d::prelude::RigidBodyHandle;
+
+/// Target speed, m/s.
+pub const TARGET_SPEED: f32 = 0.4;
+/// Standard deviation of the target's random turn per step, rad.
+pub const TARGET_TURN_STD: f64 = 0.1;
+/// The target reflects off walls at this distance from the centre.
+pub const TARGET_LIMIT: f32 = ARENA_HALF - 0.05;
+
+/// **Point Chase** (`point-chase`, version 1, rapier backend).
+///
+/// A 1 kg point mass chases a target that really moves (the authors'
+/// target never did): 0.4 m/s from a random start and heading, reflecting
+/// off the walls, turning by N(0, 0.1²) rad each step. The target is a
+/// kinematic point: it does not collide with the agent, so the agent can
+/// reach it.
+///
+/// | obs | meaning | | action | meaning |
+/// |---|---|---|---|---|
+/// | 0, 1 | agent x, y (m) | | 0 | force x = 10·a N |
+/// | 2, 3 | agent vx, vy (m/s) | | 1 | force y = 10·a N |
+/// | 4, 5 | target x, y (m) | | | |
+///
+/// * Reset: agent uniform in [-0.5, 0.5]² at rest; target uniform in
+///   [-0.8, 0.8]², heading uniform. Task: empty.
+/// * Reward: −‖agent − target‖ (part `distance`). Metric: final-step reward.
+/// * Episode end: truncated at T = 200; never terminates.
+/// * Expert: [`ChaseExpert`], PD pursuit of the target's predicted position.
+pub struct PointChase {
+    spec: EnvSpec,
+    clock: EpisodeClock,
+    state: Option<State>,
+}
+
+struct State {
+    world: PlanarWorld,
+    agent: RigidBodyHandle,
+    target: [f32; 2],
+    heading: f64,
+    rng: Rng,
+}
+
+impl State {
+    /// Moves the target one period: random turn, straight motion, reflection.
+    fn advance_target(&mut self) {
+        self.heading += TARGET_TURN_STD * standard_normal(&mut self.rng);
+        let (s, c) = self.heading.sin_cos();
+        let mut v = [c as f32 * TARGET_SPEED, s as f32 * TARGET_SPEED];
+        for k in 0..2 {
+            self.target[k] += v[k] * DT;
+            if self.target[k].abs() > TARGET_LIMIT {
+                self.target[k] = self.target[k].signum() * (2.0 * TARGET_LIMIT) - self.target[k];
+                v[k] = -v[k];
+            }
+        }
+        self.heading = f64::from(v[1]).atan2(f64::from(v[0]));
+    }
+
+    fn observe(&self) -> Vec<f32> {
+        let p = self.world.position(self.agent);
+        let v = self.world.velocity(self.agent);
+        vec![p[0], p[1], v[0], v[1], self.target[0], self.target[1]]
+    }
+}
+
+impl PointChase {
+    /// The env's spec.
+    pub fn spec_for() -> EnvSpec {
+        let (obs_low, obs_high) = bounds(&[Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel, Dim::Pos, Dim::Pos]);
+        EnvSpec {
+            id: "point-chase".into(),
+            version: 1,
+            backend: Backend::Rapier,
+            obs_dim: 6,
+            act_dim: 2,
+            horizon: 200,
+            dt: f64::from(DT),
+            metric: Metric::FinalReward,
+            num_tasks: 1,
+            obs_low,
+            obs_high,
+        }
+    }
+
+    /// A new env.
+    pub fn new() -> Self {
+        Self {
+            spec: Self::spec_for(),
+            clock: EpisodeClock::default(),
+            state: None,
+        }
+    }
+}
+
+impl Default for PointChase {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Env for PointChase {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+        if let Some(t) = task.filter(|t| *t != Task::Empty) {
+            return Err(EnvError::BadTask {
+                env: self.spec.id.clone(),
+                task: t,
+            });
+        }
+        let mut rng = Rng::seed_from_u64(seed);
+        let start = [uniform(&mut rng, -0.5, 0.5) as f32, uniform(&mut rng, -0.5, 0.5) as f32];
+        let target = [uniform(&mut rng, -0.8, 0.8) as f32, uniform(&mut rng, -0.8, 0.8) as f32];
+        let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
+        let (world, agent) = arena_with_agent(start);
+        let state = State {
+            world,
+            agent,
+            target,
+            heading,
+            rng,
+        };
+        let obs = state.observe();
+        self.state = Some(state);
+        self.clock.start();
+        Ok(obs)
+    }
+
+    fn task(&self) -> Task {
+        Task::Empty
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        self.clock.check_running(&self.spec)?;
+        let action = check_action(&self.spec, action)?;
+        let Some(s) = self.state.as_mut() else {
+            return Err(EnvError::NotRunning {
+                env: self.spec.id.clone(),
+                why: "step called before reset",
+            });
+        };
+        s.world.set_force(s.agent, force(&action));
+        s.world.step();
+        s.advance_target();
+        let obs = s.observe();
+        check_finite(&self.spec, self.clock.steps(), &obs)?;
+        let distance = dist([obs[0], obs[1]], s.target);
+        let truncated = self.clock.tick(&self.spec, false);
+        Ok(StepOutcome {
+            obs,
+            reward: -distance,
+            terminated: false,
+            truncated,
+            parts: vec![RewardPart {
+                name: "distance",
+                value: -distance,
+            }],
+        })
+    }
+}
+
+/// The scripted expert: estimates the target's velocity from consecutive
+/// observations and PD-tracks its position predicted 0.05 s ahead, matching
+/// its velocity (ω = 10 rad/s).
+#[derive(Debug, Clone, Default)]
+pub struct ChaseExpert {
+    last_target: Option<[f32; 2]>,
+}
+
+impl Policy for ChaseExpert {
+    fn reset(&mut self, _task: Task) {
+        self.last_target = None;
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let target = [obs[4], obs[5]];
+        let tv = self.last_target.map_or([0.0, 0.0], |l| {
+            [(target[0] - l[0]) / DT, (target[1] - l[1]) / DT]
+        });
+        self.last_target = Some(target);
+        let lead = 0.05;
+        let predicted = [target[0] + tv[0] * lead, target[1] + tv[1] * lead];
+        let a = pd_action([obs[0], obs[1]], [obs[2], obs[3]], predicted, tv, 10.0);
+        action.copy_from_slice(&a);
+    }
+}

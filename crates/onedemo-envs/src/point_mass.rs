@@ -1,0 +1,99 @@
+//! What the point tasks share: the agent (a 1 kg point mass pushed by 10·a N
+//! per axis), the arena [-1, 1]², and the PD controller their experts use.
+
+use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
+use onedemo_core::env::{EnvError, EnvSpec};
+use rapier3d::prelude::RigidBodyHandle;
+
+/// Half the arena's side: the arena is [-1, 1]².
+pub const ARENA_HALF: f32 = 1.0;
+/// Control period and physics step (one rapier step per env step).
+pub const DT: f32 = 0.01;
+/// Agent mass in kg.
+pub const AGENT_MASS: f32 = 1.0;
+/// Force per unit action, in N (environments.md: 10·a N per axis).
+pub const FORCE_GAIN: f32 = 10.0;
+/// Viscous damping over mass, 1/s (≤ 0.1 N·s/m on 1 kg).
+pub const AGENT_DAMPING: f32 = 0.1;
+/// Agent radius (for wall contact), m.
+pub const AGENT_RADIUS: f32 = 0.02;
+/// Declared bound on any velocity in the arena, m/s. From rest, 10 m/s² over
+/// the 2 m arena gives at most √(2·10·2) ≈ 6.3 m/s before a wall stops it.
+pub const VEL_BOUND: f32 = 10.0;
+
+/// The arena with the agent added at `start`.
+pub(crate) fn arena_with_agent(start: [f32; 2]) -> (PlanarWorld, RigidBodyHandle) {
+    let mut world = PlanarWorld::new(DT, ARENA_HALF);
+    let agent = world.add(DiscSpec {
+        shape: DiscShape::Ball {
+            radius: AGENT_RADIUS,
+        },
+        position: start,
+        mass: AGENT_MASS,
+        damping: AGENT_DAMPING,
+    });
+    (world, agent)
+}
+
+/// The force for a clipped, normalised action.
+pub(crate) fn force(action: &[f32]) -> [f32; 2] {
+    [FORCE_GAIN * action[0], FORCE_GAIN * action[1]]
+}
+
+/// Observation bounds for `[x, y, vx, vy]` blocks and position pairs.
+pub(crate) fn bounds(layout: &[Dim]) -> (Vec<f32>, Vec<f32>) {
+    layout
+        .iter()
+        .map(|d| match d {
+            Dim::Pos => (-ARENA_HALF, ARENA_HALF),
+            Dim::Vel => (-VEL_BOUND, VEL_BOUND),
+            Dim::Diff => (-2.0 * ARENA_HALF, 2.0 * ARENA_HALF),
+        })
+        .unzip()
+}
+
+/// The kind of an observation entry, for [`bounds`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Dim {
+    /// A coordinate inside the arena.
+    Pos,
+    /// A velocity.
+    Vel,
+    /// A difference of two coordinates.
+    Diff,
+}
+
+/// ‖a − b‖.
+pub(crate) fn dist(a: [f32; 2], b: [f32; 2]) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Errors with [`EnvError::Diverged`] if the observation is not finite.
+pub(crate) fn check_finite(spec: &EnvSpec, step: usize, obs: &[f32]) -> Result<(), EnvError> {
+    match obs.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(EnvError::Diverged {
+            env: spec.id.clone(),
+            step,
+            what: format!("observation entry {i} is {}", obs[i]),
+        }),
+    }
+}
+
+/// PD control of the point mass toward `target` with a desired velocity:
+/// a = clip((ω²·(target − p) + 2ω·(v_des − v)) · m / F), a critically damped
+/// second-order response of natural frequency ω.
+pub(crate) fn pd_action(
+    pos: [f32; 2],
+    vel: [f32; 2],
+    target: [f32; 2],
+    target_vel: [f32; 2],
+    omega: f32,
+) -> [f32; 2] {
+    let mut a = [0.0; 2];
+    for k in 0..2 {
+        let acc = omega * omega * (target[k] - pos[k]) + 2.0 * omega * (target_vel[k] - vel[k]);
+        a[k] = (acc * AGENT_MASS / FORCE_GAIN).clamp(-1.0, 1.0);
+    }
+    a
+}

@@ -1,0 +1,220 @@
+//! Point Multi-Goal: go to the goal the demonstration went to.
+
+use crate::point_mass::{
+    Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action,
+};
+use crate::rapier::PlanarWorld;
+use onedemo_core::env::{
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+};
+use onedemo_core::policy::Policy;
+use onedemo_core::seed::{Rng, uniform};
+use onedemo_core::task::Task;
+use rand::{Rng as _, SeedableRng};
+use rapier3d::prelude::RigidBodyHandle;
+
+/// Number of goals.
+pub const NUM_GOALS: usize = 4;
+/// Nominal goal positions, in task-index order.
+pub const NOMINAL_GOALS: [[f32; 2]; NUM_GOALS] = [[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]];
+/// Per-axis jitter of the nominal goals at every reset, U(±0.05).
+pub const GOAL_JITTER: f32 = 0.05;
+
+/// Where the four goals are placed at each reset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GoalLayout {
+    /// (±0.5, ±0.5) jittered by U(±0.05) per axis: the paper's low-variance setting.
+    #[default]
+    Nominal,
+    /// Anywhere in [-0.8, 0.8]², pairwise at least 0.4 apart: the high-variance
+    /// variant (paper Q6).
+    Random,
+}
+
+/// **Point Multi-Goal** (`point-multi-goal`, version 1, rapier backend).
+///
+/// A 1 kg point mass in the arena [-1, 1]² and four goals; the task is the
+/// index k of the goal to reach, and it is **not** in the observation: only
+/// the demonstration tells which goal is meant.
+///
+/// | obs | meaning | | action | meaning |
+/// |---|---|---|---|---|
+/// | 0, 1 | agent x, y (m) | | 0 | force x = 10·a N |
+/// | 2, 3 | agent vx, vy (m/s) | | 1 | force y = 10·a N |
+/// | 4..12 | goal 0..3 x, y (m) | | | |
+///
+/// * Reset: agent uniform in [-0.3, 0.3]², at rest; goals per [`GoalLayout`];
+///   k uniform in 0..4 unless imposed.
+/// * Reward: −‖agent − goal_k‖ (part `distance`). Metric: final-step reward.
+/// * Episode end: truncated at T = 200 (2 s at dt = 0.01); never terminates.
+/// * Expert: [`MultiGoalExpert`], PD control to goal k.
+pub struct PointMultiGoal {
+    spec: EnvSpec,
+    layout: GoalLayout,
+    clock: EpisodeClock,
+    task: Task,
+    state: Option<State>,
+}
+
+struct State {
+    world: PlanarWorld,
+    agent: RigidBodyHandle,
+    goals: [[f32; 2]; NUM_GOALS],
+    goal: usize,
+}
+
+impl PointMultiGoal {
+    /// The env's spec.
+    pub fn spec_for() -> EnvSpec {
+        let mut layout = vec![Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel];
+        layout.extend([Dim::Pos; 2 * NUM_GOALS]);
+        let (obs_low, obs_high) = bounds(&layout);
+        EnvSpec {
+            id: "point-multi-goal".into(),
+            version: 1,
+            backend: Backend::Rapier,
+            obs_dim: 12,
+            act_dim: 2,
+            horizon: 200,
+            dt: 0.01,
+            metric: Metric::FinalReward,
+            num_tasks: NUM_GOALS,
+            obs_low,
+            obs_high,
+        }
+    }
+
+    /// A new env with the given goal layout.
+    pub fn new(layout: GoalLayout) -> Self {
+        Self {
+            spec: Self::spec_for(),
+            layout,
+            clock: EpisodeClock::default(),
+            task: Task::Empty,
+            state: None,
+        }
+    }
+
+    fn draw_goals(&self, rng: &mut Rng) -> [[f32; 2]; NUM_GOALS] {
+        match self.layout {
+            GoalLayout::Nominal => NOMINAL_GOALS.map(|g| {
+                let j = f64::from(GOAL_JITTER);
+                [
+                    g[0] + uniform(rng, -j, j) as f32,
+                    g[1] + uniform(rng, -j, j) as f32,
+                ]
+            }),
+            GoalLayout::Random => loop {
+                let goals: [[f32; 2]; NUM_GOALS] = std::array::from_fn(|_| {
+                    [uniform(rng, -0.8, 0.8) as f32, uniform(rng, -0.8, 0.8) as f32]
+                });
+                let apart = (0..NUM_GOALS)
+                    .all(|i| (i + 1..NUM_GOALS).all(|j| dist(goals[i], goals[j]) >= 0.4));
+                if apart {
+                    break goals;
+                }
+            },
+        }
+    }
+
+    fn observe(s: &State) -> Vec<f32> {
+        let p = s.world.position(s.agent);
+        let v = s.world.velocity(s.agent);
+        let mut obs = vec![p[0], p[1], v[0], v[1]];
+        obs.extend(s.goals.iter().flatten());
+        obs
+    }
+}
+
+impl Default for PointMultiGoal {
+    fn default() -> Self {
+        Self::new(GoalLayout::Nominal)
+    }
+}
+
+impl Env for PointMultiGoal {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+        let goal = match task {
+            None => None,
+            Some(Task::Goal { index }) if index < NUM_GOALS => Some(index),
+            Some(task) => {
+                return Err(EnvError::BadTask {
+                    env: self.spec.id.clone(),
+                    task,
+                });
+            }
+        };
+        let mut rng = Rng::seed_from_u64(seed);
+        let goals = self.draw_goals(&mut rng);
+        let drawn = rng.random_range(0..NUM_GOALS);
+        let goal = goal.unwrap_or(drawn);
+        let start = [uniform(&mut rng, -0.3, 0.3) as f32, uniform(&mut rng, -0.3, 0.3) as f32];
+        let (world, agent) = arena_with_agent(start);
+        let state = State {
+            world,
+            agent,
+            goals,
+            goal,
+        };
+        let obs = Self::observe(&state);
+        self.state = Some(state);
+        self.task = Task::Goal { index: goal };
+        self.clock.start();
+        Ok(obs)
+    }
+
+    fn task(&self) -> Task {
+        self.task
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        self.clock.check_running(&self.spec)?;
+        let action = check_action(&self.spec, action)?;
+        let Some(s) = self.state.as_mut() else {
+            return Err(EnvError::NotRunning {
+                env: self.spec.id.clone(),
+                why: "step called before reset",
+            });
+        };
+        s.world.set_force(s.agent, force(&action));
+        s.world.step();
+        let obs = Self::observe(s);
+        check_finite(&self.spec, self.clock.steps(), &obs)?;
+        let distance = dist([obs[0], obs[1]], s.goals[s.goal]);
+        let truncated = self.clock.tick(&self.spec, false);
+        Ok(StepOutcome {
+            obs,
+            reward: -distance,
+            terminated: false,
+            truncated,
+            parts: vec![RewardPart {
+                name: "distance",
+                value: -distance,
+            }],
+        })
+    }
+}
+
+/// The scripted expert: PD control (ω = 8 rad/s, critically damped) to goal k.
+#[derive(Debug, Clone, Default)]
+pub struct MultiGoalExpert {
+    goal: usize,
+}
+
+impl Policy for MultiGoalExpert {
+    fn reset(&mut self, task: Task) {
+        if let Task::Goal { index } = task {
+            self.goal = index.min(NUM_GOALS - 1);
+        }
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let g = [obs[4 + 2 * self.goal], obs[5 + 2 * self.goal]];
+        let a = pd_action([obs[0], obs[1]], [obs[2], obs[3]], g, [0.0, 0.0], 8.0);
+        action.copy_from_slice(&a);
+    }
+}

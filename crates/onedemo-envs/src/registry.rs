@@ -1,0 +1,127 @@
+//! The env registry: every task by id and backend, and each task's expert.
+
+use crate::cylinder::{Cylinder, CylinderExpert};
+use crate::pendulum::{Pendulum, PendulumExpert};
+use crate::point_chase::{ChaseExpert, PointChase};
+use crate::point_multi_goal::{MultiGoalExpert, PointMultiGoal};
+use onedemo_core::env::{Backend, Env, EnvSpec};
+use onedemo_core::policy::Policy;
+
+/// Why an env could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MakeError {
+    /// No task has this id.
+    #[error("unknown env `{id}`; known envs: {known}")]
+    UnknownEnv {
+        /// The id asked for.
+        id: String,
+        /// The registered ids, comma-separated.
+        known: String,
+    },
+    /// The task exists, but not on this backend in this build.
+    #[error("env `{id}` has no `{backend}` backend in this build (available: {available}){hint}")]
+    UnavailableBackend {
+        /// The id.
+        id: String,
+        /// The backend asked for.
+        backend: &'static str,
+        /// The backends it has here.
+        available: String,
+        /// How to get it, if possible.
+        hint: &'static str,
+    },
+}
+
+/// A registered task.
+#[derive(Debug, Clone)]
+pub struct EnvEntry {
+    /// Its spec (on its default backend).
+    pub spec: EnvSpec,
+    /// The backends implemented in this build, default first.
+    pub backends: Vec<Backend>,
+    /// The expert's name (recorded in demo metadata).
+    pub expert: &'static str,
+}
+
+/// Every registered task, in a stable order.
+pub fn list() -> Vec<EnvEntry> {
+    vec![
+        EnvEntry {
+            spec: PointChase::spec_for(),
+            backends: vec![Backend::Rapier],
+            expert: "pd-pursuit",
+        },
+        EnvEntry {
+            spec: PointMultiGoal::spec_for(),
+            backends: vec![Backend::Rapier],
+            expert: "pd-to-goal",
+        },
+        EnvEntry {
+            spec: Cylinder::spec_for(),
+            backends: vec![Backend::Rapier],
+            expert: "stage-and-push",
+        },
+        EnvEntry {
+            spec: Pendulum::spec_for(),
+            backends: vec![Backend::Analytic],
+            expert: "energy-pump-pd",
+        },
+    ]
+}
+
+/// The ids of the tasks the paper runs on MuJoCo, which this build lacks.
+const MUJOCO_ONLY: [&str; 4] = ["reacher", "hopper", "sawyer-reach", "sawyer-pick"];
+
+/// Looks a task up by id.
+pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
+    list().into_iter().find(|e| e.spec.id == id).ok_or_else(|| {
+        if MUJOCO_ONLY.contains(&id) {
+            MakeError::UnavailableBackend {
+                id: id.into(),
+                backend: Backend::Mujoco.name(),
+                available: "none".into(),
+                hint: "; MuJoCo tasks need the `mujoco` cargo feature and Debian's libmujoco-dev libclang-dev (not built yet)",
+            }
+        } else {
+            MakeError::UnknownEnv {
+                id: id.into(),
+                known: list().iter().map(|e| e.spec.id.clone()).collect::<Vec<_>>().join(", "),
+            }
+        }
+    })
+}
+
+/// Makes the env `id` on `backend` (`None`: its default backend).
+pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeError> {
+    let e = entry(id)?;
+    let backend = backend.unwrap_or(e.backends[0]);
+    if !e.backends.contains(&backend) {
+        return Err(MakeError::UnavailableBackend {
+            id: id.into(),
+            backend: backend.name(),
+            available: e.backends.iter().map(|b| b.name()).collect::<Vec<_>>().join(", "),
+            hint: if backend == Backend::Mujoco {
+                "; the MuJoCo backend needs the `mujoco` cargo feature (not built yet)"
+            } else {
+                ""
+            },
+        });
+    }
+    Ok(match id {
+        "point-chase" => Box::new(PointChase::new()),
+        "point-multi-goal" => Box::new(PointMultiGoal::default()),
+        "cylinder" => Box::new(Cylinder::new()),
+        _ => Box::new(Pendulum::new()),
+    })
+}
+
+/// The scripted expert of task `id`.
+pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
+    entry(id)?;
+    Ok(match id {
+        "point-chase" => Box::new(ChaseExpert::default()),
+        "point-multi-goal" => Box::new(MultiGoalExpert::default()),
+        "cylinder" => Box::new(CylinderExpert::default()),
+        _ => Box::new(PendulumExpert),
+    })
+}
