@@ -85,7 +85,7 @@ impl PointChase {
             obs_dim: 6,
             act_dim: 2,
             horizon: 200,
-            dt: f64::from(DT),
+            dt: 0.01,
             metric: Metric::FinalReward,
             num_tasks: 1,
             obs_low,

@@ -1,0 +1,70 @@
+//! `onedemo demo`: record expert demonstrations.
+
+use anyhow::Context as _;
+use onedemo_core::demo::{DemoMeta, Demonstration, demo_file_name};
+use onedemo_core::env::Backend;
+use onedemo_core::rollout::rollout;
+use onedemo_core::task::Task;
+use std::path::PathBuf;
+
+/// Arguments of `onedemo demo`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Env id (see `onedemo envs`).
+    #[arg(long)]
+    env: String,
+    /// Number of demonstrations to record.
+    #[arg(long, default_value_t = 10)]
+    n: usize,
+    /// Output directory (created if missing); files are demo_000.json, demo_001.json, …
+    #[arg(long)]
+    out: PathBuf,
+    /// Demonstration i is reset with seed `seed_base + i`. Evaluation seeds must differ.
+    #[arg(long, default_value_t = 1000)]
+    seed_base: u64,
+    /// Simulator backend (default: the env's first backend).
+    #[arg(long, value_parser = super::parse_backend)]
+    backend: Option<Backend>,
+}
+
+/// Records `n` demonstrations. For envs with several tasks, demonstration
+/// i gets task i mod num_tasks, so every task is demonstrated.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.n > 0, "--n must be at least 1");
+    let entry = onedemo_envs::entry(&args.env)?;
+    let mut env = onedemo_envs::make(&args.env, args.backend)?;
+    let mut expert = onedemo_envs::expert(&args.env)?;
+    let spec = env.spec().clone();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let mut scores = Vec::with_capacity(args.n);
+    for i in 0..args.n {
+        let seed = args.seed_base + i as u64;
+        let task = (spec.num_tasks > 1).then_some(Task::Goal {
+            index: i % spec.num_tasks,
+        });
+        let ep = rollout(env.as_mut(), &mut expert, seed, task)?;
+        let score = ep.trajectory.score(spec.metric);
+        let demo = Demonstration {
+            meta: DemoMeta {
+                env_id: spec.id.clone(),
+                env_version: spec.version,
+                backend: spec.backend,
+                mujoco_version: None,
+                expert: entry.expert.into(),
+                seed,
+                metric: spec.metric,
+                score,
+                created_by: format!("onedemo {}", env!("CARGO_PKG_VERSION")),
+            },
+            trajectory: ep.trajectory,
+        };
+        let path = args.out.join(demo_file_name(i));
+        demo.save(&path)?;
+        println!("{}  seed {seed}  task {:?}  {} {score:.4}", path.display(), demo.trajectory.task(), spec.metric.name());
+        scores.push(score);
+    }
+    let mean = scores.iter().sum::<f64>() / scores.len() as f64;
+    println!("{} demonstrations of {} written to {}; mean {} {mean:.4}", args.n, spec.id, args.out.display(), spec.metric.name());
+    Ok(())
+}

@@ -1,0 +1,69 @@
+//! `onedemo rollout`: score the random or the expert policy.
+
+use onedemo_core::env::Backend;
+use onedemo_core::policy::{Policy, RandomPolicy};
+use onedemo_core::rollout::rollout;
+use onedemo_core::seed::Seeds;
+
+/// Which policy to roll out.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum PolicyKind {
+    /// Uniform random actions in [-1, 1].
+    Random,
+    /// The env's scripted expert (told each episode's task).
+    Expert,
+}
+
+/// Arguments of `onedemo rollout`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Env id (see `onedemo envs`).
+    #[arg(long)]
+    env: String,
+    /// The policy to run.
+    #[arg(long, value_enum, default_value = "expert")]
+    policy: PolicyKind,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 20)]
+    episodes: usize,
+    /// Episode i is reset with seed `seed + i`; the random policy's stream derives from it too.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Simulator backend (default: the env's first backend).
+    #[arg(long, value_parser = super::parse_backend)]
+    backend: Option<Backend>,
+}
+
+/// Runs the episodes and prints the metric's mean, spread and range.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    let mut env = onedemo_envs::make(&args.env, args.backend)?;
+    let mut policy: Box<dyn Policy> = match args.policy {
+        PolicyKind::Random => Box::new(RandomPolicy::new(Seeds::new(args.seed).rng("random-policy"))),
+        PolicyKind::Expert => onedemo_envs::expert(&args.env)?,
+    };
+    let metric = env.spec().metric;
+    let mut scores = Vec::with_capacity(args.episodes);
+    for i in 0..args.episodes {
+        let ep = rollout(env.as_mut(), &mut policy, args.seed + i as u64, None)?;
+        scores.push(ep.trajectory.score(metric));
+    }
+    let n = scores.len() as f64;
+    let mean = scores.iter().sum::<f64>() / n;
+    let std = (scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let min = scores.iter().cloned().fold(f64::INFINITY, f64::min);
+    let max = scores.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let name = match args.policy {
+        PolicyKind::Random => "random",
+        PolicyKind::Expert => "expert",
+    };
+    println!(
+        "{} {name}: {} over {} episodes (seeds {}..{}): mean {mean:.4} ± {std:.4} (std), min {min:.4}, max {max:.4}",
+        args.env,
+        metric.name(),
+        args.episodes,
+        args.seed,
+        args.seed + args.episodes as u64 - 1
+    );
+    Ok(())
+}

@@ -1,0 +1,102 @@
+//! The committed demonstration sets, and the errors bad files give.
+
+use onedemo_core::demo::{Demonstration, DemoErrorKind, load_demo_dir};
+use onedemo_core::prelude::*;
+use onedemo_tests::{assets_dir, mean};
+
+#[test]
+fn every_env_has_ten_valid_expert_demos() {
+    for e in onedemo_envs::list() {
+        let dir = assets_dir().join("demos").join(&e.spec.id);
+        let demos = load_demo_dir(&dir, Some(&e.spec)).unwrap_or_else(|err| panic!("{err}"));
+        assert_eq!(demos.len(), 10, "{}", e.spec.id);
+        let mut seeds: Vec<u64> = demos.iter().map(|d| d.meta.seed).collect();
+        seeds.dedup();
+        assert_eq!(seeds.len(), 10, "{}: demo seeds must be distinct", e.spec.id);
+        // Demo seeds stay clear of the seeds tests and evaluation use (0..1000).
+        assert!(seeds.iter().all(|s| *s >= 1000), "{}", e.spec.id);
+        let scores: Vec<f64> = demos.iter().map(|d| d.meta.score).collect();
+        let random = match e.spec.metric {
+            Metric::FinalReward => -0.4,
+            Metric::Return => -900.0,
+        };
+        assert!(mean(&scores) > random, "{}: demo scores {scores:?}", e.spec.id);
+        if e.spec.num_tasks > 1 {
+            let mut tasks: Vec<Task> = demos.iter().map(|d| d.trajectory.task()).collect();
+            tasks.sort_by_key(|t| format!("{t:?}"));
+            tasks.dedup();
+            assert_eq!(tasks.len(), e.spec.num_tasks, "{}: every task is demonstrated", e.spec.id);
+        }
+    }
+}
+
+#[test]
+fn demos_replay_bit_for_bit_from_their_seed_and_task() {
+    for e in onedemo_envs::list() {
+        let dir = assets_dir().join("demos").join(&e.spec.id);
+        let demos = load_demo_dir(&dir, Some(&e.spec)).expect("load");
+        let mut env = onedemo_envs::make(&e.spec.id, Some(e.spec.backend)).expect("make");
+        for d in demos.iter().take(3) {
+            let tr = &d.trajectory;
+            let first = env.reset(d.meta.seed, Some(tr.task())).expect("reset");
+            assert_eq!(first, tr.obs(0), "{}", e.spec.id);
+            for k in 0..tr.len() {
+                let s = env.step(tr.action(k)).expect("step");
+                assert_eq!(s.obs, tr.obs(k + 1), "{} seed {} step {k}", e.spec.id, d.meta.seed);
+                assert_eq!(s.reward, tr.rewards()[k]);
+            }
+        }
+    }
+}
+
+fn corrupt(text: &str, what: &str) -> String {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let p = tmp.path().join("demo_000.json");
+    std::fs::write(&p, text).expect("write");
+    let spec = onedemo_envs::entry("point-multi-goal").expect("entry").spec;
+    let err = Demonstration::load(&p, Some(&spec)).expect_err(what);
+    let msg = err.to_string();
+    assert!(msg.contains("demo_000.json"), "the error names the file: {msg}");
+    msg
+}
+
+#[test]
+fn bad_demo_files_give_clear_errors_naming_the_file() {
+    let good = std::fs::read_to_string(assets_dir().join("demos/point-multi-goal/demo_000.json")).expect("read");
+    let msg = corrupt(&good[..good.len() * 2 / 3], "truncated");
+    assert!(msg.contains("not a valid demonstration file"), "{msg}");
+
+    // A NaN written by a careless exporter ends up as null in JSON.
+    let nan = good.replacen("\"rewards\":[", "\"rewards\":[null,", 1);
+    let msg = corrupt(&nan, "null reward");
+    assert!(msg.contains("not a finite number"), "{msg}");
+
+    let wide = good.replacen("\"obs_dim\":12", "\"obs_dim\":11", 1);
+    let msg = corrupt(&wide, "wrong obs size");
+    assert!(msg.contains("has 12 values, expected 11"), "{msg}");
+
+    let other = good.replacen("\"env_id\":\"point-multi-goal\"", "\"env_id\":\"point-chase\"", 1);
+    let msg = corrupt(&other, "other env");
+    assert!(msg.contains("env id"), "{msg}");
+
+    let missing = std::path::Path::new("/nonexistent/demo_000.json");
+    assert!(matches!(
+        Demonstration::load(missing, None).map_err(|e| e.kind),
+        Err(DemoErrorKind::Io(_))
+    ));
+    let empty = tempfile::tempdir().expect("tempdir");
+    assert!(matches!(
+        load_demo_dir(empty.path(), None).map_err(|e| e.kind),
+        Err(DemoErrorKind::EmptyDir)
+    ));
+}
+
+#[test]
+fn saved_demos_round_trip_exactly() {
+    let spec = onedemo_envs::entry("cylinder").expect("entry").spec;
+    let demos = load_demo_dir(&assets_dir().join("demos/cylinder"), Some(&spec)).expect("load");
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let p = tmp.path().join("demo_000.json");
+    demos[0].save(&p).expect("save");
+    assert_eq!(Demonstration::load(&p, Some(&spec)).expect("load"), demos[0]);
+}

@@ -1,0 +1,82 @@
+//! Each env's scripted expert against the uniform random policy over 20
+//! seeded episodes: the expert must win by a large, stated margin.
+
+use onedemo_core::prelude::*;
+use onedemo_tests::mean;
+
+/// Scores of the expert and the random policy on seeds 0..20.
+fn scores(id: &str) -> (Vec<f64>, Vec<f64>) {
+    let mut env = onedemo_envs::make(id, None).expect("make");
+    let metric = env.spec().metric;
+    let mut expert = onedemo_envs::expert(id).expect("expert");
+    let mut random = RandomPolicy::new(Seeds::new(0).rng("random-policy"));
+    let mut ex = vec![];
+    let mut rn = vec![];
+    for seed in 0..20 {
+        ex.push(rollout(env.as_mut(), &mut expert, seed, None).expect("expert").trajectory.score(metric));
+        rn.push(rollout(env.as_mut(), &mut random, seed, None).expect("random").trajectory.score(metric));
+    }
+    (ex, rn)
+}
+
+fn worst(xs: &[f64]) -> f64 {
+    xs.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn point_multi_goal_expert_reaches_the_goal() {
+    let (ex, rn) = scores("point-multi-goal");
+    // Final reward = −distance to goal k.
+    assert!(worst(&ex) >= -0.05, "expert final distance up to {}", -worst(&ex));
+    assert!(mean(&rn) <= -0.5, "random mean final distance {}", -mean(&rn));
+}
+
+#[test]
+fn point_chase_expert_catches_the_moving_target() {
+    let (ex, rn) = scores("point-chase");
+    assert!(mean(&ex) >= -0.05, "expert mean final distance {}", -mean(&ex));
+    assert!(worst(&ex) >= -0.1, "expert worst final distance {}", -worst(&ex));
+    assert!(mean(&rn) <= -0.5, "random mean final distance {}", -mean(&rn));
+}
+
+#[test]
+fn cylinder_expert_pushes_the_cylinder_onto_the_goal() {
+    let (ex, rn) = scores("cylinder");
+    assert!(mean(&ex) >= -0.05, "expert mean cylinder-goal distance {}", -mean(&ex));
+    assert!(worst(&ex) >= -0.1, "expert worst cylinder-goal distance {}", -worst(&ex));
+    assert!(mean(&rn) <= -0.4, "random mean cylinder-goal distance {}", -mean(&rn));
+}
+
+#[test]
+fn pendulum_expert_swings_up_and_balances() {
+    let (ex, rn) = scores("pendulum");
+    // Gymnasium's tuned SAC reaches about −150 to −200.
+    assert!(mean(&ex) >= -250.0, "expert mean return {}", mean(&ex));
+    assert!(mean(&rn) <= -900.0, "random mean return {}", mean(&rn));
+}
+
+#[test]
+fn multi_goal_expert_goes_where_it_is_told() {
+    // The task, not the observation, picks the goal: the same start with
+    // different tasks must end at different goals.
+    let mut env = onedemo_envs::make("point-multi-goal", None).expect("make");
+    let mut expert = onedemo_envs::expert("point-multi-goal").expect("expert");
+    let mut ends = vec![];
+    for index in 0..4 {
+        let ep = rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index })).expect("rollout");
+        let tr = &ep.trajectory;
+        assert_eq!(tr.obs(0), {
+            let first = rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index: 0 })).expect("r");
+            first.trajectory.obs(0).to_vec()
+        });
+        let last = tr.obs(tr.len());
+        let goal = [last[4 + 2 * index], last[5 + 2 * index]];
+        assert!((last[0] - goal[0]).hypot(last[1] - goal[1]) < 0.05);
+        ends.push([last[0], last[1]]);
+    }
+    for i in 0..4 {
+        for j in i + 1..4 {
+            assert!((ends[i][0] - ends[j][0]).hypot(ends[i][1] - ends[j][1]) > 0.5);
+        }
+    }
+}
