@@ -30,9 +30,15 @@ fn every_env_is_deterministic_across_resets() {
         // Another episode in between must not leak into the next one.
         random_run(env.as_mut(), 12, 150, 2);
         let again = random_run(env.as_mut(), 11, 150, 1);
-        assert_eq!(first, again, "{id}: same seed and actions must give bit-identical observations");
+        assert_eq!(
+            first, again,
+            "{id}: same seed and actions must give bit-identical observations"
+        );
         let fresh = random_run(make(&id, b).as_mut(), 11, 150, 1);
-        assert_eq!(first, fresh, "{id}: a new env instance must reproduce the episode");
+        assert_eq!(
+            first, fresh,
+            "{id}: a new env instance must reproduce the episode"
+        );
     }
 }
 
@@ -47,7 +53,13 @@ fn observations_are_finite_and_within_declared_bounds() {
         for seed in 0..8 {
             let mut runs = vec![random_run(env.as_mut(), seed, spec.horizon, seed)];
             let ep = rollout(env.as_mut(), &mut expert, seed, None).expect("expert rollout");
-            runs.push(ep.trajectory.observations().chunks(spec.obs_dim).map(<[f32]>::to_vec).collect());
+            runs.push(
+                ep.trajectory
+                    .observations()
+                    .chunks(spec.obs_dim)
+                    .map(<[f32]>::to_vec)
+                    .collect(),
+            );
             for obs in runs.iter().flatten() {
                 assert_eq!(obs.len(), spec.obs_dim, "{id}");
                 for (k, x) in obs.iter().enumerate() {
@@ -69,16 +81,23 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
     for (id, b) in all_envs() {
         let mut env = make(&id, b);
         let spec = env.spec().clone();
-        let starts: Vec<Vec<f32>> = (0..10).map(|s| env.reset(s, None).expect("reset")).collect();
+        let starts: Vec<Vec<f32>> = (0..10)
+            .map(|s| env.reset(s, None).expect("reset"))
+            .collect();
         assert!(
             starts.windows(2).any(|w| w[0] != w[1]),
             "{id}: different seeds must give different initial states"
         );
-        let all: Vec<Vec<f32>> = (0..5).flat_map(|s| random_run(env.as_mut(), s, spec.horizon, s)).collect();
+        let all: Vec<Vec<f32>> = (0..5)
+            .flat_map(|s| random_run(env.as_mut(), s, spec.horizon, s))
+            .collect();
         for k in 0..spec.obs_dim {
             let lo = all.iter().map(|o| o[k]).fold(f32::INFINITY, f32::min);
             let hi = all.iter().map(|o| o[k]).fold(f32::NEG_INFINITY, f32::max);
-            assert!(hi > lo, "{id}: observation dimension {k} is constant ({lo})");
+            assert!(
+                hi > lo,
+                "{id}: observation dimension {k} is constant ({lo})"
+            );
         }
     }
 }
@@ -94,10 +113,17 @@ fn episodes_truncate_at_the_horizon_and_then_refuse_to_step() {
         // None of these tasks has a terminal state: every episode runs to T.
         assert_eq!(tr.len(), spec.horizon, "{id}");
         assert!(tr.truncated() && !tr.terminated(), "{id}");
-        let err = env.step(&vec![0.0; spec.act_dim]).expect_err("step after the end");
+        let err = env
+            .step(&vec![0.0; spec.act_dim])
+            .expect_err("step after the end");
         assert!(matches!(err, EnvError::NotRunning { .. }), "{id}: {err}");
-        let fresh = make(&id, b).step(&vec![0.0; spec.act_dim]).expect_err("step before reset");
-        assert!(matches!(fresh, EnvError::NotRunning { .. }), "{id}: {fresh}");
+        let fresh = make(&id, b)
+            .step(&vec![0.0; spec.act_dim])
+            .expect_err("step before reset");
+        assert!(
+            matches!(fresh, EnvError::NotRunning { .. }),
+            "{id}: {fresh}"
+        );
     }
 }
 
@@ -115,10 +141,15 @@ fn bad_actions_are_rejected_without_changing_the_state() {
                 let mut nan = a.clone();
                 nan[0] = f32::NAN;
                 let e = poked.step(&nan).expect_err("NaN action");
-                assert!(matches!(e, EnvError::NonFiniteAction { index: 0, .. }), "{id}: {e}");
+                assert!(
+                    matches!(e, EnvError::NonFiniteAction { index: 0, .. }),
+                    "{id}: {e}"
+                );
                 let inf = vec![f32::INFINITY; spec.act_dim];
                 assert!(poked.step(&inf).is_err(), "{id}: infinite action accepted");
-                let e = poked.step(&vec![0.0; spec.act_dim + 1]).expect_err("wrong size");
+                let e = poked
+                    .step(&vec![0.0; spec.act_dim + 1])
+                    .expect_err("wrong size");
                 assert!(matches!(e, EnvError::ActionSize { .. }), "{id}: {e}");
             }
             let x = clean.step(&a).expect("step");
@@ -151,10 +182,13 @@ fn tasks_are_imposed_and_foreign_tasks_rejected() {
         let n = env.spec().num_tasks;
         if n > 1 {
             for index in 0..n {
-                env.reset(9, Some(Task::Goal { index })).expect("reset with task");
+                env.reset(9, Some(Task::Goal { index }))
+                    .expect("reset with task");
                 assert_eq!(env.task(), Task::Goal { index }, "{id}");
             }
-            let e = env.reset(9, Some(Task::Goal { index: n })).expect_err("bad task");
+            let e = env
+                .reset(9, Some(Task::Goal { index: n }))
+                .expect_err("bad task");
             assert!(matches!(e, EnvError::BadTask { .. }), "{id}: {e}");
         } else {
             env.reset(9, Some(Task::Empty)).expect("empty task");
@@ -170,6 +204,10 @@ fn reward_parts_sum_to_the_reward() {
         env.reset(1, None).expect("reset");
         let s = env.step(&vec![0.5; env.spec().act_dim]).expect("step");
         let sum: f32 = s.parts.iter().map(|p| p.value).sum();
-        assert!((sum - s.reward).abs() <= 1e-5 * s.reward.abs().max(1.0), "{id}: {sum} vs {}", s.reward);
+        assert!(
+            (sum - s.reward).abs() <= 1e-5 * s.reward.abs().max(1.0),
+            "{id}: {sum} vs {}",
+            s.reward
+        );
     }
 }

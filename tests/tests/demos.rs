@@ -1,6 +1,6 @@
 //! The committed demonstration sets, and the errors bad files give.
 
-use onedemo_core::demo::{Demonstration, DemoErrorKind, load_demo_dir};
+use onedemo_core::demo::{DemoErrorKind, Demonstration, load_demo_dir};
 use onedemo_core::prelude::*;
 use onedemo_tests::{assets_dir, mean};
 
@@ -12,7 +12,12 @@ fn every_env_has_ten_valid_expert_demos() {
         assert_eq!(demos.len(), 10, "{}", e.spec.id);
         let mut seeds: Vec<u64> = demos.iter().map(|d| d.meta.seed).collect();
         seeds.dedup();
-        assert_eq!(seeds.len(), 10, "{}: demo seeds must be distinct", e.spec.id);
+        assert_eq!(
+            seeds.len(),
+            10,
+            "{}: demo seeds must be distinct",
+            e.spec.id
+        );
         // Demo seeds stay clear of the seeds tests and evaluation use (0..1000).
         assert!(seeds.iter().all(|s| *s >= 1000), "{}", e.spec.id);
         let scores: Vec<f64> = demos.iter().map(|d| d.meta.score).collect();
@@ -20,12 +25,21 @@ fn every_env_has_ten_valid_expert_demos() {
             Metric::FinalReward => -0.4,
             Metric::Return => -900.0,
         };
-        assert!(mean(&scores) > random, "{}: demo scores {scores:?}", e.spec.id);
+        assert!(
+            mean(&scores) > random,
+            "{}: demo scores {scores:?}",
+            e.spec.id
+        );
         if e.spec.num_tasks > 1 {
             let mut tasks: Vec<Task> = demos.iter().map(|d| d.trajectory.task()).collect();
             tasks.sort_by_key(|t| format!("{t:?}"));
             tasks.dedup();
-            assert_eq!(tasks.len(), e.spec.num_tasks, "{}: every task is demonstrated", e.spec.id);
+            assert_eq!(
+                tasks.len(),
+                e.spec.num_tasks,
+                "{}: every task is demonstrated",
+                e.spec.id
+            );
         }
     }
 }
@@ -42,7 +56,13 @@ fn demos_replay_bit_for_bit_from_their_seed_and_task() {
             assert_eq!(first, tr.obs(0), "{}", e.spec.id);
             for k in 0..tr.len() {
                 let s = env.step(tr.action(k)).expect("step");
-                assert_eq!(s.obs, tr.obs(k + 1), "{} seed {} step {k}", e.spec.id, d.meta.seed);
+                assert_eq!(
+                    s.obs,
+                    tr.obs(k + 1),
+                    "{} seed {} step {k}",
+                    e.spec.id,
+                    d.meta.seed
+                );
                 assert_eq!(s.reward, tr.rewards()[k]);
             }
         }
@@ -56,13 +76,17 @@ fn corrupt(text: &str, what: &str) -> String {
     let spec = onedemo_envs::entry("point-multi-goal").expect("entry").spec;
     let err = Demonstration::load(&p, Some(&spec)).expect_err(what);
     let msg = err.to_string();
-    assert!(msg.contains("demo_000.json"), "the error names the file: {msg}");
+    assert!(
+        msg.contains("demo_000.json"),
+        "the error names the file: {msg}"
+    );
     msg
 }
 
 #[test]
 fn bad_demo_files_give_clear_errors_naming_the_file() {
-    let good = std::fs::read_to_string(assets_dir().join("demos/point-multi-goal/demo_000.json")).expect("read");
+    let good = std::fs::read_to_string(assets_dir().join("demos/point-multi-goal/demo_000.json"))
+        .expect("read");
     let msg = corrupt(&good[..good.len() * 2 / 3], "truncated");
     assert!(msg.contains("not a valid demonstration file"), "{msg}");
 
@@ -75,7 +99,11 @@ fn bad_demo_files_give_clear_errors_naming_the_file() {
     let msg = corrupt(&wide, "wrong obs size");
     assert!(msg.contains("has 12 values, expected 11"), "{msg}");
 
-    let other = good.replacen("\"env_id\":\"point-multi-goal\"", "\"env_id\":\"point-chase\"", 1);
+    let other = good.replacen(
+        "\"env_id\":\"point-multi-goal\"",
+        "\"env_id\":\"point-chase\"",
+        1,
+    );
     let msg = corrupt(&other, "other env");
     assert!(msg.contains("env id"), "{msg}");
 
@@ -98,5 +126,8 @@ fn saved_demos_round_trip_exactly() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let p = tmp.path().join("demo_000.json");
     demos[0].save(&p).expect("save");
-    assert_eq!(Demonstration::load(&p, Some(&spec)).expect("load"), demos[0]);
+    assert_eq!(
+        Demonstration::load(&p, Some(&spec)).expect("load"),
+        demos[0]
+    );
 }

@@ -13,8 +13,18 @@ fn scores(id: &str) -> (Vec<f64>, Vec<f64>) {
     let mut ex = vec![];
     let mut rn = vec![];
     for seed in 0..20 {
-        ex.push(rollout(env.as_mut(), &mut expert, seed, None).expect("expert").trajectory.score(metric));
-        rn.push(rollout(env.as_mut(), &mut random, seed, None).expect("random").trajectory.score(metric));
+        ex.push(
+            rollout(env.as_mut(), &mut expert, seed, None)
+                .expect("expert")
+                .trajectory
+                .score(metric),
+        );
+        rn.push(
+            rollout(env.as_mut(), &mut random, seed, None)
+                .expect("random")
+                .trajectory
+                .score(metric),
+        );
     }
     (ex, rn)
 }
@@ -27,24 +37,56 @@ fn worst(xs: &[f64]) -> f64 {
 fn point_multi_goal_expert_reaches_the_goal() {
     let (ex, rn) = scores("point-multi-goal");
     // Final reward = −distance to goal k.
-    assert!(worst(&ex) >= -0.05, "expert final distance up to {}", -worst(&ex));
-    assert!(mean(&rn) <= -0.5, "random mean final distance {}", -mean(&rn));
+    assert!(
+        worst(&ex) >= -0.05,
+        "expert final distance up to {}",
+        -worst(&ex)
+    );
+    assert!(
+        mean(&rn) <= -0.5,
+        "random mean final distance {}",
+        -mean(&rn)
+    );
 }
 
 #[test]
 fn point_chase_expert_catches_the_moving_target() {
     let (ex, rn) = scores("point-chase");
-    assert!(mean(&ex) >= -0.05, "expert mean final distance {}", -mean(&ex));
-    assert!(worst(&ex) >= -0.1, "expert worst final distance {}", -worst(&ex));
-    assert!(mean(&rn) <= -0.5, "random mean final distance {}", -mean(&rn));
+    assert!(
+        mean(&ex) >= -0.05,
+        "expert mean final distance {}",
+        -mean(&ex)
+    );
+    assert!(
+        worst(&ex) >= -0.1,
+        "expert worst final distance {}",
+        -worst(&ex)
+    );
+    assert!(
+        mean(&rn) <= -0.5,
+        "random mean final distance {}",
+        -mean(&rn)
+    );
 }
 
 #[test]
 fn cylinder_expert_pushes_the_cylinder_onto_the_goal() {
     let (ex, rn) = scores("cylinder");
-    assert!(mean(&ex) >= -0.05, "expert mean cylinder-goal distance {}", -mean(&ex));
-    assert!(worst(&ex) >= -0.1, "expert worst cylinder-goal distance {}", -worst(&ex));
-    assert!(mean(&rn) <= -0.4, "random mean cylinder-goal distance {}", -mean(&rn));
+    assert!(
+        mean(&ex) >= -0.05,
+        "expert mean cylinder-goal distance {}",
+        -mean(&ex)
+    );
+    assert!(
+        worst(&ex) >= -0.1,
+        "expert worst cylinder-goal distance {}",
+        -worst(&ex)
+    );
+    assert!(
+        mean(&rn) <= -0.4,
+        "random mean cylinder-goal distance {}",
+        -mean(&rn)
+    );
 }
 
 #[test]
@@ -63,10 +105,12 @@ fn multi_goal_expert_goes_where_it_is_told() {
     let mut expert = onedemo_envs::expert("point-multi-goal").expect("expert");
     let mut ends = vec![];
     for index in 0..4 {
-        let ep = rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index })).expect("rollout");
+        let ep =
+            rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index })).expect("rollout");
         let tr = &ep.trajectory;
         assert_eq!(tr.obs(0), {
-            let first = rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index: 0 })).expect("r");
+            let first =
+                rollout(env.as_mut(), &mut expert, 77, Some(Task::Goal { index: 0 })).expect("r");
             first.trajectory.obs(0).to_vec()
         });
         let last = tr.obs(tr.len());

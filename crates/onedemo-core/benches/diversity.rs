@@ -1,6 +1,8 @@
 //! Diversity reward (Eq. 6): O(N·d) sufficient statistics vs the naive
 //! O(N²·d) pairwise sum, d = 16, comparison set = the whole batch.
 
+#![allow(missing_docs)] // criterion_group! generates undocumented items.
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use onedemo_core::diversity::{kl_diversity, kl_diversity_pairwise};
 use onedemo_core::gaussian::GaussianBatch;

@@ -166,7 +166,11 @@ impl TrajectoryBuffer {
 
     /// Writes `reward` at the terminal transition of `id` and 0 elsewhere:
     /// the diversity reward of Eq. 6 (algorithm.md).
-    pub fn set_terminal_reward(&mut self, id: TrajectoryId, reward: f32) -> Result<(), BufferError> {
+    pub fn set_terminal_reward(
+        &mut self,
+        id: TrajectoryId,
+        reward: f32,
+    ) -> Result<(), BufferError> {
         let len = self.get(id).ok_or(BufferError::UnknownId(id))?.len();
         let mut rewards = vec![0.0; len];
         rewards[len - 1] = reward;
@@ -184,7 +188,11 @@ impl TrajectoryBuffer {
     }
 
     /// For each id, one (s_k, a_k) with k uniform over that trajectory.
-    pub fn sample_steps(&self, ids: &[TrajectoryId], rng: &mut Rng) -> Result<StepBatch, BufferError> {
+    pub fn sample_steps(
+        &self,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<StepBatch, BufferError> {
         let (od, ad) = self.dims.ok_or(BufferError::Empty)?;
         let mut b = StepBatch {
             trajectory: Vec::with_capacity(ids.len()),
@@ -205,12 +213,18 @@ impl TrajectoryBuffer {
 
     /// `n` transitions drawn uniformly over all stored transitions, terminal
     /// ones included (the authors' code dropped them: reference-code.md 1).
-    pub fn sample_transitions(&self, n: usize, rng: &mut Rng) -> Result<TransitionBatch, BufferError> {
+    pub fn sample_transitions(
+        &self,
+        n: usize,
+        rng: &mut Rng,
+    ) -> Result<TransitionBatch, BufferError> {
         let (od, ad) = self.dims.ok_or(BufferError::Empty)?;
         if self.transitions == 0 {
             return Err(BufferError::Empty);
         }
-        let mut flat: Vec<usize> = (0..n).map(|_| rng.random_range(0..self.transitions)).collect();
+        let mut flat: Vec<usize> = (0..n)
+            .map(|_| rng.random_range(0..self.transitions))
+            .collect();
         flat.sort_unstable();
         let mut b = TransitionBatch {
             obs: Vec::with_capacity(n * od),
@@ -238,7 +252,8 @@ impl TrajectoryBuffer {
             b.rewards.push(tr.rewards()[k]);
             b.next_obs.extend_from_slice(tr.obs(k + 1));
             let last = k + 1 == tr.len();
-            b.terminated.push(if last && tr.terminated() { 1.0 } else { 0.0 });
+            b.terminated
+                .push(if last && tr.terminated() { 1.0 } else { 0.0 });
         }
         Ok(b)
     }
@@ -261,22 +276,34 @@ mod tests {
         assert!(b.get(a).is_none());
         assert!(b.get(c).is_some() && b.get(d).is_some());
         assert_eq!(b.transitions(), 7);
-        assert!(matches!(b.push(toy(11, 2, 1)), Err(BufferError::TooLong { .. })));
-        assert!(matches!(b.push(toy(2, 3, 1)), Err(BufferError::Dims { .. })));
+        assert!(matches!(
+            b.push(toy(11, 2, 1)),
+            Err(BufferError::TooLong { .. })
+        ));
+        assert!(matches!(
+            b.push(toy(2, 3, 1)),
+            Err(BufferError::Dims { .. })
+        ));
     }
 
     #[test]
     fn terminal_reward_reaches_sampled_transitions() {
         let mut b = TrajectoryBuffer::new(1000);
-        let ids: Vec<_> = (0..5).map(|_| b.push(toy(20, 3, 2)).expect("push")).collect();
+        let ids: Vec<_> = (0..5)
+            .map(|_| b.push(toy(20, 3, 2)).expect("push"))
+            .collect();
         for (i, id) in ids.iter().enumerate() {
-            b.set_terminal_reward(*id, 10.0 + i as f32).expect("relabel");
+            b.set_terminal_reward(*id, 10.0 + i as f32)
+                .expect("relabel");
         }
         let mut rng = Seeds::new(3).rng("sample");
         let batch = b.sample_transitions(2000, &mut rng).expect("sample");
         let nonzero = batch.rewards.iter().filter(|r| **r != 0.0).count();
         // 5 of 100 transitions are terminal: expect about 100 of 2000.
-        assert!((50..160).contains(&nonzero), "non-zero rewards sampled: {nonzero}");
+        assert!(
+            (50..160).contains(&nonzero),
+            "non-zero rewards sampled: {nonzero}"
+        );
         assert!(batch.rewards.iter().all(|r| *r == 0.0 || *r >= 10.0));
     }
 

@@ -78,7 +78,9 @@ pub enum DemoErrorKind {
     #[error("not a valid demonstration file: {0}")]
     Parse(String),
     /// The format tag or version is not one this build reads.
-    #[error("format `{format}` version {version} is not supported (expected `{DEMO_FORMAT}` version {DEMO_FORMAT_VERSION})")]
+    #[error(
+        "format `{format}` version {version} is not supported (expected `{DEMO_FORMAT}` version {DEMO_FORMAT_VERSION})"
+    )]
     Format {
         /// The tag found.
         format: String,
@@ -252,7 +254,8 @@ impl Demonstration {
         let tr = &self.trajectory;
         let computed = tr.score(self.meta.metric);
         let tol = 1e-4 * computed.abs().max(1.0);
-        if !((self.meta.score - computed).abs() <= tol) {
+        let consistent = (self.meta.score - computed).abs() <= tol; // false for NaN
+        if !consistent {
             return Err(DemoErrorKind::Score {
                 recorded: self.meta.score,
                 computed,
@@ -274,9 +277,21 @@ impl Demonstration {
                 spec.version.to_string(),
                 self.meta.env_version.to_string(),
             ),
-            mismatch("observation size", spec.obs_dim.to_string(), tr.obs_dim().to_string()),
-            mismatch("action size", spec.act_dim.to_string(), tr.act_dim().to_string()),
-            mismatch("metric", spec.metric.name().into(), self.meta.metric.name().into()),
+            mismatch(
+                "observation size",
+                spec.obs_dim.to_string(),
+                tr.obs_dim().to_string(),
+            ),
+            mismatch(
+                "action size",
+                spec.act_dim.to_string(),
+                tr.act_dim().to_string(),
+            ),
+            mismatch(
+                "metric",
+                spec.metric.name().into(),
+                self.meta.metric.name().into(),
+            ),
         ];
         if let Some(e) = checks.into_iter().flatten().next() {
             return Err(e);
@@ -295,7 +310,9 @@ impl Demonstration {
     pub fn to_json(&self) -> String {
         let tr = &self.trajectory;
         let rows = |flat: &[f32], w: usize| -> Vec<Vec<Option<f32>>> {
-            flat.chunks_exact(w).map(|r| r.iter().map(|x| Some(*x)).collect()).collect()
+            flat.chunks_exact(w)
+                .map(|r| r.iter().map(|x| Some(*x)).collect())
+                .collect()
         };
         let f = DemoFile {
             format: DEMO_FORMAT.into(),
@@ -378,7 +395,7 @@ mod tests {
                 seed: 5,
                 metric: Metric::FinalReward,
                 score,
-            created_by: "test".into(),
+                created_by: "test".into(),
             },
             trajectory,
         }
@@ -404,12 +421,21 @@ mod tests {
         let nan = text.replacen("[0.0,1.0,2.0]", "[0.0,null,2.0]", 1);
         assert!(matches!(
             Demonstration::from_json(&nan, None),
-            Err(DemoErrorKind::NonFinite { what: "observations", row: 0, col: 1 })
+            Err(DemoErrorKind::NonFinite {
+                what: "observations",
+                row: 0,
+                col: 1
+            })
         ));
         let narrow = text.replacen("[0.0,1.0,2.0]", "[0.0,1.0]", 1);
         assert!(matches!(
             Demonstration::from_json(&narrow, None),
-            Err(DemoErrorKind::RowWidth { row: 0, expected: 3, found: 2, .. })
+            Err(DemoErrorKind::RowWidth {
+                row: 0,
+                expected: 3,
+                found: 2,
+                ..
+            })
         ));
         let score = text.replacen("\"score\":-3.0", "\"score\":5.0", 1);
         assert!(matches!(

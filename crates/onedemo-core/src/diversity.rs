@@ -139,7 +139,7 @@ fn rows<T: Float>(flat: &[T], dim: usize) -> Result<usize, GaussianError> {
     if dim == 0 {
         return Err(GaussianError::ZeroDimension);
     }
-    if flat.len() % dim != 0 {
+    if !flat.len().is_multiple_of(dim) {
         return Err(GaussianError::RaggedBuffer {
             len: flat.len(),
             dim,
@@ -174,9 +174,9 @@ pub fn euclidean_diversity<T: Float>(
         }
     }
     centre.iter_mut().for_each(|c| *c = *c / mf);
-    let spread = reference.chunks_exact(dim).fold(T::zero(), |acc, z| {
-        acc + sq_dist(z, &centre)
-    });
+    let spread = reference
+        .chunks_exact(dim)
+        .fold(T::zero(), |acc, z| acc + sq_dist(z, &centre));
     Ok((0..n)
         .map(|i| mf * sq_dist(&queries[i * dim..(i + 1) * dim], &centre) + spread)
         .collect())
@@ -254,7 +254,9 @@ mod tests {
 
     fn random_batch(n: usize, d: usize, seed: u64) -> GaussianBatch<f64> {
         let mut rng = Seeds::new(seed).rng("batch");
-        let mean = (0..n * d).map(|_| 2.0 * standard_normal(&mut rng)).collect();
+        let mean = (0..n * d)
+            .map(|_| 2.0 * standard_normal(&mut rng))
+            .collect();
         // Variances over four orders of magnitude.
         let var = (0..n * d)
             .map(|_| 10f64.powf(uniform(&mut rng, -2.0, 2.0)))
@@ -266,13 +268,22 @@ mod tests {
         assert_eq!(fast.len(), slow.len());
         for (i, (a, b)) in fast.iter().zip(slow).enumerate() {
             let err = (a - b).abs() / b.abs().max(1e-300);
-            assert!(err <= rel, "entry {i}: fast {a} vs pairwise {b}, rel err {err:e}");
+            assert!(
+                err <= rel,
+                "entry {i}: fast {a} vs pairwise {b}, rel err {err:e}"
+            );
         }
     }
 
     #[test]
     fn decomposed_kl_matches_pairwise_oracle() {
-        for (n, d, seed) in [(1, 1, 1), (2, 3, 2), (10, 16, 3), (100, 16, 4), (1000, 16, 5)] {
+        for (n, d, seed) in [
+            (1, 1, 1),
+            (2, 3, 2),
+            (10, 16, 3),
+            (100, 16, 4),
+            (1000, 16, 5),
+        ] {
             let b = random_batch(n, d, seed);
             let fast = kl_diversity(&b, &b).expect("fast");
             let slow = kl_diversity_pairwise(&b, &b).expect("slow");
@@ -305,7 +316,9 @@ mod tests {
     fn euclidean_matches_pairwise_oracle() {
         let mut rng = Seeds::new(9).rng("z");
         let d = 16;
-        let z: Vec<f64> = (0..1000 * d).map(|_| 3.0 * standard_normal(&mut rng)).collect();
+        let z: Vec<f64> = (0..1000 * d)
+            .map(|_| 3.0 * standard_normal(&mut rng))
+            .collect();
         assert_close(
             &euclidean_diversity(&z, &z, d).expect("fast"),
             &euclidean_diversity_pairwise(&z, &z, d).expect("slow"),

@@ -212,7 +212,7 @@ impl<T: Float> GaussianBatch<T> {
         if dim == 0 {
             return Err(GaussianError::ZeroDimension);
         }
-        if mean.len() % dim != 0 {
+        if !mean.len().is_multiple_of(dim) {
             return Err(GaussianError::RaggedBuffer {
                 len: mean.len(),
                 dim,

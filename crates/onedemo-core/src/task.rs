@@ -3,7 +3,9 @@
 /// What the demonstration specifies that the observation does not.
 ///
 /// Evaluation resets the env to a fresh initial state *with the demo's task*.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Task {
     /// Nothing is hidden (point-chase, cylinder, pendulum…).

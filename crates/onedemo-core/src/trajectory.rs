@@ -36,7 +36,9 @@ pub enum TrajectoryError {
         value: f32,
     },
     /// Both `terminated` and `truncated`, or neither, on a finished episode.
-    #[error("a finished trajectory is either terminated or truncated, not {terminated_truncated:?}")]
+    #[error(
+        "a finished trajectory is either terminated or truncated, not {terminated_truncated:?}"
+    )]
     Ending {
         /// The two flags as given.
         terminated_truncated: (bool, bool),
@@ -277,10 +279,17 @@ pub(crate) mod tests {
         p.actions[1] = f32::NAN;
         assert!(matches!(
             Trajectory::new(p),
-            Err(TrajectoryError::NonFinite { what: "action", index: 1, .. })
+            Err(TrajectoryError::NonFinite {
+                what: "action",
+                index: 1,
+                ..
+            })
         ));
         let mut p = tr.into_parts();
         p.terminated = true;
-        assert!(matches!(Trajectory::new(p), Err(TrajectoryError::Ending { .. })));
+        assert!(matches!(
+            Trajectory::new(p),
+            Err(TrajectoryError::Ending { .. })
+        ));
     }
 }

@@ -64,13 +64,29 @@ impl State {
         let c = self.world.position(self.cylinder);
         let w = self.world.velocity(self.cylinder);
         let g = self.goal;
-        vec![p[0], p[1], v[0], v[1], c[0], c[1], w[0], w[1], g[0], g[1], c[0] - g[0], c[1] - g[1]]
+        vec![
+            p[0],
+            p[1],
+            v[0],
+            v[1],
+            c[0],
+            c[1],
+            w[0],
+            w[1],
+            g[0],
+            g[1],
+            c[0] - g[0],
+            c[1] - g[1],
+        ]
     }
 }
 
 fn draw_away(rng: &mut Rng, half: f64, from: [f32; 2], min_dist: f32) -> [f32; 2] {
     loop {
-        let p = [uniform(rng, -half, half) as f32, uniform(rng, -half, half) as f32];
+        let p = [
+            uniform(rng, -half, half) as f32,
+            uniform(rng, -half, half) as f32,
+        ];
         if dist(p, from) >= min_dist {
             return p;
         }
@@ -81,7 +97,8 @@ impl Cylinder {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
         use Dim::{Diff, Pos, Vel};
-        let (obs_low, obs_high) = bounds(&[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff]);
+        let (obs_low, obs_high) =
+            bounds(&[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff]);
         EnvSpec {
             id: "cylinder".into(),
             version: 1,
@@ -126,7 +143,10 @@ impl Env for Cylinder {
             });
         }
         let mut rng = Rng::seed_from_u64(seed);
-        let c = [uniform(&mut rng, -0.4, 0.4) as f32, uniform(&mut rng, -0.4, 0.4) as f32];
+        let c = [
+            uniform(&mut rng, -0.4, 0.4) as f32,
+            uniform(&mut rng, -0.4, 0.4) as f32,
+        ];
         let goal = draw_away(&mut rng, 0.6, c, 0.3);
         let p = draw_away(&mut rng, 0.6, c, 0.15);
         let (mut world, pusher) = arena_with_agent(p);
@@ -196,7 +216,12 @@ impl Policy for CylinderExpert {
     }
 
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let (p, v, c, g) = ([obs[0], obs[1]], [obs[2], obs[3]], [obs[4], obs[5]], [obs[8], obs[9]]);
+        let (p, v, c, g) = (
+            [obs[0], obs[1]],
+            [obs[2], obs[3]],
+            [obs[4], obs[5]],
+            [obs[8], obs[9]],
+        );
         let contact = CYLINDER_RADIUS + PUSHER_RADIUS;
         let d = dist(c, g);
         if d < 0.005 {
@@ -218,7 +243,10 @@ impl Policy for CylinderExpert {
             let target = [c[0] - u[0] * reach, c[1] - u[1] * reach];
             pd_action(p, v, target, [u[0] * speed, u[1] * speed], 10.0)
         } else {
-            let stage = [c[0] - u[0] * (contact + 0.06), c[1] - u[1] * (contact + 0.06)];
+            let stage = [
+                c[0] - u[0] * (contact + 0.06),
+                c[1] - u[1] * (contact + 0.06),
+            ];
             // Pass the cylinder on the pusher's side if the way is blocked.
             let blocked = along > -(contact + 0.03);
             let target = if blocked {
@@ -231,7 +259,10 @@ impl Policy for CylinderExpert {
                 // to the staging depth, then slide onto the line.
                 let r = contact + 0.06;
                 let back = if along > 0.03 { 0.0 } else { contact + 0.06 };
-                [c[0] + side[0] * r - u[0] * back, c[1] + side[1] * r - u[1] * back]
+                [
+                    c[0] + side[0] * r - u[0] * back,
+                    c[1] + side[1] * r - u[1] * back,
+                ]
             } else {
                 stage
             };

@@ -75,7 +75,11 @@ impl Pendulum {
     }
 
     fn observe(&self) -> Vec<f32> {
-        vec![self.theta.cos() as f32, self.theta.sin() as f32, self.theta_dot as f32]
+        vec![
+            self.theta.cos() as f32,
+            self.theta.sin() as f32,
+            self.theta_dot as f32,
+        ]
     }
 }
 
@@ -130,7 +134,11 @@ impl Env for Pendulum {
             reward: -(angle + speed + control) as f32,
             terminated: false,
             truncated,
-            parts: vec![part("angle", angle), part("speed", speed), part("control", control)],
+            parts: vec![
+                part("angle", angle),
+                part("speed", speed),
+                part("control", control),
+            ],
         })
     }
 }

@@ -1,6 +1,8 @@
 //! Point Chase: a point mass chases a moving target.
 
-use crate::point_mass::{ARENA_HALF, DT, Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
+use crate::point_mass::{
+    ARENA_HALF, DT, Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action,
+};
 use crate::rapier::PlanarWorld;
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
@@ -77,7 +79,8 @@ impl State {
 impl PointChase {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
-        let (obs_low, obs_high) = bounds(&[Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel, Dim::Pos, Dim::Pos]);
+        let (obs_low, obs_high) =
+            bounds(&[Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel, Dim::Pos, Dim::Pos]);
         EnvSpec {
             id: "point-chase".into(),
             version: 1,
@@ -122,8 +125,14 @@ impl Env for PointChase {
             });
         }
         let mut rng = Rng::seed_from_u64(seed);
-        let start = [uniform(&mut rng, -0.5, 0.5) as f32, uniform(&mut rng, -0.5, 0.5) as f32];
-        let target = [uniform(&mut rng, -0.8, 0.8) as f32, uniform(&mut rng, -0.8, 0.8) as f32];
+        let start = [
+            uniform(&mut rng, -0.5, 0.5) as f32,
+            uniform(&mut rng, -0.5, 0.5) as f32,
+        ];
+        let target = [
+            uniform(&mut rng, -0.8, 0.8) as f32,
+            uniform(&mut rng, -0.8, 0.8) as f32,
+        ];
         let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
         let (world, agent) = arena_with_agent(start);
         let state = State {

@@ -1,8 +1,6 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
-use crate::point_mass::{
-    Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action,
-};
+use crate::point_mass::{Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
 use crate::rapier::PlanarWorld;
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
@@ -16,7 +14,8 @@ use rapier3d::prelude::RigidBodyHandle;
 /// Number of goals.
 pub const NUM_GOALS: usize = 4;
 /// Nominal goal positions, in task-index order.
-pub const NOMINAL_GOALS: [[f32; 2]; NUM_GOALS] = [[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]];
+pub const NOMINAL_GOALS: [[f32; 2]; NUM_GOALS] =
+    [[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5], [0.5, -0.5]];
 /// Per-axis jitter of the nominal goals at every reset, U(±0.05).
 pub const GOAL_JITTER: f32 = 0.05;
 
@@ -106,7 +105,10 @@ impl PointMultiGoal {
             }),
             GoalLayout::Random => loop {
                 let goals: [[f32; 2]; NUM_GOALS] = std::array::from_fn(|_| {
-                    [uniform(rng, -0.8, 0.8) as f32, uniform(rng, -0.8, 0.8) as f32]
+                    [
+                        uniform(rng, -0.8, 0.8) as f32,
+                        uniform(rng, -0.8, 0.8) as f32,
+                    ]
                 });
                 let apart = (0..NUM_GOALS)
                     .all(|i| (i + 1..NUM_GOALS).all(|j| dist(goals[i], goals[j]) >= 0.4));
@@ -152,7 +154,10 @@ impl Env for PointMultiGoal {
         let goals = self.draw_goals(&mut rng);
         let drawn = rng.random_range(0..NUM_GOALS);
         let goal = goal.unwrap_or(drawn);
-        let start = [uniform(&mut rng, -0.3, 0.3) as f32, uniform(&mut rng, -0.3, 0.3) as f32];
+        let start = [
+            uniform(&mut rng, -0.3, 0.3) as f32,
+            uniform(&mut rng, -0.3, 0.3) as f32,
+        ];
         let (world, agent) = arena_with_agent(start);
         let state = State {
             world,

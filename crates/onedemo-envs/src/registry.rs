@@ -99,7 +99,12 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
         return Err(MakeError::UnavailableBackend {
             id: id.into(),
             backend: backend.name(),
-            available: e.backends.iter().map(|b| b.name()).collect::<Vec<_>>().join(", "),
+            available: e
+                .backends
+                .iter()
+                .map(|b| b.name())
+                .collect::<Vec<_>>()
+                .join(", "),
             hint: if backend == Backend::Mujoco {
                 "; the MuJoCo backend needs the `mujoco` cargo feature (not built yet)"
             } else {

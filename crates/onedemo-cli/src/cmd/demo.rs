@@ -61,10 +61,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         let path = args.out.join(demo_file_name(i));
         demo.save(&path)?;
-        println!("{}  seed {seed}  task {:?}  {} {score:.4}", path.display(), demo.trajectory.task(), spec.metric.name());
+        println!(
+            "{}  seed {seed}  task {:?}  {} {score:.4}",
+            path.display(),
+            demo.trajectory.task(),
+            spec.metric.name()
+        );
         scores.push(score);
     }
     let mean = scores.iter().sum::<f64>() / scores.len() as f64;
-    println!("{} demonstrations of {} written to {}; mean {} {mean:.4}", args.n, spec.id, args.out.display(), spec.metric.name());
+    println!(
+        "{} demonstrations of {} written to {}; mean {} {mean:.4}",
+        args.n,
+        spec.id,
+        args.out.display(),
+        spec.metric.name()
+    );
     Ok(())
 }

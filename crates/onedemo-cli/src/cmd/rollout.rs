@@ -39,7 +39,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let mut env = onedemo_envs::make(&args.env, args.backend)?;
     let mut policy: Box<dyn Policy> = match args.policy {
-        PolicyKind::Random => Box::new(RandomPolicy::new(Seeds::new(args.seed).rng("random-policy"))),
+        PolicyKind::Random => Box::new(RandomPolicy::new(
+            Seeds::new(args.seed).rng("random-policy"),
+        )),
         PolicyKind::Expert => onedemo_envs::expert(&args.env)?,
     };
     let metric = env.spec().metric;
