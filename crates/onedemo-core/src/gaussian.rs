@@ -319,6 +319,93 @@ mod tests {
         assert!((p.var()[0] - 0.5).abs() < 1e-15);
     }
 
+    fn random_gaussian(rng: &mut crate::seed::Rng, d: usize) -> DiagGaussian<f64> {
+        use crate::seed::{standard_normal, uniform};
+        let mean = (0..d).map(|_| 3.0 * standard_normal(rng)).collect();
+        let var = (0..d)
+            .map(|_| 10f64.powf(uniform(rng, -3.0, 3.0)))
+            .collect();
+        DiagGaussian::new(mean, var).expect("valid")
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn kl_is_nonnegative_and_zero_only_on_itself_for_random_inputs() {
+        let mut rng = crate::seed::Seeds::new(2).rng("kl");
+        for _ in 0..2000 {
+            let p = random_gaussian(&mut rng, 16);
+            let q = random_gaussian(&mut rng, 16);
+            assert!(p.kl(&q).expect("kl") > 0.0);
+            assert_eq!(p.kl(&p).expect("kl"), 0.0);
+        }
+    }
+
+    #[test]
+    fn kl_matches_numerical_integration_in_one_dimension() {
+        // KL(p‖q) = ∫ p(x) ln(p(x)/q(x)) dx by composite Simpson over μ_p ± 14σ_p:
+        // an oracle independent of the closed form.
+        let mut rng = crate::seed::Seeds::new(4).rng("kl1d");
+        for _ in 0..20 {
+            let p = random_gaussian(&mut rng, 1);
+            let q = random_gaussian(&mut rng, 1);
+            let (mp, vp, mq, vq) = (p.mean()[0], p.var()[0], q.mean()[0], q.var()[0]);
+            let logpdf = |x: f64, m: f64, v: f64| {
+                -0.5 * ((x - m).powi(2) / v + v.ln() + (2.0 * std::f64::consts::PI).ln())
+            };
+            let f = |x: f64| {
+                let lp = logpdf(x, mp, vp);
+                lp.exp() * (lp - logpdf(x, mq, vq))
+            };
+            let (a, b, n) = (mp - 14.0 * vp.sqrt(), mp + 14.0 * vp.sqrt(), 200_000);
+            let h = (b - a) / n as f64;
+            let mut acc = f(a) + f(b);
+            for i in 1..n {
+                acc += f(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            let numeric = acc * h / 3.0;
+            let closed = p.kl(&q).expect("kl");
+            assert!(
+                rel(closed, numeric) < 1e-7,
+                "closed {closed} vs numeric {numeric}"
+            );
+        }
+    }
+
+    #[test]
+    fn product_equals_pairwise_two_factor_formula_for_random_inputs() {
+        // Oracle: fold the two-factor form μ = (μ₁σ₂² + μ₂σ₁²)/(σ₁² + σ₂²),
+        // σ² = σ₁²σ₂²/(σ₁² + σ₂²) over the factors, one at a time.
+        let mut rng = crate::seed::Seeds::new(3).rng("product");
+        for n in [1usize, 2, 5, 50, 200] {
+            let factors: Vec<_> = (0..n).map(|_| random_gaussian(&mut rng, 16)).collect();
+            let prod = product_of_gaussians(&factors, None).expect("product");
+            let mut acc = factors[0].clone();
+            for f in &factors[1..] {
+                for k in 0..16 {
+                    let (m1, v1, m2, v2) = (acc.mean[k], acc.var[k], f.mean[k], f.var[k]);
+                    acc.mean[k] = (m1 * v2 + m2 * v1) / (v1 + v2);
+                    acc.var[k] = v1 * v2 / (v1 + v2);
+                }
+            }
+            for k in 0..16 {
+                assert!(
+                    rel(prod.mean()[k], acc.mean[k]) < 1e-9
+                        || (prod.mean()[k] - acc.mean[k]).abs() < 1e-12
+                );
+                assert!(rel(prod.var()[k], acc.var[k]) < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn std_is_the_square_root_of_the_variance() {
+        let p = g(&[0.0, 0.0], &[4.0, 0.25]);
+        assert_eq!(p.std(), vec![2.0, 0.5]);
+    }
+
     #[test]
     fn bad_inputs_are_typed_errors() {
         assert_eq!(

@@ -25,8 +25,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut random = RandomPolicy::new(Seeds::new(0).rng("random-policy"));
         let (mut ex, mut rn) = (vec![], vec![]);
         for seed in 0..20 {
-            ex.push(rollout(env.as_mut(), &mut expert, seed, None)?.trajectory.score(e.spec.metric));
-            rn.push(rollout(env.as_mut(), &mut random, seed, None)?.trajectory.score(e.spec.metric));
+            ex.push(
+                rollout(env.as_mut(), &mut expert, seed, None)?
+                    .trajectory
+                    .score(e.spec.metric),
+            );
+            rn.push(
+                rollout(env.as_mut(), &mut random, seed, None)?
+                    .trajectory
+                    .score(e.spec.metric),
+            );
         }
         let (em, es, ew) = summary(&ex);
         let (rm, rs, rw) = summary(&rn);
