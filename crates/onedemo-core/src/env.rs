@@ -91,6 +91,28 @@ pub struct EnvSpec {
     pub obs_high: Vec<f32>,
 }
 
+impl EnvSpec {
+    /// Errors unless `task` is absent or [`Task::Empty`]: for envs that hide
+    /// nothing from the observation.
+    pub fn require_empty_task(&self, task: Option<Task>) -> Result<(), EnvError> {
+        match task {
+            None | Some(Task::Empty) => Ok(()),
+            Some(task) => Err(EnvError::BadTask {
+                env: self.id.clone(),
+                task,
+            }),
+        }
+    }
+
+    /// The error for stepping an env that was never reset.
+    pub fn not_reset(&self) -> EnvError {
+        EnvError::NotRunning {
+            env: self.id.clone(),
+            why: "step called before reset",
+        }
+    }
+}
+
 /// A named part of the reward, reported in the step info.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RewardPart {
@@ -227,16 +249,21 @@ impl EpisodeClock {
         if self.running {
             Ok(())
         } else if self.steps == 0 {
-            Err(EnvError::NotRunning {
-                env: spec.id.clone(),
-                why: "step called before reset",
-            })
+            Err(spec.not_reset())
         } else {
             Err(EnvError::NotRunning {
                 env: spec.id.clone(),
                 why: "step called after the episode ended; call reset",
             })
         }
+    }
+
+    /// The checks before a step, in the contract's order: the episode is
+    /// running, and the action is valid. Returns the action clipped to [-1, 1].
+    /// Nothing has been changed when this errs.
+    pub fn begin_step(&self, spec: &EnvSpec, action: &[f32]) -> Result<Vec<f32>, EnvError> {
+        self.check_running(spec)?;
+        check_action(spec, action)
     }
 
     /// Counts a completed step; returns `truncated` (horizon reached).

@@ -1,11 +1,11 @@
 //! Cylinder: push a cylinder onto a goal (beyond the paper: the task it
 //! could not solve).
 
-use crate::point_mass::{Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
-use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
-use onedemo_core::env::{
-    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+use crate::point_mass::{
+    Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
 };
+use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
+use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
@@ -97,21 +97,12 @@ impl Cylinder {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
         use Dim::{Diff, Pos, Vel};
-        let (obs_low, obs_high) =
-            bounds(&[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff]);
-        EnvSpec {
-            id: "cylinder".into(),
-            version: 1,
-            backend: Backend::Rapier,
-            obs_dim: 12,
-            act_dim: 2,
-            horizon: 300,
-            dt: 0.01,
-            metric: Metric::FinalReward,
-            num_tasks: 1,
-            obs_low,
-            obs_high,
-        }
+        point_spec(
+            "cylinder",
+            &[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff],
+            300,
+            1,
+        )
     }
 
     /// A new env.
@@ -136,12 +127,7 @@ impl Env for Cylinder {
     }
 
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
-        if let Some(t) = task.filter(|t| *t != Task::Empty) {
-            return Err(EnvError::BadTask {
-                env: self.spec.id.clone(),
-                task: t,
-            });
-        }
+        self.spec.require_empty_task(task)?;
         let mut rng = Rng::seed_from_u64(seed);
         let c = [
             uniform(&mut rng, -0.4, 0.4) as f32,
@@ -175,30 +161,15 @@ impl Env for Cylinder {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
-        self.clock.check_running(&self.spec)?;
-        let action = check_action(&self.spec, action)?;
-        let Some(s) = self.state.as_mut() else {
-            return Err(EnvError::NotRunning {
-                env: self.spec.id.clone(),
-                why: "step called before reset",
-            });
-        };
+        let action = self.clock.begin_step(&self.spec, action)?;
+        let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
         s.world.set_force(s.pusher, force(&action));
         s.world.step();
         let obs = s.observe();
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[4], obs[5]], s.goal);
         let truncated = self.clock.tick(&self.spec, false);
-        Ok(StepOutcome {
-            obs,
-            reward: -distance,
-            terminated: false,
-            truncated,
-            parts: vec![RewardPart {
-                name: "distance",
-                value: -distance,
-            }],
-        })
+        Ok(distance_outcome(obs, distance, truncated))
     }
 }
 

@@ -2,7 +2,7 @@
 //! task for SAC.
 
 use onedemo_core::env::{
-    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, uniform};
@@ -95,12 +95,7 @@ impl Env for Pendulum {
     }
 
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
-        if let Some(t) = task.filter(|t| *t != Task::Empty) {
-            return Err(EnvError::BadTask {
-                env: self.spec.id.clone(),
-                task: t,
-            });
-        }
+        self.spec.require_empty_task(task)?;
         let mut rng = Rng::seed_from_u64(seed);
         self.theta = uniform(&mut rng, -PI, PI);
         self.theta_dot = uniform(&mut rng, -1.0, 1.0);
@@ -113,8 +108,7 @@ impl Env for Pendulum {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
-        self.clock.check_running(&self.spec)?;
-        let action = check_action(&self.spec, action)?;
+        let action = self.clock.begin_step(&self.spec, action)?;
         let u = MAX_TORQUE * f64::from(action[0]);
         let (th, thdot) = (self.theta, self.theta_dot);
         let angle = angle_normalize(th).powi(2);

@@ -1,12 +1,11 @@
 //! Point Chase: a point mass chases a moving target.
 
 use crate::point_mass::{
-    ARENA_HALF, DT, Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action,
+    ARENA_HALF, DT, Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action,
+    point_spec,
 };
 use crate::rapier::PlanarWorld;
-use onedemo_core::env::{
-    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
-};
+use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, standard_normal, uniform};
 use onedemo_core::task::Task;
@@ -79,21 +78,8 @@ impl State {
 impl PointChase {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
-        let (obs_low, obs_high) =
-            bounds(&[Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel, Dim::Pos, Dim::Pos]);
-        EnvSpec {
-            id: "point-chase".into(),
-            version: 1,
-            backend: Backend::Rapier,
-            obs_dim: 6,
-            act_dim: 2,
-            horizon: 200,
-            dt: 0.01,
-            metric: Metric::FinalReward,
-            num_tasks: 1,
-            obs_low,
-            obs_high,
-        }
+        use Dim::{Pos, Vel};
+        point_spec("point-chase", &[Pos, Pos, Vel, Vel, Pos, Pos], 200, 1)
     }
 
     /// A new env.
@@ -118,12 +104,7 @@ impl Env for PointChase {
     }
 
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
-        if let Some(t) = task.filter(|t| *t != Task::Empty) {
-            return Err(EnvError::BadTask {
-                env: self.spec.id.clone(),
-                task: t,
-            });
-        }
+        self.spec.require_empty_task(task)?;
         let mut rng = Rng::seed_from_u64(seed);
         let start = [
             uniform(&mut rng, -0.5, 0.5) as f32,
@@ -153,14 +134,8 @@ impl Env for PointChase {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
-        self.clock.check_running(&self.spec)?;
-        let action = check_action(&self.spec, action)?;
-        let Some(s) = self.state.as_mut() else {
-            return Err(EnvError::NotRunning {
-                env: self.spec.id.clone(),
-                why: "step called before reset",
-            });
-        };
+        let action = self.clock.begin_step(&self.spec, action)?;
+        let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
         s.world.set_force(s.agent, force(&action));
         s.world.step();
         s.advance_target();
@@ -168,16 +143,7 @@ impl Env for PointChase {
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.target);
         let truncated = self.clock.tick(&self.spec, false);
-        Ok(StepOutcome {
-            obs,
-            reward: -distance,
-            terminated: false,
-            truncated,
-            parts: vec![RewardPart {
-                name: "distance",
-                value: -distance,
-            }],
-        })
+        Ok(distance_outcome(obs, distance, truncated))
     }
 }
 

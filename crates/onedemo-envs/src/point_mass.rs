@@ -2,7 +2,7 @@
 //! per axis), the arena [-1, 1]², and the PD controller their experts use.
 
 use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
-use onedemo_core::env::{EnvError, EnvSpec};
+use onedemo_core::env::{Backend, EnvError, EnvSpec, Metric, RewardPart, StepOutcome};
 use rapier3d::prelude::RigidBodyHandle;
 
 /// Half the arena's side: the arena is [-1, 1]².
@@ -96,4 +96,38 @@ pub(crate) fn pd_action(
         a[k] = (acc * AGENT_MASS / FORCE_GAIN).clamp(-1.0, 1.0);
     }
     a
+}
+
+/// The spec of a point task on rapier: dt = 0.01, actions 2, final-reward
+/// metric, observation bounds from the layout.
+pub(crate) fn point_spec(id: &str, layout: &[Dim], horizon: usize, num_tasks: usize) -> EnvSpec {
+    let (obs_low, obs_high) = bounds(layout);
+    EnvSpec {
+        id: id.into(),
+        version: 1,
+        backend: Backend::Rapier,
+        obs_dim: layout.len(),
+        act_dim: 2,
+        horizon,
+        dt: 0.01,
+        metric: Metric::FinalReward,
+        num_tasks,
+        obs_low,
+        obs_high,
+    }
+}
+
+/// The outcome of a point-task step whose reward is −`distance` (one part,
+/// `distance`); the point tasks never terminate.
+pub(crate) fn distance_outcome(obs: Vec<f32>, distance: f32, truncated: bool) -> StepOutcome {
+    StepOutcome {
+        obs,
+        reward: -distance,
+        terminated: false,
+        truncated,
+        parts: vec![RewardPart {
+            name: "distance",
+            value: -distance,
+        }],
+    }
 }

@@ -1,10 +1,10 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
-use crate::point_mass::{Dim, arena_with_agent, bounds, check_finite, dist, force, pd_action};
-use crate::rapier::PlanarWorld;
-use onedemo_core::env::{
-    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome, check_action,
+use crate::point_mass::{
+    Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
 };
+use crate::rapier::PlanarWorld;
+use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
@@ -67,20 +67,7 @@ impl PointMultiGoal {
     pub fn spec_for() -> EnvSpec {
         let mut layout = vec![Dim::Pos, Dim::Pos, Dim::Vel, Dim::Vel];
         layout.extend([Dim::Pos; 2 * NUM_GOALS]);
-        let (obs_low, obs_high) = bounds(&layout);
-        EnvSpec {
-            id: "point-multi-goal".into(),
-            version: 1,
-            backend: Backend::Rapier,
-            obs_dim: 12,
-            act_dim: 2,
-            horizon: 200,
-            dt: 0.01,
-            metric: Metric::FinalReward,
-            num_tasks: NUM_GOALS,
-            obs_low,
-            obs_high,
-        }
+        point_spec("point-multi-goal", &layout, 200, NUM_GOALS)
     }
 
     /// A new env with the given goal layout.
@@ -177,30 +164,15 @@ impl Env for PointMultiGoal {
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
-        self.clock.check_running(&self.spec)?;
-        let action = check_action(&self.spec, action)?;
-        let Some(s) = self.state.as_mut() else {
-            return Err(EnvError::NotRunning {
-                env: self.spec.id.clone(),
-                why: "step called before reset",
-            });
-        };
+        let action = self.clock.begin_step(&self.spec, action)?;
+        let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
         s.world.set_force(s.agent, force(&action));
         s.world.step();
         let obs = Self::observe(s);
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.goals[s.goal]);
         let truncated = self.clock.tick(&self.spec, false);
-        Ok(StepOutcome {
-            obs,
-            reward: -distance,
-            terminated: false,
-            truncated,
-            parts: vec![RewardPart {
-                name: "distance",
-                value: -distance,
-            }],
-        })
+        Ok(distance_outcome(obs, distance, truncated))
     }
 }
 
