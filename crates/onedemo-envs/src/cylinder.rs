@@ -3,11 +3,12 @@
 
 use crate::point_mass::{
     Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
+    uniform_point,
 };
 use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
 use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
-use onedemo_core::seed::{Rng, uniform};
+use onedemo_core::seed::Rng;
 use onedemo_core::task::Task;
 use rand::SeedableRng;
 use rapier3d::prelude::RigidBodyHandle;
@@ -83,10 +84,7 @@ impl State {
 
 fn draw_away(rng: &mut Rng, half: f64, from: [f32; 2], min_dist: f32) -> [f32; 2] {
     loop {
-        let p = [
-            uniform(rng, -half, half) as f32,
-            uniform(rng, -half, half) as f32,
-        ];
+        let p = uniform_point(rng, half);
         if dist(p, from) >= min_dist {
             return p;
         }
@@ -129,10 +127,7 @@ impl Env for Cylinder {
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
         self.spec.require_empty_task(task)?;
         let mut rng = Rng::seed_from_u64(seed);
-        let c = [
-            uniform(&mut rng, -0.4, 0.4) as f32,
-            uniform(&mut rng, -0.4, 0.4) as f32,
-        ];
+        let c = uniform_point(&mut rng, 0.4);
         let goal = draw_away(&mut rng, 0.6, c, 0.3);
         let p = draw_away(&mut rng, 0.6, c, 0.15);
         let (mut world, pusher) = arena_with_agent(p);

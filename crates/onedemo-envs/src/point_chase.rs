@@ -2,7 +2,7 @@
 
 use crate::point_mass::{
     ARENA_HALF, DT, Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action,
-    point_spec,
+    point_spec, uniform_point,
 };
 use crate::rapier::PlanarWorld;
 use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
@@ -106,14 +106,8 @@ impl Env for PointChase {
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
         self.spec.require_empty_task(task)?;
         let mut rng = Rng::seed_from_u64(seed);
-        let start = [
-            uniform(&mut rng, -0.5, 0.5) as f32,
-            uniform(&mut rng, -0.5, 0.5) as f32,
-        ];
-        let target = [
-            uniform(&mut rng, -0.8, 0.8) as f32,
-            uniform(&mut rng, -0.8, 0.8) as f32,
-        ];
+        let start = uniform_point(&mut rng, 0.5);
+        let target = uniform_point(&mut rng, 0.8);
         let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
         let (world, agent) = arena_with_agent(start);
         let state = State {

@@ -63,6 +63,13 @@ pub(crate) enum Dim {
     Diff,
 }
 
+/// A point uniform in the square [-half, half]² (x drawn first, then y).
+pub(crate) fn uniform_point(rng: &mut onedemo_core::seed::Rng, half: f64) -> [f32; 2] {
+    let x = onedemo_core::seed::uniform(rng, -half, half) as f32;
+    let y = onedemo_core::seed::uniform(rng, -half, half) as f32;
+    [x, y]
+}
+
 /// ‖a − b‖.
 pub(crate) fn dist(a: [f32; 2], b: [f32; 2]) -> f32 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()

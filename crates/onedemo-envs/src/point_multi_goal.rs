@@ -2,6 +2,7 @@
 
 use crate::point_mass::{
     Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
+    uniform_point,
 };
 use crate::rapier::PlanarWorld;
 use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
@@ -91,12 +92,7 @@ impl PointMultiGoal {
                 ]
             }),
             GoalLayout::Random => loop {
-                let goals: [[f32; 2]; NUM_GOALS] = std::array::from_fn(|_| {
-                    [
-                        uniform(rng, -0.8, 0.8) as f32,
-                        uniform(rng, -0.8, 0.8) as f32,
-                    ]
-                });
+                let goals: [[f32; 2]; NUM_GOALS] = std::array::from_fn(|_| uniform_point(rng, 0.8));
                 let apart = (0..NUM_GOALS)
                     .all(|i| (i + 1..NUM_GOALS).all(|j| dist(goals[i], goals[j]) >= 0.4));
                 if apart {
@@ -141,10 +137,7 @@ impl Env for PointMultiGoal {
         let goals = self.draw_goals(&mut rng);
         let drawn = rng.random_range(0..NUM_GOALS);
         let goal = goal.unwrap_or(drawn);
-        let start = [
-            uniform(&mut rng, -0.3, 0.3) as f32,
-            uniform(&mut rng, -0.3, 0.3) as f32,
-        ];
+        let start = uniform_point(&mut rng, 0.3);
         let (world, agent) = arena_with_agent(start);
         let state = State {
             world,
