@@ -35,3 +35,59 @@ pub fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
         .try_into_vec::<f32>()
         .unwrap_or_default()
 }
+
+/// A batch of trajectories as padded tensors: the encoder's input.
+#[derive(Debug, Clone)]
+pub struct PaddedSteps {
+    /// `[batch, T_max, obs_dim + act_dim]`: (s_k, a_k) for k < T_i, zeros after.
+    pub steps: Tensor<3>,
+    /// `[batch, T_max]`: 1 for real steps, 0 for padding.
+    pub mask: Tensor<2>,
+    /// `[batch, obs_dim]`: each trajectory's last observation s_{T_i} (the
+    /// MLP + last-observation baseline reads it).
+    pub last_obs: Tensor<2>,
+}
+
+/// Pads trajectories to the longest one. Only the last `last_k` steps of
+/// each are kept when given (paper App. Q8, `encode_last_k`).
+///
+/// Panics on an empty batch or mixed dimensions (programmer errors: the
+/// buffer guarantees one size).
+pub fn pad_trajectories(
+    trajectories: &[&onedemo_core::trajectory::Trajectory],
+    last_k: Option<usize>,
+    device: &Device,
+) -> PaddedSteps {
+    let first = trajectories.first().expect("at least one trajectory");
+    let (od, ad) = (first.obs_dim(), first.act_dim());
+    let width = od + ad;
+    let lens: Vec<usize> = trajectories
+        .iter()
+        .map(|t| last_k.map_or(t.len(), |k| t.len().min(k.max(1))))
+        .collect();
+    let t_max = lens.iter().copied().max().unwrap_or(1);
+    let b = trajectories.len();
+    let mut steps = vec![0.0f32; b * t_max * width];
+    let mut mask = vec![0.0f32; b * t_max];
+    let mut last = Vec::with_capacity(b * od);
+    for (i, (tr, &len)) in trajectories.iter().zip(&lens).enumerate() {
+        assert_eq!(
+            (tr.obs_dim(), tr.act_dim()),
+            (od, ad),
+            "mixed trajectory sizes"
+        );
+        let start = tr.len() - len;
+        for (j, k) in (start..tr.len()).enumerate() {
+            let row = (i * t_max + j) * width;
+            steps[row..row + od].copy_from_slice(tr.obs(k));
+            steps[row + od..row + width].copy_from_slice(tr.action(k));
+            mask[i * t_max + j] = 1.0;
+        }
+        last.extend_from_slice(tr.obs(tr.len()));
+    }
+    PaddedSteps {
+        steps: tensor3(&steps, [b, t_max, width], device),
+        mask: tensor2(&mask, b, t_max, device),
+        last_obs: tensor2(&last, b, od, device),
+    }
+}

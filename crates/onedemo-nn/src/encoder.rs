@@ -5,8 +5,11 @@
 //! 1/σ²_τ = Σ_k m_k/σ²_k,  μ_τ = σ²_τ · Σ_k m_k μ_k/σ²_k, with m_k the step mask,
 //! so padding never contributes a factor.
 
+use crate::context::{Context, ContextEncoder};
+use crate::convert::PaddedSteps;
 use crate::mlp::{Mlp, MlpConfig};
 use burn::prelude::*;
+use burn::tensor::Distribution;
 
 /// Variance bounds after the softplus (algorithm.md: [1e-6, 1e6]).
 pub const VAR_MIN: f32 = 1e-6;
@@ -101,6 +104,50 @@ impl GaussianEncoder {
             mean: weighted * var.clone(),
             var,
         }
+    }
+
+    /// The posterior after each prefix s_0..s_k (for the per-step rewards of
+    /// Eqs. 7–8): (μ, σ²), each `[batch, T, d]`; entry k uses steps 0..=k.
+    /// Padded steps repeat the last real prefix.
+    pub fn prefix_encodings(&self, steps: Tensor<3>, mask: Tensor<2>) -> (Tensor<3>, Tensor<3>) {
+        let (mean, var) = self.factors(steps);
+        let precision = mask.unsqueeze_dim::<3>(2).div(var);
+        let mut total = precision.clone().cumsum(1);
+        let weighted = (mean * precision).cumsum(1);
+        if self.prior {
+            total = total.add_scalar(1.0);
+        }
+        // Before the first real step of a trajectory without a prior the
+        // precision is 0; guard the division (only possible with all-zero masks).
+        let var = total.clamp_min(1.0 / VAR_MAX).recip();
+        (weighted * var.clone(), var)
+    }
+
+    /// The latent size d.
+    pub fn latent(&self) -> usize {
+        self.latent
+    }
+}
+
+impl ContextEncoder for GaussianEncoder {
+    /// z = μ_τ at evaluation; z = μ_τ + σ_τ ε (σ = √σ²) when sampling.
+    fn context(&self, batch: &PaddedSteps, sample: bool) -> Context {
+        let post = self.encode(batch.steps.clone(), batch.mask.clone());
+        let z = if sample {
+            let noise = Tensor::random(
+                post.mean.dims(),
+                Distribution::Normal(0.0, 1.0),
+                &post.mean.device(),
+            );
+            post.sample_with(noise)
+        } else {
+            post.mean.clone()
+        };
+        Context { z, aux_loss: None }
+    }
+
+    fn latent_dim(&self) -> usize {
+        self.latent
     }
 }
 

@@ -26,6 +26,16 @@
 //! assert_eq!(posterior.mean.dims(), [2, 16]);
 //! ```
 
+pub mod checkpoint;
+pub mod context;
+pub mod context_policy;
 pub mod convert;
 pub mod encoder;
+pub mod gail;
+pub mod gaussian_head;
+pub mod gru_encoder;
+pub mod icm;
+pub mod imitation;
+pub mod last_obs_encoder;
 pub mod mlp;
+pub mod vae_encoder;

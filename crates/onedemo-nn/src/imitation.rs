@@ -1,0 +1,204 @@
+//! The imitation learner: one joint step of encoder E and context policy π
+//! on a minibatch from B (Alg. 1 lines 5–10), and the context-free BC
+//! learner of the baselines.
+
+use crate::context::ContextEncoder;
+use crate::context_policy::{BcPolicy, ContextPolicy};
+use crate::convert::{PaddedSteps, pad_trajectories, tensor2};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
+
+/// Learning rates (algorithm.md: 1e-3 both, the authors' code; Table 1 gives none).
+#[derive(Config, Debug)]
+pub struct ImitationConfig {
+    /// α, the policy's Adam learning rate.
+    #[config(default = 1e-3)]
+    pub lr_policy: f64,
+    /// β, the encoder's Adam learning rate.
+    #[config(default = 1e-3)]
+    pub lr_encoder: f64,
+    /// Sample z from the posterior while training (true), or use its mean.
+    #[config(default = true)]
+    pub sample_z: bool,
+}
+
+/// A minibatch: trajectories, and `rows_per_trajectory` (s, a) pairs from
+/// each, in trajectory order.
+#[derive(Debug, Clone)]
+pub struct ImitationBatch {
+    /// The trajectories τ_i, padded.
+    pub trajectories: PaddedSteps,
+    /// `[n · rows_per_trajectory, obs_dim]`.
+    pub obs: Tensor<2>,
+    /// `[n · rows_per_trajectory, act_dim]`, the trajectories' own actions.
+    pub actions: Tensor<2>,
+    /// Pairs per trajectory (algorithm.md default: 1).
+    pub rows_per_trajectory: usize,
+}
+
+/// Errors building a batch from the buffer.
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    /// An id in the step batch is not in the buffer.
+    #[error(transparent)]
+    Buffer(#[from] onedemo_core::buffer::BufferError),
+    /// Rows are not grouped by trajectory, `rows_per_trajectory` at a time.
+    #[error("step batch rows are not {per} consecutive rows per trajectory")]
+    Layout {
+        /// The expected grouping.
+        per: usize,
+    },
+    /// Nothing to train on.
+    #[error("empty batch")]
+    Empty,
+}
+
+impl ImitationBatch {
+    /// Builds a batch from the buffer and a [`StepBatch`] whose rows come in
+    /// groups of `rows_per_trajectory` from the same trajectory (what
+    /// `TrajectoryBuffer::sample_steps` returns for ids repeated that often).
+    pub fn from_buffer(
+        buffer: &TrajectoryBuffer,
+        steps: &StepBatch,
+        rows_per_trajectory: usize,
+        last_k: Option<usize>,
+        device: &Device,
+    ) -> Result<Self, BatchError> {
+        let per = rows_per_trajectory.max(1);
+        if steps.trajectory.is_empty() {
+            return Err(BatchError::Empty);
+        }
+        if !steps.trajectory.len().is_multiple_of(per)
+            || steps
+                .trajectory
+                .chunks(per)
+                .any(|c| c.iter().any(|id| *id != c[0]))
+        {
+            return Err(BatchError::Layout { per });
+        }
+        let trajs = steps
+            .trajectory
+            .chunks(per)
+            .map(|c| {
+                buffer
+                    .get(c[0])
+                    .ok_or(onedemo_core::buffer::BufferError::UnknownId(c[0]))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let rows = steps.trajectory.len();
+        let (od, ad) = (trajs[0].obs_dim(), trajs[0].act_dim());
+        Ok(Self {
+            trajectories: pad_trajectories(&trajs, last_k, device),
+            obs: tensor2(&steps.obs, rows, od, device),
+            actions: tensor2(&steps.actions, rows, ad, device),
+            rows_per_trajectory: per,
+        })
+    }
+}
+
+/// Σ_dims (â − a)², averaged over the rows (algorithm.md).
+pub fn euclidean_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
+    (pred - target).powf_scalar(2.0).sum_dim(1).mean()
+}
+
+/// E and π trained jointly by the Euclidean BC loss, each with its own Adam.
+pub struct ImitationLearner<E: ContextEncoder> {
+    /// The trajectory encoder.
+    pub encoder: E,
+    /// π(s, z).
+    pub policy: ContextPolicy,
+    encoder_optim: ModuleOptimizer,
+    policy_optim: ModuleOptimizer,
+    config: ImitationConfig,
+}
+
+impl<E: ContextEncoder> ImitationLearner<E> {
+    /// Wraps freshly initialised networks (on an autodiff device).
+    pub fn new(encoder: E, policy: ContextPolicy, config: ImitationConfig) -> Self {
+        Self {
+            encoder,
+            policy,
+            encoder_optim: AdamConfig::new().init(),
+            policy_optim: AdamConfig::new().init(),
+            config,
+        }
+    }
+
+    /// The loss on a batch without updating anything.
+    pub fn loss(&self, batch: &ImitationBatch) -> Tensor<1> {
+        let ctx = self
+            .encoder
+            .context(&batch.trajectories, self.config.sample_z);
+        let [n, d] = ctx.z.dims();
+        // Row r belongs to trajectory r / rows_per_trajectory.
+        let z = ctx
+            .z
+            .unsqueeze_dim::<3>(1)
+            .repeat_dim(1, batch.rows_per_trajectory)
+            .reshape([n * batch.rows_per_trajectory, d]);
+        let pred = self.policy.forward(batch.obs.clone(), z);
+        let loss = euclidean_loss(pred, batch.actions.clone());
+        match ctx.aux_loss {
+            Some(aux) => loss + aux,
+            None => loss,
+        }
+    }
+
+    /// One gradient step of both networks; returns the loss before the step.
+    pub fn step(&mut self, batch: &ImitationBatch) -> f32 {
+        let loss = self.loss(batch);
+        let value = loss.clone().into_scalar::<f32>();
+        let mut grads = loss.backward();
+        let g_policy = GradientsParams::from_module(&mut grads, &self.policy);
+        let g_encoder = GradientsParams::from_module(&mut grads, &self.encoder);
+        self.policy = self
+            .policy_optim
+            .step(self.config.lr_policy, self.policy.clone(), g_policy);
+        self.encoder =
+            self.encoder_optim
+                .step(self.config.lr_encoder, self.encoder.clone(), g_encoder);
+        value
+    }
+
+    /// The optimizers' states (for checkpoints): (encoder, policy).
+    pub fn optimizers(&self) -> (&ModuleOptimizer, &ModuleOptimizer) {
+        (&self.encoder_optim, &self.policy_optim)
+    }
+
+    /// Replaces the optimizers' states (checkpoint restore).
+    pub fn set_optimizers(&mut self, encoder: ModuleOptimizer, policy: ModuleOptimizer) {
+        self.encoder_optim = encoder;
+        self.policy_optim = policy;
+    }
+}
+
+/// Supervised learning of the context-free π(s): the BC (1 demo) baseline
+/// (trained on one demo) and the no-encoder baseline (trained on B).
+pub struct BcLearner {
+    /// π(s).
+    pub policy: BcPolicy,
+    optim: ModuleOptimizer,
+    lr: f64,
+}
+
+impl BcLearner {
+    /// Wraps a freshly initialised policy with Adam at `lr`.
+    pub fn new(policy: BcPolicy, lr: f64) -> Self {
+        Self {
+            policy,
+            optim: AdamConfig::new().init(),
+            lr,
+        }
+    }
+
+    /// One step on rows (`obs` `[n, obs_dim]`, `actions` `[n, act_dim]`);
+    /// returns the loss before the step.
+    pub fn step(&mut self, obs: Tensor<2>, actions: Tensor<2>) -> f32 {
+        let loss = euclidean_loss(self.policy.forward(obs), actions);
+        let value = loss.clone().into_scalar::<f32>();
+        let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
+        self.policy = self.optim.step(self.lr, self.policy.clone(), grads);
+        value
+    }
+}
