@@ -123,6 +123,18 @@ impl GaussianEncoder {
         (weighted * var.clone(), var)
     }
 
+    /// Encodes core trajectories directly; with `last_k`, only each
+    /// trajectory's last k steps (paper App. Q8, `encode_last_k`).
+    pub fn encode_trajectories(
+        &self,
+        trajectories: &[&onedemo_core::trajectory::Trajectory],
+        last_k: Option<usize>,
+        device: &Device,
+    ) -> Posterior {
+        let batch = crate::convert::pad_trajectories(trajectories, last_k, device);
+        self.encode(batch.steps, batch.mask)
+    }
+
     /// The latent size d.
     pub fn latent(&self) -> usize {
         self.latent

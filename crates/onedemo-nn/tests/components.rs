@@ -154,6 +154,11 @@ fn encode_last_k_uses_only_the_last_steps() {
     );
     let post = enc.encode(p.steps, p.mask);
     assert!(values(post.var).iter().all(|v| v.is_finite()));
+    // The same through the convenience method, and different from all 8 steps.
+    let again = enc.encode_trajectories(&[&long], Some(3), &device);
+    assert_eq!(values(again.mean.clone()), values(post.mean));
+    let all = enc.encode_trajectories(&[&long], None, &device);
+    assert_ne!(values(all.mean), values(again.mean));
 }
 
 #[test]
