@@ -1,5 +1,16 @@
 //! # onedemo-sac
 //!
-//! The Soft Actor-Critic explorer of One-Demo. Not implemented yet: tracked
-//! by issue 4. The crate exists so the workspace has its final shape and
-//! dependency direction (sac → nn → core) from the start.
+//! Soft Actor-Critic (Haarnoja et al. 2018b: twin critics, target critics,
+//! automatic temperature toward −dim(A)) on burn's flex backend, built from
+//! `onedemo-nn` parts. It is One-Demo's explorer ρ and the paper's RL
+//! baseline. Defaults are the paper's Table 1 ([`SacConfig`]).
+
+pub mod config;
+pub mod networks;
+pub mod polyak;
+pub mod sac;
+pub mod trainer;
+
+pub use config::{SacConfig, Temperature};
+pub use sac::{Sac, UpdateStats};
+pub use trainer::{RlTrainer, SacPolicy};

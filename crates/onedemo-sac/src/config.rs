@@ -1,0 +1,65 @@
+//! SAC's settings: the paper's Table 1 by default.
+
+/// Every SAC setting, with the paper's Table 1 values as defaults.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SacConfig {
+    /// Adam learning rate of actor, critics and temperature (Table 1: 3e-4).
+    pub lr: f64,
+    /// Discount γ (Table 1: 0.995; the authors' code used 0.99).
+    pub gamma: f64,
+    /// Replay capacity in transitions (Table 1: 50 000).
+    pub buffer_capacity: usize,
+    /// Environment steps taken with uniform random actions before learning (Table 1: 200).
+    pub random_steps: usize,
+    /// Hidden layers of actor and critics (Table 1: 3).
+    pub layers: usize,
+    /// Hidden width (Table 1: 64).
+    pub hidden: usize,
+    /// Minibatch size (Table 1: 64).
+    pub batch_size: usize,
+    /// Polyak coefficient τ of the target critics (Table 1: 0.005).
+    pub tau: f64,
+    /// Gradient steps per environment step (Table 1: 1).
+    pub updates_per_step: usize,
+    /// How the temperature α is set.
+    pub temperature: Temperature,
+}
+
+/// The entropy temperature α.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum Temperature {
+    /// Learn log α toward a target entropy (Haarnoja et al. 2018b); `None`: −dim(A).
+    Auto {
+        /// Initial α.
+        initial: f64,
+        /// Target entropy; −dim(A) when absent.
+        target_entropy: Option<f64>,
+    },
+    /// A fixed α.
+    Fixed {
+        /// α.
+        alpha: f64,
+    },
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        Self {
+            lr: 3e-4,
+            gamma: 0.995,
+            buffer_capacity: 50_000,
+            random_steps: 200,
+            layers: 3,
+            hidden: 64,
+            batch_size: 64,
+            tau: 0.005,
+            updates_per_step: 1,
+            temperature: Temperature::Auto {
+                initial: 1.0,
+                target_entropy: None,
+            },
+        }
+    }
+}

@@ -1,0 +1,227 @@
+//! The SAC agent: acting, and one update split into the paper's steps.
+
+use crate::config::{SacConfig, Temperature};
+use crate::networks::{Actor, LogAlpha, TwinCritic};
+use crate::polyak::polyak_update;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::prelude::*;
+use onedemo_core::buffer::TransitionBatch;
+use onedemo_core::seed::{Rng, Seeds, standard_normal};
+use onedemo_nn::convert::{tensor2, values};
+
+/// What one update measured.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct UpdateStats {
+    /// ½ (MSE(Q1, y) + MSE(Q2, y)).
+    pub critic_loss: f32,
+    /// E[α log π(a|s) − min Q(s, a)].
+    pub actor_loss: f32,
+    /// −E[log α (log π + H̄)] (0 with a fixed α).
+    pub alpha_loss: f32,
+    /// α after the update.
+    pub alpha: f32,
+    /// −E[log π(a|s)]: the policy's entropy estimate.
+    pub entropy: f32,
+    /// E[Q1(s, a)] on the batch.
+    pub q_mean: f32,
+}
+
+/// A batch on the device.
+struct Batch {
+    obs: Tensor<2>,
+    actions: Tensor<2>,
+    rewards: Tensor<2>,
+    next_obs: Tensor<2>,
+    not_done: Tensor<2>,
+}
+
+/// Soft Actor-Critic with twin critics, target critics and automatic
+/// temperature (Haarnoja et al. 2018b).
+pub struct Sac {
+    actor: Actor,
+    critic: TwinCritic,
+    target: TwinCritic,
+    log_alpha: LogAlpha,
+    actor_optim: ModuleOptimizer,
+    critic_optim: ModuleOptimizer,
+    alpha_optim: ModuleOptimizer,
+    config: SacConfig,
+    target_entropy: f64,
+    obs_dim: usize,
+    act_dim: usize,
+    device: Device,
+    /// Exploration and update noise come from this host generator (not burn's
+    /// device RNG), so a run's randomness is one checkpointable stream.
+    rng: Rng,
+    updates: u64,
+}
+
+impl Sac {
+    /// A fresh agent; network initialisation and noise draw from named
+    /// streams of `seeds`.
+    pub fn new(obs_dim: usize, act_dim: usize, config: SacConfig, seeds: &Seeds) -> Self {
+        let device = Device::flex().autodiff();
+        device.seed(seeds.seed("sac-init"));
+        let (h, l) = (config.hidden, config.layers);
+        let critic = TwinCritic::new(obs_dim, act_dim, h, l, &device);
+        let (initial, target_entropy) = match config.temperature {
+            Temperature::Auto {
+                initial,
+                target_entropy,
+            } => (initial, target_entropy.unwrap_or(-(act_dim as f64))),
+            Temperature::Fixed { alpha } => (alpha, -(act_dim as f64)),
+        };
+        Self {
+            actor: Actor::new(obs_dim, act_dim, h, l, &device),
+            target: critic.clone(),
+            critic,
+            log_alpha: LogAlpha::new(initial, &device),
+            actor_optim: AdamConfig::new().init(),
+            critic_optim: AdamConfig::new().init(),
+            alpha_optim: AdamConfig::new().init(),
+            config,
+            target_entropy,
+            obs_dim,
+            act_dim,
+            device,
+            rng: seeds.rng("sac-noise"),
+            updates: 0,
+        }
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &SacConfig {
+        &self.config
+    }
+
+    /// Number of updates so far.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// α now.
+    pub fn alpha(&self) -> f64 {
+        self.log_alpha.alpha()
+    }
+
+    fn noise(&mut self, rows: usize) -> Tensor<2> {
+        let n: Vec<f32> = (0..rows * self.act_dim)
+            .map(|_| standard_normal(&mut self.rng) as f32)
+            .collect();
+        tensor2(&n, rows, self.act_dim, &self.device)
+    }
+
+    /// The action for one observation: a sample of π(·|s) for exploration,
+    /// or tanh(μ) for evaluation.
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
+        let s = tensor2(obs, 1, self.obs_dim, &self.device);
+        let a = if deterministic {
+            self.actor.deterministic(s)
+        } else {
+            let noise = self.noise(1);
+            self.actor.sample(s, noise).action
+        };
+        values(a.detach())
+    }
+
+    fn to_device(&self, b: &TransitionBatch) -> Batch {
+        let n = b.rewards.len();
+        let not_done: Vec<f32> = b.terminated.iter().map(|d| 1.0 - d).collect();
+        Batch {
+            obs: tensor2(&b.obs, n, self.obs_dim, &self.device),
+            actions: tensor2(&b.actions, n, self.act_dim, &self.device),
+            rewards: tensor2(&b.rewards, n, 1, &self.device),
+            next_obs: tensor2(&b.next_obs, n, self.obs_dim, &self.device),
+            not_done: tensor2(&not_done, n, 1, &self.device),
+        }
+    }
+
+    /// One SAC update on a replay batch, in Stable-Baselines3's order:
+    /// temperature, critics, actor, then the Polyak step of the targets.
+    pub fn update(&mut self, batch: &TransitionBatch) -> UpdateStats {
+        let b = self.to_device(batch);
+        let n = batch.rewards.len();
+        let eps_pi = self.noise(n);
+        let eps_next = self.noise(n);
+        let (alpha_loss, entropy) = self.update_temperature(&b, eps_pi.clone());
+        let (critic_loss, q_mean) = self.update_critics(&b, eps_next);
+        let actor_loss = self.update_actor(&b, eps_pi);
+        self.target = polyak_update(self.target.clone(), &self.critic, self.config.tau);
+        self.updates += 1;
+        UpdateStats {
+            critic_loss,
+            actor_loss,
+            alpha_loss,
+            alpha: self.alpha() as f32,
+            entropy,
+            q_mean,
+        }
+    }
+
+    /// J(α) = E[−log α · (log π(a|s) + H̄)], H̄ = −dim(A) (Haarnoja et al.
+    /// 2018b, Eq. 18). Returns (loss, entropy estimate).
+    fn update_temperature(&mut self, b: &Batch, noise: Tensor<2>) -> (f32, f32) {
+        let log_prob = self.actor.sample(b.obs.clone(), noise).log_prob.detach();
+        let entropy = -log_prob.clone().mean().into_scalar::<f32>();
+        if matches!(self.config.temperature, Temperature::Fixed { .. }) {
+            return (0.0, entropy);
+        }
+        let target = log_prob.add_scalar(self.target_entropy).reshape([-1]);
+        let loss = (self.log_alpha.log_alpha() * target).mean().neg();
+        let value = loss.clone().into_scalar::<f32>();
+        let grads = GradientsParams::from_grads(loss.backward(), &self.log_alpha);
+        self.log_alpha = self
+            .alpha_optim
+            .step(self.config.lr, self.log_alpha.clone(), grads);
+        (value, entropy)
+    }
+
+    /// J(Q) = ½ Σ_i E[(Q_i(s, a) − y)²], y = r + γ (1 − terminated)
+    /// (min_i Q'_i(s', a') − α log π(a'|s')), a' ~ π(·|s') (Eq. 5). Only
+    /// `terminated` stops bootstrapping; truncated transitions bootstrap.
+    fn update_critics(&mut self, b: &Batch, noise: Tensor<2>) -> (f32, f32) {
+        let alpha = self.alpha();
+        let next = self.actor.sample(b.next_obs.clone(), noise);
+        let q_next = self.target.min_q(b.next_obs.clone(), next.action.detach());
+        let soft = q_next - next.log_prob.mul_scalar(alpha);
+        let y =
+            (b.rewards.clone() + b.not_done.clone() * soft.mul_scalar(self.config.gamma)).detach();
+        let (q1, q2) = self.critic.forward(b.obs.clone(), b.actions.clone());
+        let q_mean = q1.clone().mean().into_scalar::<f32>();
+        let loss = ((q1 - y.clone()).powf_scalar(2.0).mean() + (q2 - y).powf_scalar(2.0).mean())
+            .mul_scalar(0.5);
+        let value = loss.clone().into_scalar::<f32>();
+        let mut grads = loss.backward();
+        let grads = GradientsParams::from_module(&mut grads, &self.critic);
+        self.critic = self
+            .critic_optim
+            .step(self.config.lr, self.critic.clone(), grads);
+        (value, q_mean)
+    }
+
+    /// J(π) = E[α log π(ã|s) − min_i Q_i(s, ã)], ã = tanh(μ + σ ε) (Eq. 7,
+    /// reparameterised). Only the actor's parameters are stepped.
+    fn update_actor(&mut self, b: &Batch, noise: Tensor<2>) -> f32 {
+        let alpha = self.alpha();
+        let sample = self.actor.sample(b.obs.clone(), noise);
+        let q = self.critic.min_q(b.obs.clone(), sample.action);
+        let loss = (sample.log_prob.mul_scalar(alpha) - q).mean();
+        let value = loss.clone().into_scalar::<f32>();
+        let mut grads = loss.backward();
+        let grads = GradientsParams::from_module(&mut grads, &self.actor);
+        self.actor = self
+            .actor_optim
+            .step(self.config.lr, self.actor.clone(), grads);
+        value
+    }
+
+    /// Q1(s, a) for rows of observations and actions (diagnostics, tests).
+    pub fn q_values(&self, obs: &[f32], actions: &[f32]) -> Vec<f32> {
+        let n = obs.len() / self.obs_dim;
+        let (q1, _) = self.critic.forward(
+            tensor2(obs, n, self.obs_dim, &self.device),
+            tensor2(actions, n, self.act_dim, &self.device),
+        );
+        values(q1.detach())
+    }
+}

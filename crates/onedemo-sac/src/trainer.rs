@@ -1,0 +1,167 @@
+//! SAC on an env's true reward: the paper's RL baseline, and how experts
+//! without a script (Hopper) are trained.
+//!
+//! Collection and training alternate per episode: an episode of T steps is
+//! collected (uniform random actions for the first `random_steps` env
+//! steps), pushed into the replay buffer, then `T × updates_per_step`
+//! updates are made — one gradient step per environment step (Table 1),
+//! scheduled at episode ends so the buffer holds whole trajectories whose
+//! rewards can be relabelled (algorithm.md).
+
+use crate::sac::{Sac, UpdateStats};
+use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
+use onedemo_core::env::Env;
+use onedemo_core::policy::{Policy, RandomPolicy};
+use onedemo_core::rollout::{RolloutError, rollout};
+use onedemo_core::seed::{Rng, Seeds};
+use onedemo_core::task::Task;
+
+/// Errors of a training run.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The env rejected a reset or an action.
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    /// The replay buffer rejected a trajectory.
+    #[error(transparent)]
+    Buffer(#[from] BufferError),
+}
+
+/// SAC as a [`Policy`]: stochastic or deterministic.
+pub struct SacPolicy<'a> {
+    /// The agent.
+    pub sac: &'a mut Sac,
+    /// Use tanh(μ) (evaluation) instead of sampling.
+    pub deterministic: bool,
+}
+
+impl Policy for SacPolicy<'_> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        action.copy_from_slice(&self.sac.act(obs, self.deterministic));
+    }
+}
+
+/// Uniform random actions for the first `remaining` steps, then SAC.
+struct WarmupPolicy<'a> {
+    sac: &'a mut Sac,
+    random: &'a mut RandomPolicy,
+    remaining: usize,
+}
+
+impl Policy for WarmupPolicy<'_> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        if self.remaining > 0 {
+            self.remaining -= 1;
+            self.random.act(obs, action);
+        } else {
+            action.copy_from_slice(&self.sac.act(obs, false));
+        }
+    }
+}
+
+/// Progress after an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeReport {
+    /// Environment steps so far.
+    pub env_steps: usize,
+    /// Episodes so far.
+    pub episodes: usize,
+    /// The episode's return under the true reward.
+    pub episode_return: f64,
+    /// The last update's statistics (None before learning starts).
+    pub last_update: Option<UpdateStats>,
+}
+
+/// The RL loop on one env.
+pub struct RlTrainer {
+    /// The agent.
+    pub sac: Sac,
+    buffer: TrajectoryBuffer,
+    random: RandomPolicy,
+    batch_rng: Rng,
+    seeds: Seeds,
+    env_steps: usize,
+    episodes: usize,
+}
+
+impl RlTrainer {
+    /// A trainer for `env` with `sac`'s config; all randomness from `seeds`.
+    pub fn new(sac: Sac, seeds: Seeds) -> Self {
+        let capacity = sac.config().buffer_capacity;
+        Self {
+            sac,
+            buffer: TrajectoryBuffer::new(capacity),
+            random: RandomPolicy::new(seeds.rng("random-actions")),
+            batch_rng: seeds.rng("replay"),
+            seeds,
+            env_steps: 0,
+            episodes: 0,
+        }
+    }
+
+    /// Environment steps so far.
+    pub fn env_steps(&self) -> usize {
+        self.env_steps
+    }
+
+    /// The training env's reset seed for episode `i` (its own stream).
+    pub fn episode_seed(&self, i: usize) -> u64 {
+        self.seeds.child("train-episodes").seed(&i.to_string())
+    }
+
+    /// Collects one episode, stores it, and runs its updates.
+    pub fn episode(&mut self, env: &mut dyn Env) -> Result<EpisodeReport, TrainError> {
+        let remaining = self
+            .sac
+            .config()
+            .random_steps
+            .saturating_sub(self.env_steps);
+        let seed = self.episode_seed(self.episodes);
+        let mut policy = WarmupPolicy {
+            sac: &mut self.sac,
+            random: &mut self.random,
+            remaining,
+        };
+        let ep = rollout(env, &mut policy, seed, None)?;
+        let len = ep.trajectory.len();
+        let episode_return = ep.trajectory.rewards().iter().map(|r| f64::from(*r)).sum();
+        self.buffer.push(ep.trajectory)?;
+        self.env_steps += len;
+        self.episodes += 1;
+        let mut last_update = None;
+        let batch_size = self.sac.config().batch_size;
+        if self.env_steps >= self.sac.config().random_steps
+            && self.buffer.transitions() >= batch_size
+        {
+            for _ in 0..len * self.sac.config().updates_per_step {
+                let batch = self
+                    .buffer
+                    .sample_transitions(batch_size, &mut self.batch_rng)?;
+                last_update = Some(self.sac.update(&batch));
+            }
+        }
+        Ok(EpisodeReport {
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            episode_return,
+            last_update,
+        })
+    }
+
+    /// Mean deterministic score (the env's metric) over `episodes` episodes
+    /// reset with `seeds` (keep them apart from training seeds).
+    pub fn evaluate(&mut self, env: &mut dyn Env, seeds: &[u64]) -> Result<f64, TrainError> {
+        let metric = env.spec().metric;
+        let mut total = 0.0;
+        for &seed in seeds {
+            let mut policy = SacPolicy {
+                sac: &mut self.sac,
+                deterministic: true,
+            };
+            total += rollout(env, &mut policy, seed, None::<Task>)?
+                .trajectory
+                .score(metric);
+        }
+        Ok(total / seeds.len().max(1) as f64)
+    }
+}

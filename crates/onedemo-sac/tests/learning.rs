@@ -1,0 +1,110 @@
+//! SAC validated by learning (thresholds, not "it ran").
+
+use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::prelude::*;
+use onedemo_sac::{RlTrainer, Sac, SacConfig, Temperature};
+
+/// Evaluation seeds, apart from the training streams and the demos (≥ 1000).
+fn eval_seeds() -> Vec<u64> {
+    (500..510).collect()
+}
+
+#[test]
+fn pendulum_reaches_minus_250_within_20k_steps() {
+    let mut env = onedemo_envs::make("pendulum", None).expect("env");
+    let spec = env.spec().clone();
+    let seeds = Seeds::new(0);
+    let sac = Sac::new(
+        spec.obs_dim,
+        spec.act_dim,
+        SacConfig {
+            gamma: 0.99,
+            ..SacConfig::default()
+        },
+        &seeds,
+    );
+    let mut trainer = RlTrainer::new(sac, seeds);
+    let mut best = f64::NEG_INFINITY;
+    while trainer.env_steps() < 20_000 {
+        trainer.episode(env.as_mut()).expect("episode");
+        if trainer.env_steps() >= 8_000 && trainer.env_steps().is_multiple_of(2_000) {
+            let score = trainer.evaluate(env.as_mut(), &eval_seeds()).expect("eval");
+            eprintln!(
+                "{} steps: mean deterministic return {score:.1}",
+                trainer.env_steps()
+            );
+            best = best.max(score);
+            if best >= -200.0 {
+                break;
+            }
+        }
+    }
+    assert!(best >= -250.0, "best evaluation return {best}");
+}
+
+/// Trains SAC's critic on 20 terminated 10-step trajectories whose only
+/// reward, `terminal_reward`, sits on the last transition; returns the mean
+/// Q1 at the terminal (s, a) and whether a sampled batch ever held it.
+fn critic_after_training(terminal_reward: f32) -> (f32, bool) {
+    let mut buffer = TrajectoryBuffer::new(10_000);
+    let mut rng = Seeds::new(3).rng("data");
+    for _ in 0..20 {
+        let t = 10;
+        let tr = Trajectory::new(TrajectoryParts {
+            obs_dim: 2,
+            act_dim: 1,
+            observations: (0..(t + 1) * 2)
+                .map(|_| onedemo_core::seed::uniform(&mut rng, -1.0, 1.0) as f32)
+                .collect(),
+            actions: (0..t)
+                .map(|_| onedemo_core::seed::uniform(&mut rng, -1.0, 1.0) as f32)
+                .collect(),
+            rewards: vec![0.0; t],
+            terminated: true,
+            truncated: false,
+            task: Task::Empty,
+        })
+        .expect("valid");
+        let id = buffer.push(tr).expect("push");
+        buffer
+            .set_terminal_reward(id, terminal_reward)
+            .expect("relabel");
+    }
+    let seeds = Seeds::new(1);
+    // A negligible fixed α isolates the reward path from the entropy bonus.
+    let config = SacConfig {
+        lr: 1e-3,
+        temperature: Temperature::Fixed { alpha: 1e-6 },
+        ..SacConfig::default()
+    };
+    let mut sac = Sac::new(2, 1, config, &seeds);
+    let mut batch_rng = seeds.rng("replay");
+    let mut saw_reward = false;
+    for _ in 0..1000 {
+        let batch = buffer
+            .sample_transitions(64, &mut batch_rng)
+            .expect("batch");
+        saw_reward |= terminal_reward != 0.0 && batch.rewards.contains(&terminal_reward);
+        sac.update(&batch);
+    }
+    let mut obs = vec![];
+    let mut act = vec![];
+    for (_, tr) in buffer.iter() {
+        obs.extend_from_slice(tr.obs(tr.len() - 1));
+        act.extend_from_slice(tr.action(tr.len() - 1));
+    }
+    let q = sac.q_values(&obs, &act);
+    (q.iter().sum::<f32>() / q.len() as f32, saw_reward)
+}
+
+#[test]
+fn a_reward_only_on_the_last_transition_reaches_the_critic() {
+    // Regression test for reference-code.md item 1: the authors' code dropped
+    // the terminal transition, so SAC saw only zeros.
+    let (q_with, saw) = critic_after_training(10.0);
+    let (q_without, _) = critic_after_training(0.0);
+    eprintln!("Q at terminal steps: {q_with:.2} with the reward, {q_without:.2} without");
+    assert!(saw, "the terminal reward never reached a sampled batch");
+    assert!(q_with > 5.0, "critic ignores the terminal reward: {q_with}");
+    assert!(q_without.abs() < 1.0, "{q_without}");
+}
