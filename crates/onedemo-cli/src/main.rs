@@ -24,6 +24,8 @@ enum Command {
     Demo(cmd::demo::Args),
     /// Roll out the random or the expert policy and print the metric's statistics.
     Rollout(cmd::rollout::Args),
+    /// Train SAC on an env's true reward (the RL baseline), with evaluation, checkpoints and resume.
+    Rl(cmd::rl::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Envs(a) => cmd::envs::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::Rollout(a) => cmd::rollout::run(a),
+        Command::Rl(a) => cmd::rl::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -84,3 +84,58 @@ fn errors_are_one_line_with_a_failing_status() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn rl_runs_and_resumes_exactly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |n: &str| dir.path().join(n).to_str().expect("utf8").to_string();
+    let (straight, split) = (path("straight"), path("split"));
+    let common = [
+        "--env",
+        "pendulum",
+        "--seed",
+        "3",
+        "--eval-every",
+        "400",
+        "--eval-episodes",
+        "2",
+    ];
+    let run = |out: &str, steps: &str, resume: bool| {
+        let mut args = vec!["rl", "--out", out, "--steps", steps];
+        if resume {
+            args.push("--resume");
+        } else {
+            args.extend(common);
+        }
+        let (ok, stdout, err) = onedemo(&args);
+        assert!(ok, "{err}");
+        stdout
+    };
+    let out = run(&straight, "1200", false);
+    assert!(out.contains("final evaluation return"), "{out}");
+    run(&split, "800", false);
+    run(&split, "1200", true);
+    let read = |d: &str| {
+        std::fs::read_to_string(std::path::Path::new(d).join("metrics.jsonl")).expect("metrics")
+    };
+    let scores = |text: String| -> Vec<String> {
+        text.lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).expect("json");
+                format!(
+                    "{} {} {}",
+                    v["env_steps"], v["eval_score"], v["critic_loss"]
+                )
+            })
+            .collect()
+    };
+    let (a, b) = (scores(read(&straight)), scores(read(&split)));
+    assert_eq!(a.len(), 3, "{a:?}");
+    assert_eq!(a, b, "resumed run differs from the uninterrupted one");
+    let csv =
+        std::fs::read_to_string(std::path::Path::new(&straight).join("metrics.csv")).expect("csv");
+    assert!(csv.starts_with("env_steps,episodes,wall_s,eval_score"));
+    // Starting a new run over an existing one is refused with one line.
+    let (ok, _, err) = onedemo(&["rl", "--env", "pendulum", "--out", &straight]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+}

@@ -1,7 +1,7 @@
 //! The trajectory buffer B of Algorithm 1: FIFO, capacity in transitions.
 
 use crate::seed::Rng;
-use crate::trajectory::{Trajectory, TrajectoryError};
+use crate::trajectory::{Trajectory, TrajectoryError, TrajectoryParts};
 use rand::Rng as _;
 use std::collections::VecDeque;
 
@@ -70,6 +70,14 @@ pub struct TransitionBatch {
     pub terminated: Vec<f32>,
 }
 
+/// A buffer's complete state, for checkpoints (serde).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BufferSnapshot {
+    capacity: usize,
+    next_id: u64,
+    items: Vec<(u64, TrajectoryParts)>,
+}
+
 /// FIFO buffer of whole trajectories, bounded by a number of transitions.
 #[derive(Debug, Clone)]
 pub struct TrajectoryBuffer {
@@ -120,6 +128,31 @@ impl TrajectoryBuffer {
         self.transitions += tr.len();
         self.items.push_back((id, tr));
         Ok(id)
+    }
+
+    /// The whole state (trajectories, ids, capacity) for a checkpoint.
+    pub fn snapshot(&self) -> BufferSnapshot {
+        BufferSnapshot {
+            capacity: self.capacity,
+            next_id: self.next_id,
+            items: self
+                .items
+                .iter()
+                .map(|(id, t)| (id.0, t.clone().into_parts()))
+                .collect(),
+        }
+    }
+
+    /// Rebuilds a buffer from [`Self::snapshot`], validating every trajectory.
+    pub fn restore(s: BufferSnapshot) -> Result<Self, BufferError> {
+        let mut b = Self::new(s.capacity);
+        for (id, parts) in s.items {
+            let tr = Trajectory::new(parts)?;
+            b.next_id = id;
+            b.push(tr)?;
+        }
+        b.next_id = b.next_id.max(s.next_id);
+        Ok(b)
     }
 
     /// Number of trajectories held.
@@ -264,6 +297,26 @@ mod tests {
     use super::*;
     use crate::seed::Seeds;
     use crate::trajectory::tests::toy;
+
+    #[test]
+    fn snapshot_round_trip_keeps_ids_and_order() {
+        let mut b = TrajectoryBuffer::new(10);
+        b.push(toy(4, 2, 1)).expect("push");
+        let keep = b.push(toy(4, 2, 1)).expect("push");
+        b.push(toy(3, 2, 1)).expect("push");
+        b.set_terminal_reward(keep, 5.0).expect("relabel");
+        let json = serde_json::to_string(&b.snapshot()).expect("serialise");
+        let r = TrajectoryBuffer::restore(serde_json::from_str(&json).expect("parse"))
+            .expect("restore");
+        assert_eq!(r.snapshot(), b.snapshot());
+        assert_eq!(r.get(keep), b.get(keep));
+        let mut b2 = b.clone();
+        let mut r2 = r;
+        assert_eq!(
+            b2.push(toy(2, 2, 1)).expect("push"),
+            r2.push(toy(2, 2, 1)).expect("push")
+        );
+    }
 
     #[test]
     fn fifo_eviction_by_transitions() {

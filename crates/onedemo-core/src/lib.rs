@@ -53,7 +53,9 @@ pub mod trajectory;
 
 /// The names most users need, in one import.
 pub mod prelude {
-    pub use crate::buffer::{StepBatch, TrajectoryBuffer, TrajectoryId, TransitionBatch};
+    pub use crate::buffer::{
+        BufferSnapshot, StepBatch, TrajectoryBuffer, TrajectoryId, TransitionBatch,
+    };
     pub use crate::demo::{DemoError, DemoMeta, Demonstration, load_demo_dir};
     pub use crate::diversity::{
         RewardNormalisation, euclidean_diversity, kl_diversity, normalise_rewards,

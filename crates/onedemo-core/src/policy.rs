@@ -29,6 +29,11 @@ impl RandomPolicy {
     pub fn new(rng: Rng) -> Self {
         Self { rng }
     }
+
+    /// The generator's current state (for checkpoints).
+    pub fn rng(&self) -> &Rng {
+        &self.rng
+    }
 }
 
 impl Policy for RandomPolicy {

@@ -62,7 +62,7 @@ pub struct Trajectory {
 }
 
 /// The arrays of a trajectory before validation.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TrajectoryParts {
     /// Observation size.
     pub obs_dim: usize,

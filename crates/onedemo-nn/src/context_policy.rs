@@ -100,7 +100,7 @@ impl ContextPolicyConfig {
                 p.film_out = Some(LinearConfig::new(h, self.act_dim).init(device));
             }
         }
-        p
+        crate::init::materialized(p)
     }
 }
 

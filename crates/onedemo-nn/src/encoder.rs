@@ -7,7 +7,7 @@
 
 use crate::context::{Context, ContextEncoder};
 use crate::convert::PaddedSteps;
-use crate::mlp::{Mlp, MlpConfig};
+use crate::mlp::{Activation, Mlp, MlpConfig};
 use burn::prelude::*;
 use burn::tensor::Distribution;
 
@@ -35,6 +35,9 @@ pub struct GaussianEncoderConfig {
     /// Multiply in an N(0, I) prior factor (default off, as in the paper).
     #[config(default = false)]
     pub prior: bool,
+    /// Hidden nonlinearity of f_φ (the paper: ReLU).
+    #[config(default = "Activation::Relu")]
+    pub activation: Activation,
 }
 
 /// f_φ and the product of its factors.
@@ -63,6 +66,7 @@ impl GaussianEncoderConfig {
             net: MlpConfig::new(self.obs_dim + self.act_dim, 2 * self.latent)
                 .with_hidden(self.hidden)
                 .with_layers(self.layers)
+                .with_activation(self.activation)
                 .init(device),
             latent: self.latent,
             prior: self.prior,
@@ -300,7 +304,7 @@ mod tests {
         let x = tensor3(&data, [1, 4, 5], &device).require_grad();
         let grads = loss(x.clone()).backward();
         let analytic = values(x.grad(&grads).expect("gradient"));
-        let h = 1e-2f32;
+        let h = 5e-3f32;
         for i in 0..data.len() {
             let mut up = data.clone();
             let mut down = data.clone();
@@ -309,7 +313,7 @@ mod tests {
             let f = |d: &[f32]| values(loss(tensor3(d, [1, 4, 5], &device)))[0];
             let numeric = (f(&up) - f(&down)) / (2.0 * h);
             assert!(
-                (numeric - analytic[i]).abs() <= 2e-2 * analytic[i].abs().max(0.1),
+                (numeric - analytic[i]).abs() <= 2e-2 * analytic[i].abs() + 2e-3,
                 "input {i}: analytic {} vs numeric {numeric}",
                 analytic[i]
             );

@@ -38,10 +38,10 @@ pub struct SquashedSample {
 impl TanhGaussianHeadConfig {
     /// Builds the head.
     pub fn init(&self, device: &Device) -> TanhGaussianHead {
-        TanhGaussianHead {
+        crate::init::materialized(TanhGaussianHead {
             mean: LinearConfig::new(self.input, self.act_dim).init(device),
             log_std: LinearConfig::new(self.input, self.act_dim).init(device),
-        }
+        })
     }
 }
 

@@ -32,11 +32,11 @@ pub struct GruEncoder {
 impl GruEncoderConfig {
     /// Builds the encoder.
     pub fn init(&self, device: &Device) -> GruEncoder {
-        GruEncoder {
+        crate::init::materialized(GruEncoder {
             gru: GruConfig::new(self.input, self.hidden, true).init(device),
             out: LinearConfig::new(self.hidden, self.latent).init(device),
             latent: self.latent,
-        }
+        })
     }
 }
 

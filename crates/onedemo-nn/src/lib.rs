@@ -70,6 +70,7 @@ pub mod gaussian_head;
 pub mod gru_encoder;
 pub mod icm;
 pub mod imitation;
+pub mod init;
 pub mod last_obs_encoder;
 pub mod mlp;
 pub mod vae_encoder;

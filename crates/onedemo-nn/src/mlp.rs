@@ -48,11 +48,11 @@ impl MlpConfig {
             hidden.push(LinearConfig::new(width, self.hidden).init(device));
             width = self.hidden;
         }
-        Mlp {
+        crate::init::materialized(Mlp {
             hidden,
             output: LinearConfig::new(width, self.output).init(device),
             activation: self.activation,
-        }
+        })
     }
 }
 

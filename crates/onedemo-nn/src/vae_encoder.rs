@@ -40,7 +40,7 @@ pub struct VaeEncoder {
 impl VaeEncoderConfig {
     /// Builds the encoder.
     pub fn init(&self, device: &Device) -> VaeEncoder {
-        VaeEncoder {
+        crate::init::materialized(VaeEncoder {
             step_net: MlpConfig::new(self.input, self.hidden)
                 .with_hidden(self.hidden)
                 .with_layers(2)
@@ -49,7 +49,7 @@ impl VaeEncoderConfig {
             log_var: LinearConfig::new(self.hidden, self.latent).init(device),
             latent: self.latent,
             beta: self.beta,
-        }
+        })
     }
 }
 

@@ -5,6 +5,7 @@
 //! `onedemo-nn` parts. It is One-Demo's explorer ρ and the paper's RL
 //! baseline. Defaults are the paper's Table 1 ([`SacConfig`]).
 
+pub mod checkpoint;
 pub mod config;
 pub mod networks;
 pub mod polyak;

@@ -8,6 +8,7 @@ use burn::prelude::*;
 use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::seed::{Rng, Seeds, standard_normal};
 use onedemo_nn::convert::{tensor2, values};
+use onedemo_nn::init::seeded;
 
 /// What one update measured.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -24,6 +25,16 @@ pub struct UpdateStats {
     pub entropy: f32,
     /// E[Q1(s, a)] on the batch.
     pub q_mean: f32,
+}
+
+/// The scalar part of a SAC checkpoint.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SacState {
+    config: SacConfig,
+    obs_dim: usize,
+    act_dim: usize,
+    rng: Rng,
+    updates: u64,
 }
 
 /// A batch on the device.
@@ -61,9 +72,12 @@ impl Sac {
     /// streams of `seeds`.
     pub fn new(obs_dim: usize, act_dim: usize, config: SacConfig, seeds: &Seeds) -> Self {
         let device = Device::flex().autodiff();
-        device.seed(seeds.seed("sac-init"));
+        // Weights come from the run's own "sac-init" stream, not burn's
+        // process-wide generator (see onedemo_nn::init::seeded).
+        let mut init = seeds.rng("sac-init");
         let (h, l) = (config.hidden, config.layers);
-        let critic = TwinCritic::new(obs_dim, act_dim, h, l, &device);
+        let actor = seeded(Actor::new(obs_dim, act_dim, h, l, &device), &mut init);
+        let critic = seeded(TwinCritic::new(obs_dim, act_dim, h, l, &device), &mut init);
         let (initial, target_entropy) = match config.temperature {
             Temperature::Auto {
                 initial,
@@ -72,7 +86,7 @@ impl Sac {
             Temperature::Fixed { alpha } => (alpha, -(act_dim as f64)),
         };
         Self {
-            actor: Actor::new(obs_dim, act_dim, h, l, &device),
+            actor,
             target: critic.clone(),
             critic,
             log_alpha: LogAlpha::new(initial, &device),
@@ -213,6 +227,46 @@ impl Sac {
             .actor_optim
             .step(self.config.lr, self.actor.clone(), grads);
         value
+    }
+
+    /// Writes every network, target and optimizer (burnpack) and the scalar
+    /// state (JSON) into `dir`, each file atomically.
+    pub fn save(&self, dir: &std::path::Path) -> Result<(), crate::checkpoint::CheckpointError> {
+        use onedemo_nn::checkpoint::{save_module, save_optimizer};
+        std::fs::create_dir_all(dir).map_err(|e| crate::checkpoint::io_err(dir, e))?;
+        save_module(&self.actor, &dir.join("actor.bpk"))?;
+        save_module(&self.critic, &dir.join("critic.bpk"))?;
+        save_module(&self.target, &dir.join("target.bpk"))?;
+        save_module(&self.log_alpha, &dir.join("log_alpha.bpk"))?;
+        save_optimizer(&self.actor_optim, &dir.join("actor_optim.bpk"))?;
+        save_optimizer(&self.critic_optim, &dir.join("critic_optim.bpk"))?;
+        save_optimizer(&self.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+        let state = SacState {
+            config: self.config.clone(),
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            rng: self.rng.clone(),
+            updates: self.updates,
+        };
+        crate::checkpoint::write_json(&dir.join("sac.json"), &state)
+    }
+
+    /// Restores an agent written by [`Sac::save`]; it continues exactly as
+    /// the saved one would have.
+    pub fn load(dir: &std::path::Path) -> Result<Self, crate::checkpoint::CheckpointError> {
+        use onedemo_nn::checkpoint::{load_module, load_optimizer};
+        let state: SacState = crate::checkpoint::read_json(&dir.join("sac.json"))?;
+        let mut sac = Sac::new(state.obs_dim, state.act_dim, state.config, &Seeds::new(0));
+        sac.actor = load_module(sac.actor, &dir.join("actor.bpk"))?;
+        sac.critic = load_module(sac.critic, &dir.join("critic.bpk"))?;
+        sac.target = load_module(sac.target, &dir.join("target.bpk"))?;
+        sac.log_alpha = load_module(sac.log_alpha, &dir.join("log_alpha.bpk"))?;
+        sac.actor_optim = load_optimizer(sac.actor_optim, &dir.join("actor_optim.bpk"))?;
+        sac.critic_optim = load_optimizer(sac.critic_optim, &dir.join("critic_optim.bpk"))?;
+        sac.alpha_optim = load_optimizer(sac.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+        sac.rng = state.rng;
+        sac.updates = state.updates;
+        Ok(sac)
     }
 
     /// Q1(s, a) for rows of observations and actions (diagnostics, tests).

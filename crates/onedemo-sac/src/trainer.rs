@@ -8,6 +8,7 @@
 //! scheduled at episode ends so the buffer holds whole trajectories whose
 //! rewards can be relabelled (algorithm.md).
 
+use crate::checkpoint::{CheckpointError, io_err, read_json, write_json};
 use crate::sac::{Sac, UpdateStats};
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
 use onedemo_core::env::Env;
@@ -82,6 +83,18 @@ pub struct RlTrainer {
     seeds: Seeds,
     env_steps: usize,
     episodes: usize,
+    task: Option<Task>,
+}
+
+/// The trainer's scalar state in a checkpoint.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct TrainerState {
+    random_rng: Rng,
+    batch_rng: Rng,
+    seeds: Seeds,
+    env_steps: usize,
+    episodes: usize,
+    task: Option<Task>,
 }
 
 impl RlTrainer {
@@ -96,7 +109,75 @@ impl RlTrainer {
             seeds,
             env_steps: 0,
             episodes: 0,
+            task: None,
         }
+    }
+
+    /// Trains and evaluates on one fixed task (e.g. one goal of
+    /// point-multi-goal, whose goal index the observation does not show).
+    pub fn with_task(mut self, task: Option<Task>) -> Self {
+        self.task = task;
+        self
+    }
+
+    /// Episodes so far.
+    pub fn episodes(&self) -> usize {
+        self.episodes
+    }
+
+    /// Saves the whole training state (agent, optimizers, replay buffer,
+    /// generators, counters) into `dir`. Between episodes, so a resumed run
+    /// continues exactly as if uninterrupted. The previous checkpoint in
+    /// `dir` stays intact until the new one is complete.
+    pub fn save(&self, dir: &std::path::Path) -> Result<(), CheckpointError> {
+        let parent = dir.parent().unwrap_or(std::path::Path::new("."));
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = parent.join(format!(".{name}.partial"));
+        let _ = std::fs::remove_dir_all(&tmp);
+        self.sac.save(&tmp.join("sac"))?;
+        write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
+        let state = TrainerState {
+            random_rng: self.random.rng().clone(),
+            batch_rng: self.batch_rng.clone(),
+            seeds: self.seeds,
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            task: self.task,
+        };
+        write_json(&tmp.join("trainer.json"), &state)?;
+        // Swap directories: old → .old, new → dir, then drop .old.
+        let old = parent.join(format!(".{name}.old"));
+        let _ = std::fs::remove_dir_all(&old);
+        if dir.exists() {
+            std::fs::rename(dir, &old).map_err(|e| io_err(dir, e))?;
+        }
+        std::fs::rename(&tmp, dir).map_err(|e| io_err(dir, e))?;
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    }
+
+    /// Restores a trainer saved by [`RlTrainer::save`].
+    pub fn load(dir: &std::path::Path) -> Result<Self, CheckpointError> {
+        let sac = Sac::load(&dir.join("sac"))?;
+        let snapshot = read_json(&dir.join("buffer.json"))?;
+        let buffer = TrajectoryBuffer::restore(snapshot).map_err(|e| CheckpointError::Buffer {
+            path: dir.join("buffer.json"),
+            what: e.to_string(),
+        })?;
+        let s: TrainerState = read_json(&dir.join("trainer.json"))?;
+        Ok(Self {
+            sac,
+            buffer,
+            random: RandomPolicy::new(s.random_rng),
+            batch_rng: s.batch_rng,
+            seeds: s.seeds,
+            env_steps: s.env_steps,
+            episodes: s.episodes,
+            task: s.task,
+        })
     }
 
     /// Environment steps so far.
@@ -122,7 +203,7 @@ impl RlTrainer {
             random: &mut self.random,
             remaining,
         };
-        let ep = rollout(env, &mut policy, seed, None)?;
+        let ep = rollout(env, &mut policy, seed, self.task)?;
         let len = ep.trajectory.len();
         let episode_return = ep.trajectory.rewards().iter().map(|r| f64::from(*r)).sum();
         self.buffer.push(ep.trajectory)?;
@@ -158,7 +239,7 @@ impl RlTrainer {
                 sac: &mut self.sac,
                 deterministic: true,
             };
-            total += rollout(env, &mut policy, seed, None::<Task>)?
+            total += rollout(env, &mut policy, seed, self.task)?
                 .trajectory
                 .score(metric);
         }

@@ -108,3 +108,97 @@ fn a_reward_only_on_the_last_transition_reaches_the_critic() {
     assert!(q_with > 5.0, "critic ignores the terminal reward: {q_with}");
     assert!(q_without.abs() < 1.0, "{q_without}");
 }
+
+#[test]
+fn resuming_continues_exactly_as_if_uninterrupted() {
+    let mut env = onedemo_envs::make("pendulum", None).expect("env");
+    let spec = env.spec().clone();
+    let config = SacConfig {
+        buffer_capacity: 600,
+        ..SacConfig::default()
+    };
+    let fresh = || {
+        RlTrainer::new(
+            Sac::new(spec.obs_dim, spec.act_dim, config.clone(), &Seeds::new(9)),
+            Seeds::new(9),
+        )
+    };
+    // N = 6 episodes (1 200 steps; the buffer wraps, so eviction is covered).
+    let mut straight = fresh();
+    for _ in 0..6 {
+        straight.episode(env.as_mut()).expect("episode");
+    }
+    let mut first = fresh();
+    for _ in 0..3 {
+        first.episode(env.as_mut()).expect("episode");
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let ckpt = dir.path().join("checkpoint");
+    first.save(&ckpt).expect("save");
+    first.save(&ckpt).expect("overwrite");
+    drop(first);
+    let mut resumed = RlTrainer::load(&ckpt).expect("load");
+    for _ in 0..3 {
+        resumed.episode(env.as_mut()).expect("episode");
+    }
+    assert_eq!(resumed.env_steps(), straight.env_steps());
+    let probe = [0.3f32, -0.9, 1.5];
+    assert_eq!(
+        resumed.sac.act(&probe, true),
+        straight.sac.act(&probe, true),
+        "policies differ"
+    );
+    assert_eq!(
+        resumed.sac.act(&probe, false),
+        straight.sac.act(&probe, false),
+        "noise streams differ"
+    );
+    assert_eq!(
+        resumed.sac.alpha().to_bits(),
+        straight.sac.alpha().to_bits()
+    );
+    let seeds = eval_seeds();
+    assert_eq!(
+        resumed
+            .evaluate(env.as_mut(), &seeds)
+            .expect("eval")
+            .to_bits(),
+        straight
+            .evaluate(env.as_mut(), &seeds)
+            .expect("eval")
+            .to_bits()
+    );
+    // A damaged checkpoint is a typed error.
+    std::fs::write(ckpt.join("trainer.json"), "{").expect("corrupt");
+    assert!(RlTrainer::load(&ckpt).is_err());
+}
+
+#[test]
+fn point_multi_goal_with_the_true_reward_reaches_the_goal() {
+    // The goal index is hidden from the observation, so SAC on the true
+    // reward is trained and evaluated on one fixed task (goal 0).
+    let mut env = onedemo_envs::make("point-multi-goal", None).expect("env");
+    let spec = env.spec().clone();
+    let seeds = Seeds::new(4);
+    // The paper's Table 1 settings, unchanged.
+    let sac = Sac::new(spec.obs_dim, spec.act_dim, SacConfig::default(), &seeds);
+    let task = Some(Task::Goal { index: 0 });
+    let mut trainer = RlTrainer::new(sac, seeds).with_task(task);
+    let mut best = f64::NEG_INFINITY;
+    while trainer.env_steps() < 30_000 {
+        trainer.episode(env.as_mut()).expect("episode");
+        if trainer.env_steps() >= 6_000 && trainer.env_steps().is_multiple_of(2_000) {
+            let score = trainer.evaluate(env.as_mut(), &eval_seeds()).expect("eval");
+            eprintln!(
+                "{} steps: mean final distance {:.3}",
+                trainer.env_steps(),
+                -score
+            );
+            best = best.max(score);
+            if best >= -0.05 {
+                break;
+            }
+        }
+    }
+    assert!(best >= -0.1, "best mean final distance {}", -best);
+}

@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod envs;
+pub mod rl;
 pub mod rollout;
 
 use onedemo_core::env::Backend;

@@ -1,0 +1,251 @@
+//! `onedemo rl`: SAC on an env's true reward (the paper's RL baseline; how
+//! experts without a script are trained), with periodic deterministic
+//! evaluation, a progress bar, metrics files, checkpoints and resume.
+
+use anyhow::{Context as _, bail};
+use onedemo_core::io::write_atomic;
+use onedemo_core::seed::Seeds;
+use onedemo_core::task::Task;
+use onedemo_sac::{RlTrainer, Sac, SacConfig};
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `onedemo rl`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Env id (see `onedemo envs`). Not needed with --resume.
+    #[arg(long)]
+    env: Option<String>,
+    /// Total environment steps to train for (with --resume: the new total).
+    #[arg(long, default_value_t = 20_000)]
+    steps: usize,
+    /// Master seed of the run (network init, exploration, replay sampling, episode resets).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run directory: run.json, metrics.jsonl, metrics.csv, checkpoint/.
+    #[arg(long)]
+    out: PathBuf,
+    /// Evaluate (deterministic policy) and checkpoint every this many env steps.
+    #[arg(long, default_value_t = 2_000)]
+    eval_every: usize,
+    /// Evaluation episodes (seeds 500, 501, …: apart from demo seeds ≥ 1000).
+    #[arg(long, default_value_t = 10)]
+    eval_episodes: usize,
+    /// Train and evaluate on this task index only (for envs whose task is hidden, e.g. point-multi-goal).
+    #[arg(long)]
+    task: Option<usize>,
+    /// Discount γ (default: the paper's 0.995).
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// Continue the run in --out from its last checkpoint, exactly.
+    #[arg(long)]
+    resume: bool,
+}
+
+/// What a run directory records about its run.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunFile {
+    env: String,
+    seed: u64,
+    steps: usize,
+    eval_every: usize,
+    eval_episodes: usize,
+    task: Option<Task>,
+    sac: SacConfig,
+}
+
+/// One row of metrics.jsonl / metrics.csv.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct MetricsRow {
+    env_steps: usize,
+    episodes: usize,
+    wall_s: f64,
+    eval_score: f64,
+    last_episode_return: f64,
+    critic_loss: f32,
+    actor_loss: f32,
+    alpha: f32,
+    entropy: f32,
+}
+
+const CSV_HEADER: &str =
+    "env_steps,episodes,wall_s,eval_score,last_episode_return,critic_loss,actor_loss,alpha,entropy";
+
+fn csv_line(r: &MetricsRow) -> String {
+    format!(
+        "{},{},{:.3},{},{},{},{},{},{}",
+        r.env_steps,
+        r.episodes,
+        r.wall_s,
+        r.eval_score,
+        r.last_episode_return,
+        r.critic_loss,
+        r.actor_loss,
+        r.alpha,
+        r.entropy
+    )
+}
+
+/// Rewrites both metrics files with `rows` (atomic: a crash keeps the old ones).
+fn write_metrics(out: &Path, rows: &[MetricsRow]) -> anyhow::Result<()> {
+    let mut jsonl = String::new();
+    let mut csv = format!("{CSV_HEADER}\n");
+    for r in rows {
+        jsonl.push_str(&serde_json::to_string(r)?);
+        jsonl.push('\n');
+        csv.push_str(&csv_line(r));
+        csv.push('\n');
+    }
+    write_atomic(&out.join("metrics.jsonl"), jsonl.as_bytes())?;
+    write_atomic(&out.join("metrics.csv"), csv.as_bytes())?;
+    Ok(())
+}
+
+fn read_metrics(out: &Path, up_to_steps: usize) -> anyhow::Result<Vec<MetricsRow>> {
+    let path = out.join("metrics.jsonl");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(vec![]);
+    };
+    let mut rows = vec![];
+    for (i, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
+        let r: MetricsRow = serde_json::from_str(line)
+            .with_context(|| format!("{} line {}", path.display(), i + 1))?;
+        // Rows past the checkpoint are re-made by the resumed run.
+        if r.env_steps <= up_to_steps {
+            rows.push(r);
+        }
+    }
+    Ok(rows)
+}
+
+/// Runs or resumes SAC training.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let ckpt = args.out.join("checkpoint");
+    let (mut run, mut trainer, mut rows) = if args.resume {
+        let text = std::fs::read_to_string(args.out.join("run.json"))
+            .with_context(|| format!("--resume: no run in {}", args.out.display()))?;
+        let mut run: RunFile = serde_json::from_str(&text).context("run.json")?;
+        let trainer = RlTrainer::load(&ckpt)?;
+        run.steps = args.steps.max(trainer.env_steps());
+        let rows = read_metrics(&args.out, trainer.env_steps())?;
+        (run, trainer, rows)
+    } else {
+        let Some(env) = args.env.clone() else {
+            bail!("--env is required (or --resume to continue a run)");
+        };
+        if args.out.join("run.json").exists() {
+            bail!(
+                "{} already holds a run; use --resume or another --out",
+                args.out.display()
+            );
+        }
+        anyhow::ensure!(
+            args.eval_every > 0 && args.eval_episodes > 0,
+            "--eval-every and --eval-episodes must be at least 1"
+        );
+        let mut sac = SacConfig::default();
+        if let Some(g) = args.gamma {
+            anyhow::ensure!((0.0..1.0).contains(&g), "--gamma must be in [0, 1)");
+            sac.gamma = g;
+        }
+        let run = RunFile {
+            env,
+            seed: args.seed,
+            steps: args.steps,
+            eval_every: args.eval_every,
+            eval_episodes: args.eval_episodes,
+            task: args.task.map(|index| Task::Goal { index }),
+            sac,
+        };
+        let spec = onedemo_envs::entry(&run.env)?.spec;
+        let seeds = Seeds::new(run.seed);
+        let sac = Sac::new(spec.obs_dim, spec.act_dim, run.sac.clone(), &seeds);
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?;
+        let trainer = RlTrainer::new(sac, seeds).with_task(run.task);
+        (run, trainer, vec![])
+    };
+    write_atomic(
+        &args.out.join("run.json"),
+        serde_json::to_string_pretty(&run)?.as_bytes(),
+    )?;
+    run.steps = run.steps.max(1);
+
+    let mut env = onedemo_envs::make(&run.env, None)?;
+    let eval_seeds: Vec<u64> = (500..500 + run.eval_episodes as u64).collect();
+    let wall_before = rows.last().map_or(0.0, |r| r.wall_s);
+    let start = Instant::now();
+    let bar = progress_bar(run.steps as u64, trainer.env_steps() as u64);
+    let mut next_eval = (trainer.env_steps() / run.eval_every + 1) * run.eval_every;
+    let mut last = None;
+    while trainer.env_steps() < run.steps {
+        let report = trainer.episode(env.as_mut())?;
+        last = report.last_update.or(last);
+        let last_return = report.episode_return;
+        bar.set_position(report.env_steps as u64);
+        if report.env_steps >= next_eval || report.env_steps >= run.steps {
+            next_eval = (report.env_steps / run.eval_every + 1) * run.eval_every;
+            let score = trainer.evaluate(env.as_mut(), &eval_seeds)?;
+            let u = last.unwrap_or_default();
+            let row = MetricsRow {
+                env_steps: report.env_steps,
+                episodes: report.episodes,
+                wall_s: wall_before + start.elapsed().as_secs_f64(),
+                eval_score: score,
+                last_episode_return: last_return,
+                critic_loss: u.critic_loss,
+                actor_loss: u.actor_loss,
+                alpha: u.alpha,
+                entropy: u.entropy,
+            };
+            let line = format!(
+                "{} steps: eval {} {score:.3} (α {:.3}, critic loss {:.3})",
+                row.env_steps,
+                env.spec().metric.name(),
+                row.alpha,
+                row.critic_loss
+            );
+            if bar.is_hidden() {
+                println!("{line}");
+            } else {
+                bar.println(line);
+            }
+            // Checkpoint first: metrics never get ahead of a resumable state.
+            trainer.save(&ckpt)?;
+            rows.push(row);
+            write_metrics(&args.out, &rows)?;
+        }
+    }
+    bar.finish_and_clear();
+    let final_score = rows.last().map_or(f64::NAN, |r| r.eval_score);
+    println!(
+        "{} SAC, seed {}: {} env steps; final evaluation {} {final_score:.3}; run directory {}",
+        run.env,
+        run.seed,
+        trainer.env_steps(),
+        env.spec().metric.name(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// A bar with ETA on a terminal; hidden (plain lines instead) otherwise.
+fn progress_bar(total: u64, at: u64) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}")
+    {
+        bar.set_style(style);
+    }
+    bar.set_position(at);
+    bar
+}
