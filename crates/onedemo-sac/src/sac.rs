@@ -8,6 +8,7 @@ use burn::prelude::*;
 use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::seed::{Rng, Seeds, standard_normal};
 use onedemo_nn::convert::{tensor2, values};
+use onedemo_nn::gaussian_head::SquashedSample;
 use onedemo_nn::init::seeded;
 
 /// What one update measured.
@@ -157,9 +158,13 @@ impl Sac {
         let n = batch.rewards.len();
         let eps_pi = self.noise(n);
         let eps_next = self.noise(n);
-        let (alpha_loss, entropy) = self.update_temperature(&b, eps_pi.clone());
+        // One reparameterised sample ã ~ π(·|s) serves the temperature step
+        // (detached) and the actor step (with its graph); the actor does not
+        // change in between.
+        let pi = self.actor.sample(b.obs.clone(), eps_pi);
+        let (alpha_loss, entropy) = self.update_temperature(pi.log_prob.clone().detach());
         let (critic_loss, q_mean) = self.update_critics(&b, eps_next);
-        let actor_loss = self.update_actor(&b, eps_pi);
+        let actor_loss = self.update_actor(&b, pi);
         self.target = polyak_update(self.target.clone(), &self.critic, self.config.tau);
         self.updates += 1;
         UpdateStats {
@@ -174,8 +179,7 @@ impl Sac {
 
     /// J(α) = E[−log α · (log π(a|s) + H̄)], H̄ = −dim(A) (Haarnoja et al.
     /// 2018b, Eq. 18). Returns (loss, entropy estimate).
-    fn update_temperature(&mut self, b: &Batch, noise: Tensor<2>) -> (f32, f32) {
-        let log_prob = self.actor.sample(b.obs.clone(), noise).log_prob.detach();
+    fn update_temperature(&mut self, log_prob: Tensor<2>) -> (f32, f32) {
         let entropy = -log_prob.clone().mean().into_scalar::<f32>();
         if matches!(self.config.temperature, Temperature::Fixed { .. }) {
             return (0.0, entropy);
@@ -215,9 +219,8 @@ impl Sac {
 
     /// J(π) = E[α log π(ã|s) − min_i Q_i(s, ã)], ã = tanh(μ + σ ε) (Eq. 7,
     /// reparameterised). Only the actor's parameters are stepped.
-    fn update_actor(&mut self, b: &Batch, noise: Tensor<2>) -> f32 {
+    fn update_actor(&mut self, b: &Batch, sample: SquashedSample) -> f32 {
         let alpha = self.alpha();
-        let sample = self.actor.sample(b.obs.clone(), noise);
         let q = self.critic.min_q(b.obs.clone(), sample.action);
         let loss = (sample.log_prob.mul_scalar(alpha) - q).mean();
         let value = loss.clone().into_scalar::<f32>();
