@@ -39,6 +39,7 @@
 //! (the only loop that steps an env), [`diversity`] (Eq. 6 and its
 //! derivation), [`demo`] (the on-disk format).
 
+pub mod algorithm;
 pub mod buffer;
 pub mod demo;
 pub mod diversity;

@@ -75,7 +75,8 @@ fn imitation_step(c: &mut Criterion) {
     let mut rng = Seeds::new(0).rng("bench");
     let enc = GaussianEncoderConfig::new(OBS, ACT).init(&dev);
     let pol = ContextPolicyConfig::new(OBS, 16, ACT).init(&dev);
-    let mut learner = ImitationLearner::new(enc, pol, ImitationConfig::new());
+    let mut learner =
+        ImitationLearner::new(enc, pol, ImitationConfig::new(), Seeds::new(0).rng("z"));
     c.bench_function("imitation_step_20x1_T200", |b| {
         b.iter(|| {
             let ids = buffer.sample_ids(20, &mut rng).expect("ids");

@@ -4,6 +4,7 @@
 use crate::convert::PaddedSteps;
 use burn::module::Module;
 use burn::prelude::*;
+use onedemo_core::seed::Rng;
 
 /// A batch of contexts.
 #[derive(Debug, Clone)]
@@ -16,9 +17,10 @@ pub struct Context {
 
 /// A trajectory encoder E: trajectories → z (paper Eq. 3 and its baselines).
 pub trait ContextEncoder: Module + Clone + std::fmt::Debug {
-    /// Encodes each trajectory of the batch. `sample`: draw z stochastically
-    /// (training), or use the deterministic summary (evaluation).
-    fn context(&self, batch: &PaddedSteps, sample: bool) -> Context;
+    /// Encodes each trajectory of the batch. With `noise`, z is drawn
+    /// stochastically from that stream (training); without, z is the
+    /// deterministic summary (evaluation).
+    fn context(&self, batch: &PaddedSteps, noise: Option<&mut Rng>) -> Context;
 
     /// The size d of z.
     fn latent_dim(&self) -> usize;

@@ -28,6 +28,20 @@ pub fn tensor3(data: &[f32], shape: [usize; 3], device: &Device) -> Tensor<3> {
     Tensor::from_data(TensorData::new(data.to_vec(), shape), device)
 }
 
+/// A `[rows, cols]` tensor of standard-normal draws from `rng` (the run's
+/// own stream, not burn's process-wide generator).
+pub fn normal_noise(
+    rows: usize,
+    cols: usize,
+    rng: &mut onedemo_core::seed::Rng,
+    device: &Device,
+) -> Tensor<2> {
+    let v: Vec<f32> = (0..rows * cols)
+        .map(|_| onedemo_core::seed::standard_normal(rng) as f32)
+        .collect();
+    tensor2(&v, rows, cols, device)
+}
+
 /// The values of a tensor, row-major.
 pub fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data()

@@ -9,7 +9,6 @@ use crate::context::{Context, ContextEncoder};
 use crate::convert::PaddedSteps;
 use crate::mlp::{Activation, Mlp, MlpConfig};
 use burn::prelude::*;
-use burn::tensor::Distribution;
 
 /// Variance bounds after the softplus (algorithm.md: [1e-6, 1e6]).
 pub const VAR_MIN: f32 = 1e-6;
@@ -147,15 +146,11 @@ impl GaussianEncoder {
 
 impl ContextEncoder for GaussianEncoder {
     /// z = μ_τ at evaluation; z = μ_τ + σ_τ ε (σ = √σ²) when sampling.
-    fn context(&self, batch: &PaddedSteps, sample: bool) -> Context {
+    fn context(&self, batch: &PaddedSteps, noise: Option<&mut onedemo_core::seed::Rng>) -> Context {
         let post = self.encode(batch.steps.clone(), batch.mask.clone());
-        let z = if sample {
-            let noise = Tensor::random(
-                post.mean.dims(),
-                Distribution::Normal(0.0, 1.0),
-                &post.mean.device(),
-            );
-            post.sample_with(noise)
+        let z = if let Some(rng) = noise {
+            let [n, d] = post.mean.dims();
+            post.sample_with(crate::convert::normal_noise(n, d, rng, &post.mean.device()))
         } else {
             post.mean.clone()
         };

@@ -54,7 +54,11 @@ pub(crate) fn last_step_selector(mask: Tensor<2>) -> Tensor<2> {
 }
 
 impl ContextEncoder for GruEncoder {
-    fn context(&self, batch: &PaddedSteps, _sample: bool) -> Context {
+    fn context(
+        &self,
+        batch: &PaddedSteps,
+        _noise: Option<&mut onedemo_core::seed::Rng>,
+    ) -> Context {
         let h = self.gru.forward(batch.steps.clone(), None); // [b, T, hidden]
         let select = last_step_selector(batch.mask.clone()).unsqueeze_dim::<3>(2);
         let last = (h * select).sum_dim(1).squeeze_dim::<2>(1);

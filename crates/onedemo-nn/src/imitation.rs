@@ -8,6 +8,7 @@ use crate::convert::{PaddedSteps, pad_trajectories, tensor2};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
+use onedemo_core::seed::Rng;
 
 /// Learning rates (algorithm.md: 1e-3 both, the authors' code; Table 1 gives none).
 #[derive(Config, Debug)]
@@ -111,25 +112,34 @@ pub struct ImitationLearner<E: ContextEncoder> {
     encoder_optim: ModuleOptimizer,
     policy_optim: ModuleOptimizer,
     config: ImitationConfig,
+    /// The stream z's reparameterisation noise comes from.
+    rng: Rng,
 }
 
 impl<E: ContextEncoder> ImitationLearner<E> {
-    /// Wraps freshly initialised networks (on an autodiff device).
-    pub fn new(encoder: E, policy: ContextPolicy, config: ImitationConfig) -> Self {
+    /// Wraps freshly initialised networks (on an autodiff device); z's
+    /// noise is drawn from `rng`.
+    pub fn new(encoder: E, policy: ContextPolicy, config: ImitationConfig, rng: Rng) -> Self {
         Self {
             encoder,
             policy,
             encoder_optim: AdamConfig::new().init(),
             policy_optim: AdamConfig::new().init(),
             config,
+            rng,
         }
     }
 
-    /// The loss on a batch without updating anything.
-    pub fn loss(&self, batch: &ImitationBatch) -> Tensor<1> {
-        let ctx = self
-            .encoder
-            .context(&batch.trajectories, self.config.sample_z);
+    /// The noise stream's state (for checkpoints).
+    pub fn rng(&self) -> &Rng {
+        &self.rng
+    }
+
+    /// The loss on a batch without updating the networks (it advances the
+    /// noise stream when z is sampled).
+    pub fn loss(&mut self, batch: &ImitationBatch) -> Tensor<1> {
+        let noise = self.config.sample_z.then_some(&mut self.rng);
+        let ctx = self.encoder.context(&batch.trajectories, noise);
         let [n, d] = ctx.z.dims();
         // Row r belongs to trajectory r / rows_per_trajectory.
         let z = ctx

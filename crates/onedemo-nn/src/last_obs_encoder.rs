@@ -43,7 +43,11 @@ impl LastObsEncoderConfig {
 }
 
 impl ContextEncoder for LastObsEncoder {
-    fn context(&self, batch: &PaddedSteps, _sample: bool) -> Context {
+    fn context(
+        &self,
+        batch: &PaddedSteps,
+        _noise: Option<&mut onedemo_core::seed::Rng>,
+    ) -> Context {
         Context {
             z: self.net.forward(batch.last_obs.clone()),
             aux_loss: None,

@@ -53,6 +53,7 @@
 //!     GaussianEncoderConfig::new(12, 2).init(&train),
 //!     ContextPolicyConfig::new(12, 16, 2).init(&train),
 //!     ImitationConfig::new(),
+//!     Seeds::new(0).rng("z-noise"),
 //! );
 //! let loss = learner.step(&batch);
 //! assert!(loss.is_finite());

@@ -7,7 +7,6 @@ use crate::convert::PaddedSteps;
 use crate::mlp::{Mlp, MlpConfig};
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
-use burn::tensor::Distribution;
 
 /// Configuration of a [`VaeEncoder`].
 #[derive(Config, Debug)]
@@ -73,7 +72,7 @@ impl VaeEncoder {
 }
 
 impl ContextEncoder for VaeEncoder {
-    fn context(&self, batch: &PaddedSteps, sample: bool) -> Context {
+    fn context(&self, batch: &PaddedSteps, noise: Option<&mut onedemo_core::seed::Rng>) -> Context {
         let (mu, log_var) = self.posterior(batch);
         // KL(N(μ, σ²) ‖ N(0, I)) = ½ Σ (σ² + μ² − 1 − log σ²), batch mean.
         let kl = (log_var.clone().exp() + mu.clone().powf_scalar(2.0) - log_var.clone())
@@ -81,8 +80,9 @@ impl ContextEncoder for VaeEncoder {
             .sum_dim(1)
             .mean()
             .mul_scalar(0.5 * self.beta);
-        let z = if sample {
-            let eps = Tensor::random(mu.dims(), Distribution::Normal(0.0, 1.0), &mu.device());
+        let z = if let Some(rng) = noise {
+            let [n, d] = mu.dims();
+            let eps = crate::convert::normal_noise(n, d, rng, &mu.device());
             mu + log_var.mul_scalar(0.5).exp() * eps
         } else {
             mu

@@ -10,6 +10,7 @@ use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::gail::DiscriminatorConfig;
 use onedemo_nn::icm::IcmConfig;
 use onedemo_nn::imitation::{BatchError, ImitationBatch, ImitationConfig, ImitationLearner};
+use onedemo_nn::init::seeded;
 
 fn toy_trajectory(t: usize, offset: f32) -> Trajectory {
     Trajectory::new(TrajectoryParts {
@@ -55,7 +56,12 @@ fn checkpoint_round_trip_gives_bit_identical_outputs_and_training() {
         .init(&device);
     let pol = ContextPolicyConfig::new(3, 4, 2).init(&device);
     let cfg = ImitationConfig::new().with_sample_z(false);
-    let mut a = ImitationLearner::new(enc.clone(), pol.clone(), cfg.clone());
+    let mut a = ImitationLearner::new(
+        enc.clone(),
+        pol.clone(),
+        cfg.clone(),
+        Seeds::new(0).rng("z"),
+    );
     for _ in 0..5 {
         a.step(&batch);
     }
@@ -81,7 +87,7 @@ fn checkpoint_round_trip_gives_bit_identical_outputs_and_training() {
         &p("policy.bpk"),
     )
     .expect("load");
-    let mut c = ImitationLearner::new(enc2, pol2, cfg);
+    let mut c = ImitationLearner::new(enc2, pol2, cfg, Seeds::new(0).rng("z"));
     let eo = load_optimizer(
         burn::optim::AdamConfig::new().init(),
         &p("encoder_optim.bpk"),
@@ -189,6 +195,7 @@ fn icm_trains_all_three_networks() {
     let device = Device::flex().autodiff();
     device.seed(4);
     let mut icm = IcmConfig::new(3, 2).init(&device);
+    icm.nets = seeded(icm.nets, &mut Seeds::new(4).rng("init"));
     let mut rng = Seeds::new(4).rng("icm");
     let mut sample = || {
         let s: Vec<f32> = (0..64 * 3)
@@ -245,6 +252,7 @@ fn conditioned_discriminator_separates_expert_from_policy() {
     let device = Device::flex().autodiff();
     device.seed(5);
     let mut d = DiscriminatorConfig::new(2, 1, 1).init(&device);
+    d.net = seeded(d.net, &mut Seeds::new(5).rng("init"));
     let mut rng = Seeds::new(5).rng("gail");
     // For context z = ±1 the expert acts a = 0.5 z, the policy a = −0.5 z:
     // only a discriminator that reads z can tell them apart.

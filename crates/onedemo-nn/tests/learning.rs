@@ -12,6 +12,7 @@ use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConf
 use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::gru_encoder::GruEncoderConfig;
 use onedemo_nn::imitation::{ImitationBatch, ImitationConfig, ImitationLearner, euclidean_loss};
+use onedemo_nn::init::seeded;
 use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
 use onedemo_nn::vae_encoder::VaeEncoderConfig;
 
@@ -88,23 +89,35 @@ fn full_batch(buffer: &TrajectoryBuffer, device: &Device) -> ImitationBatch {
     ImitationBatch::from_buffer(buffer, &steps, T, None, device).expect("batch")
 }
 
+/// Trains E and π from weights drawn from a fixed stream (burn's own
+/// generator is shared by parallel test threads), so each test is repeatable.
 fn train<E: ContextEncoder>(encoder: E, conditioning: Conditioning, steps: usize) -> f32 {
     let device = Device::flex().autodiff();
     let buffer = synthetic_buffer();
-    device.seed(11);
-    let policy = ContextPolicyConfig::new(OBS, encoder.latent_dim(), ACT)
-        .with_conditioning(conditioning)
-        .init(&device);
-    let mut learner = ImitationLearner::new(encoder, policy, ImitationConfig::new());
+    let mut init = Seeds::new(11).rng("init");
+    let encoder = seeded(encoder, &mut init);
+    let policy = seeded(
+        ContextPolicyConfig::new(OBS, encoder.latent_dim(), ACT)
+            .with_conditioning(conditioning)
+            .init(&device),
+        &mut init,
+    );
+    let mut learner = ImitationLearner::new(
+        encoder,
+        policy,
+        ImitationConfig::new(),
+        Seeds::new(12).rng("z"),
+    );
     let mut rng = Seeds::new(1).rng("minibatch");
     for _ in 0..steps {
         learner.step(&batch(&buffer, &mut rng, &device));
     }
     // Evaluate with the deterministic context on the whole buffer.
-    let eval = ImitationLearner::new(
+    let mut eval = ImitationLearner::new(
         learner.encoder.valid(),
         learner.policy.valid(),
         ImitationConfig::new().with_sample_z(false),
+        Seeds::new(0).rng("unused"),
     );
     eval.loss(&full_batch(&buffer, &Device::flex()))
         .into_scalar::<f32>()
@@ -112,10 +125,12 @@ fn train<E: ContextEncoder>(encoder: E, conditioning: Conditioning, steps: usize
 
 fn bc_loss(steps: usize) -> f32 {
     let device = Device::flex().autodiff();
-    device.seed(2);
     let buffer = synthetic_buffer();
-    let mut learner =
-        onedemo_nn::imitation::BcLearner::new(BcPolicyConfig::new(OBS, ACT).init(&device), 1e-3);
+    let policy = seeded(
+        BcPolicyConfig::new(OBS, ACT).init(&device),
+        &mut Seeds::new(2).rng("init"),
+    );
+    let mut learner = onedemo_nn::imitation::BcLearner::new(policy, 1e-3);
     let mut rng = Seeds::new(1).rng("minibatch");
     for _ in 0..steps {
         let b = batch(&buffer, &mut rng, &device);

@@ -1,0 +1,494 @@
+//! Algorithm 1 of the paper — the explore / encode / imitate loop — as one
+//! function that reads top to bottom like the pseudo-code. The networks
+//! enter through two small behaviour traits, so this crate stays free of
+//! burn and the loop is tested with mocks.
+//!
+//! ```text
+//! repeat:
+//!   roll out ρ → new trajectories into B
+//!   for n_imitation_steps: sample {τ_i} ⊂ B; step θ_im, θ_en on Σ‖π(s, E(τ_i)) − a‖²
+//!   for each τ_i in the comparison set: R_i = Σ_j KL(N_i ‖ N_j); write R_i at τ_i's terminal step
+//!   for n_exploration_steps: SAC update on transitions of B with the relabelled rewards
+//! ```
+
+use crate::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
+use crate::diversity::{RewardNormalisation, kl_diversity, normalise_rewards};
+use crate::env::Env;
+use crate::gaussian::{GaussianBatch, GaussianError};
+use crate::policy::Policy;
+use crate::rollout::{RolloutError, rollout};
+use crate::seed::{Rng, Seeds};
+use crate::trajectory::Trajectory;
+
+/// The exploration policy ρ (SAC in the paper).
+pub trait Explorer {
+    /// The policy that collects trajectories (stochastic).
+    fn policy(&mut self) -> &mut dyn Policy;
+    /// One gradient step on a replay batch.
+    fn update(&mut self, batch: &TransitionBatch);
+}
+
+/// The encoder E and context policy π, trained together.
+pub trait Imitator {
+    /// One joint step on the trajectories `ids` of `buffer` (their own
+    /// (s, a) pairs); returns the loss.
+    fn imitation_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> f64;
+    /// The posterior N(μ_τ, σ²_τ) of each trajectory (Eq. 4).
+    fn encode(&mut self, trajectories: &[&Trajectory]) -> GaussianBatch<f64>;
+}
+
+/// Which trajectories R_i is summed over (algorithm.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ComparisonSet {
+    /// Every trajectory in B (the default, as the authors' code; O(N·d)).
+    #[default]
+    Buffer,
+    /// The trajectories collected this iteration (Alg. 1 lines 12–13).
+    NewTrajectories,
+}
+
+/// The loop's settings (algorithm.md's decisions table).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoopConfig {
+    /// Trajectories collected per iteration (authors' code: 10).
+    pub trajectories_per_iteration: usize,
+    /// Imitation gradient steps per iteration (10).
+    pub imitation_steps: usize,
+    /// Trajectories per imitation minibatch (Table 1: 20).
+    pub imitation_batch: usize,
+    /// SAC updates per environment step collected (Table 1: 1).
+    pub updates_per_step: usize,
+    /// SAC minibatch (Table 1: 64).
+    pub sac_batch: usize,
+    /// Over which trajectories R_i is summed.
+    pub comparison: ComparisonSet,
+    /// Normalisation of R before scaling.
+    pub normalisation: RewardNormalisation,
+    /// Per-environment reward scale (paper App. B).
+    pub reward_scale: f64,
+}
+
+impl Default for LoopConfig {
+    fn default() -> Self {
+        Self {
+            trajectories_per_iteration: 10,
+            imitation_steps: 10,
+            imitation_batch: 20,
+            updates_per_step: 1,
+            sac_batch: 64,
+            comparison: ComparisonSet::Buffer,
+            normalisation: RewardNormalisation::None,
+            reward_scale: 1.0,
+        }
+    }
+}
+
+/// Errors of an iteration.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    /// Collecting a trajectory failed.
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    /// The buffer rejected a trajectory or a relabelling.
+    #[error(transparent)]
+    Buffer(#[from] BufferError),
+    /// The encodings were invalid (NaN, zero variance, wrong sizes).
+    #[error("encoder output: {0}")]
+    Encoding(#[from] GaussianError),
+    /// The imitator returned a number of encodings other than requested.
+    #[error("encoder returned {found} posteriors for {expected} trajectories")]
+    EncodingCount {
+        /// Trajectories encoded.
+        expected: usize,
+        /// Posteriors returned.
+        found: usize,
+    },
+}
+
+/// What one iteration measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationReport {
+    /// Environment steps collected this iteration.
+    pub env_steps: usize,
+    /// Mean imitation loss over this iteration's steps.
+    pub imitation_loss: f64,
+    /// Mean and maximum diversity reward written (after scaling).
+    pub reward_mean: f64,
+    /// See `reward_mean`.
+    pub reward_max: f64,
+}
+
+/// The loop's own random streams.
+pub struct LoopStreams {
+    episode_seeds: Seeds,
+    minibatch: Rng,
+    replay: Rng,
+    episodes: u64,
+}
+
+impl LoopStreams {
+    /// Streams derived from the run's master seeds.
+    pub fn new(seeds: &Seeds) -> Self {
+        Self {
+            episode_seeds: seeds.child("explore-episodes"),
+            minibatch: seeds.rng("imitation-minibatch"),
+            replay: seeds.rng("sac-replay"),
+            episodes: 0,
+        }
+    }
+}
+
+/// One outer iteration of Algorithm 1.
+pub fn iteration(
+    env: &mut dyn Env,
+    explorer: &mut dyn Explorer,
+    imitator: &mut dyn Imitator,
+    buffer: &mut TrajectoryBuffer,
+    streams: &mut LoopStreams,
+    config: &LoopConfig,
+) -> Result<IterationReport, LoopError> {
+    let (new_ids, env_steps) = collect(env, explorer, buffer, streams, config)?;
+    let imitation_loss = imitate(imitator, buffer, streams, config)?;
+    let rewards = relabel(imitator, buffer, &new_ids, config)?;
+    explore(explorer, buffer, streams, config, env_steps)?;
+    let reward_mean = rewards.iter().sum::<f64>() / rewards.len().max(1) as f64;
+    let reward_max = rewards.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok(IterationReport {
+        env_steps,
+        imitation_loss,
+        reward_mean,
+        reward_max,
+    })
+}
+
+/// Alg. 1: roll out ρ → new trajectories into B.
+fn collect(
+    env: &mut dyn Env,
+    explorer: &mut dyn Explorer,
+    buffer: &mut TrajectoryBuffer,
+    streams: &mut LoopStreams,
+    config: &LoopConfig,
+) -> Result<(Vec<TrajectoryId>, usize), LoopError> {
+    let mut ids = Vec::with_capacity(config.trajectories_per_iteration);
+    let mut steps = 0;
+    for _ in 0..config.trajectories_per_iteration {
+        let seed = streams.episode_seeds.seed(&streams.episodes.to_string());
+        streams.episodes += 1;
+        let episode = rollout(env, explorer.policy(), seed, None)?;
+        steps += episode.trajectory.len();
+        ids.push(buffer.push(episode.trajectory)?);
+    }
+    Ok((ids, steps))
+}
+
+/// Alg. 1 lines 5–10: imitation steps on minibatches of B.
+fn imitate(
+    imitator: &mut dyn Imitator,
+    buffer: &TrajectoryBuffer,
+    streams: &mut LoopStreams,
+    config: &LoopConfig,
+) -> Result<f64, LoopError> {
+    let mut total = 0.0;
+    for _ in 0..config.imitation_steps {
+        let ids = buffer.sample_ids(config.imitation_batch, &mut streams.minibatch)?;
+        total += imitator.imitation_step(buffer, &ids, &mut streams.minibatch);
+    }
+    Ok(total / config.imitation_steps.max(1) as f64)
+}
+
+/// Eq. 6: R_i = Σ_j KL(N_i ‖ N_j) over the comparison set, recomputed with
+/// the current encoder for every trajectory of B (relabelling), written at
+/// each trajectory's terminal transition. Returns the rewards written.
+fn relabel(
+    imitator: &mut dyn Imitator,
+    buffer: &mut TrajectoryBuffer,
+    new_ids: &[TrajectoryId],
+    config: &LoopConfig,
+) -> Result<Vec<f64>, LoopError> {
+    let ids: Vec<TrajectoryId> = buffer.iter().map(|(id, _)| id).collect();
+    let all: Vec<&Trajectory> = buffer.iter().map(|(_, t)| t).collect();
+    let encodings = imitator.encode(&all);
+    if encodings.len() != all.len() {
+        return Err(LoopError::EncodingCount {
+            expected: all.len(),
+            found: encodings.len(),
+        });
+    }
+    let reference = match config.comparison {
+        ComparisonSet::Buffer => encodings.clone(),
+        ComparisonSet::NewTrajectories => {
+            let rows: Vec<_> = ids
+                .iter()
+                .enumerate()
+                .filter(|(_, id)| new_ids.contains(id))
+                .map(|(i, _)| encodings.get(i))
+                .collect();
+            GaussianBatch::from_gaussians(&rows)?
+        }
+    };
+    let mut rewards = kl_diversity(&encodings, &reference)?;
+    normalise_rewards(&mut rewards, config.normalisation, config.reward_scale);
+    for (id, r) in ids.iter().zip(&rewards) {
+        buffer.set_terminal_reward(*id, *r as f32)?;
+    }
+    Ok(rewards)
+}
+
+/// Alg. 1: SAC updates on B with the relabelled rewards, one per env step.
+fn explore(
+    explorer: &mut dyn Explorer,
+    buffer: &TrajectoryBuffer,
+    streams: &mut LoopStreams,
+    config: &LoopConfig,
+    env_steps: usize,
+) -> Result<(), LoopError> {
+    for _ in 0..env_steps * config.updates_per_step {
+        let batch = buffer.sample_transitions(config.sac_batch, &mut streams.replay)?;
+        explorer.update(&batch);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::{Backend, EnvError, EnvSpec, EpisodeClock, Metric, StepOutcome};
+    use crate::policy::RandomPolicy;
+    use crate::task::Task;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    type Log = Rc<RefCell<Vec<&'static str>>>;
+
+    /// x ← x + 0.1 a on a line, T = 5.
+    struct Line {
+        spec: EnvSpec,
+        clock: EpisodeClock,
+        x: f32,
+    }
+
+    impl Line {
+        fn new() -> Self {
+            Self {
+                spec: EnvSpec {
+                    id: "line".into(),
+                    version: 1,
+                    backend: Backend::Analytic,
+                    obs_dim: 1,
+                    act_dim: 1,
+                    horizon: 5,
+                    dt: 0.1,
+                    metric: Metric::FinalReward,
+                    num_tasks: 1,
+                    obs_low: vec![-10.0],
+                    obs_high: vec![10.0],
+                },
+                clock: EpisodeClock::default(),
+                x: 0.0,
+            }
+        }
+    }
+
+    impl Env for Line {
+        fn spec(&self) -> &EnvSpec {
+            &self.spec
+        }
+        fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+            self.spec.require_empty_task(task)?;
+            self.x = (seed % 7) as f32 * 0.1;
+            self.clock.start();
+            Ok(vec![self.x])
+        }
+        fn task(&self) -> Task {
+            Task::Empty
+        }
+        fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+            let a = self.clock.begin_step(&self.spec, action)?;
+            self.x += 0.1 * a[0];
+            let truncated = self.clock.tick(&self.spec, false);
+            Ok(StepOutcome {
+                obs: vec![self.x],
+                reward: -1.0,
+                terminated: false,
+                truncated,
+                parts: vec![],
+            })
+        }
+    }
+
+    struct MockExplorer {
+        policy: LoggingPolicy,
+        log: Log,
+        terminal_rewards_seen: usize,
+        other_rewards_nonzero: usize,
+    }
+
+    struct LoggingPolicy {
+        inner: RandomPolicy,
+        log: Log,
+    }
+
+    impl Policy for LoggingPolicy {
+        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+            self.log.borrow_mut().push("act");
+            self.inner.act(obs, action);
+        }
+    }
+
+    impl Explorer for MockExplorer {
+        fn policy(&mut self) -> &mut dyn Policy {
+            &mut self.policy
+        }
+        fn update(&mut self, batch: &TransitionBatch) {
+            self.log.borrow_mut().push("update");
+            for r in &batch.rewards {
+                // The env's own reward (−1) must have been replaced.
+                if *r > 0.0 {
+                    self.terminal_rewards_seen += 1;
+                } else if *r != 0.0 {
+                    self.other_rewards_nonzero += 1;
+                }
+            }
+        }
+    }
+
+    struct MockImitator {
+        log: Log,
+    }
+
+    impl Imitator for MockImitator {
+        fn imitation_step(
+            &mut self,
+            buffer: &TrajectoryBuffer,
+            ids: &[TrajectoryId],
+            _rng: &mut Rng,
+        ) -> f64 {
+            self.log.borrow_mut().push("imitate");
+            assert!(ids.iter().all(|id| buffer.get(*id).is_some()));
+            1.0
+        }
+        fn encode(&mut self, trajectories: &[&Trajectory]) -> GaussianBatch<f64> {
+            self.log.borrow_mut().push("encode");
+            // Posterior mean = the trajectory's final position: distinct trajectories.
+            let mean = trajectories
+                .iter()
+                .map(|t| f64::from(t.obs(t.len())[0]))
+                .collect();
+            GaussianBatch::new(1, mean, vec![0.1; trajectories.len()]).expect("valid")
+        }
+    }
+
+    fn run(
+        config: &LoopConfig,
+    ) -> (
+        Vec<&'static str>,
+        MockExplorer,
+        TrajectoryBuffer,
+        IterationReport,
+    ) {
+        let log: Log = Rc::default();
+        let seeds = Seeds::new(1);
+        let mut explorer = MockExplorer {
+            policy: LoggingPolicy {
+                inner: RandomPolicy::new(seeds.rng("actions")),
+                log: log.clone(),
+            },
+            log: log.clone(),
+            terminal_rewards_seen: 0,
+            other_rewards_nonzero: 0,
+        };
+        let mut imitator = MockImitator { log: log.clone() };
+        let mut buffer = TrajectoryBuffer::new(1_000);
+        let mut streams = LoopStreams::new(&seeds);
+        let mut env = Line::new();
+        let report = iteration(
+            &mut env,
+            &mut explorer,
+            &mut imitator,
+            &mut buffer,
+            &mut streams,
+            config,
+        )
+        .expect("iteration");
+        let calls = log.borrow().clone();
+        (calls, explorer, buffer, report)
+    }
+
+    #[test]
+    fn the_loop_runs_algorithm_1_in_order() {
+        let config = LoopConfig {
+            trajectories_per_iteration: 4,
+            imitation_steps: 3,
+            sac_batch: 8,
+            ..LoopConfig::default()
+        };
+        let (calls, _, buffer, report) = run(&config);
+        let mut phases: Vec<&str> = calls.clone();
+        phases.dedup();
+        assert_eq!(phases, ["act", "imitate", "encode", "update"]);
+        assert_eq!(calls.iter().filter(|c| **c == "act").count(), 4 * 5);
+        assert_eq!(calls.iter().filter(|c| **c == "imitate").count(), 3);
+        assert_eq!(calls.iter().filter(|c| **c == "encode").count(), 1);
+        // One SAC update per environment step collected.
+        assert_eq!(
+            calls.iter().filter(|c| **c == "update").count(),
+            report.env_steps
+        );
+        assert_eq!(report.env_steps, 20);
+        assert_eq!(buffer.len(), 4);
+    }
+
+    #[test]
+    fn terminal_diversity_rewards_reach_the_sac_batches() {
+        let config = LoopConfig {
+            trajectories_per_iteration: 6,
+            sac_batch: 16,
+            ..LoopConfig::default()
+        };
+        let (_, explorer, buffer, report) = run(&config);
+        // Each trajectory's rewards are 0 except its last, which is R_i ≥ 0.
+        for (_, t) in buffer.iter() {
+            let r = t.rewards();
+            assert!(r[..r.len() - 1].iter().all(|x| *x == 0.0));
+            assert!(r[r.len() - 1] >= 0.0);
+        }
+        assert!(report.reward_max > 0.0);
+        assert!(
+            explorer.terminal_rewards_seen > 0,
+            "no terminal reward in any SAC batch"
+        );
+        assert_eq!(
+            explorer.other_rewards_nonzero, 0,
+            "the env's reward leaked into SAC"
+        );
+    }
+
+    #[test]
+    fn rewards_follow_the_comparison_set_and_scale() {
+        let base = LoopConfig {
+            trajectories_per_iteration: 5,
+            ..LoopConfig::default()
+        };
+        let scaled = LoopConfig {
+            reward_scale: 3.0,
+            ..base.clone()
+        };
+        let (_, _, _, a) = run(&base);
+        let (_, _, _, b) = run(&scaled);
+        assert!((b.reward_mean - 3.0 * a.reward_mean).abs() < 1e-9 * a.reward_mean.abs().max(1.0));
+        let new_only = LoopConfig {
+            comparison: ComparisonSet::NewTrajectories,
+            ..base
+        };
+        // On the first iteration every trajectory is new: same rewards.
+        let (_, _, _, c) = run(&new_only);
+        assert!((c.reward_mean - a.reward_mean).abs() < 1e-9);
+    }
+}
