@@ -28,6 +28,9 @@ pub trait Explorer {
     fn update(&mut self, batch: &TransitionBatch);
 }
 
+/// An error from a behaviour implementation (the networks live in other crates).
+pub type ComponentError = Box<dyn std::error::Error + Send + Sync>;
+
 /// The encoder E and context policy π, trained together.
 pub trait Imitator {
     /// One joint step on the trajectories `ids` of `buffer` (their own
@@ -37,9 +40,12 @@ pub trait Imitator {
         buffer: &TrajectoryBuffer,
         ids: &[TrajectoryId],
         rng: &mut Rng,
-    ) -> f64;
+    ) -> Result<f64, ComponentError>;
     /// The posterior N(μ_τ, σ²_τ) of each trajectory (Eq. 4).
-    fn encode(&mut self, trajectories: &[&Trajectory]) -> GaussianBatch<f64>;
+    fn encode(
+        &mut self,
+        trajectories: &[&Trajectory],
+    ) -> Result<GaussianBatch<f64>, ComponentError>;
 }
 
 /// Which trajectories R_i is summed over (algorithm.md).
@@ -102,6 +108,9 @@ pub enum LoopError {
     /// The encodings were invalid (NaN, zero variance, wrong sizes).
     #[error("encoder output: {0}")]
     Encoding(#[from] GaussianError),
+    /// The imitator failed.
+    #[error("imitator: {0}")]
+    Imitator(ComponentError),
     /// The imitator returned a number of encodings other than requested.
     #[error("encoder returned {found} posteriors for {expected} trajectories")]
     EncodingCount {
@@ -198,7 +207,9 @@ fn imitate(
     let mut total = 0.0;
     for _ in 0..config.imitation_steps {
         let ids = buffer.sample_ids(config.imitation_batch, &mut streams.minibatch)?;
-        total += imitator.imitation_step(buffer, &ids, &mut streams.minibatch);
+        total += imitator
+            .imitation_step(buffer, &ids, &mut streams.minibatch)
+            .map_err(LoopError::Imitator)?;
     }
     Ok(total / config.imitation_steps.max(1) as f64)
 }
@@ -214,7 +225,7 @@ fn relabel(
 ) -> Result<Vec<f64>, LoopError> {
     let ids: Vec<TrajectoryId> = buffer.iter().map(|(id, _)| id).collect();
     let all: Vec<&Trajectory> = buffer.iter().map(|(_, t)| t).collect();
-    let encodings = imitator.encode(&all);
+    let encodings = imitator.encode(&all).map_err(LoopError::Imitator)?;
     if encodings.len() != all.len() {
         return Err(LoopError::EncodingCount {
             expected: all.len(),
@@ -369,19 +380,22 @@ mod tests {
             buffer: &TrajectoryBuffer,
             ids: &[TrajectoryId],
             _rng: &mut Rng,
-        ) -> f64 {
+        ) -> Result<f64, ComponentError> {
             self.log.borrow_mut().push("imitate");
             assert!(ids.iter().all(|id| buffer.get(*id).is_some()));
-            1.0
+            Ok(1.0)
         }
-        fn encode(&mut self, trajectories: &[&Trajectory]) -> GaussianBatch<f64> {
+        fn encode(
+            &mut self,
+            trajectories: &[&Trajectory],
+        ) -> Result<GaussianBatch<f64>, ComponentError> {
             self.log.borrow_mut().push("encode");
             // Posterior mean = the trajectory's final position: distinct trajectories.
             let mean = trajectories
                 .iter()
                 .map(|t| f64::from(t.obs(t.len())[0]))
                 .collect();
-            GaussianBatch::new(1, mean, vec![0.1; trajectories.len()]).expect("valid")
+            Ok(GaussianBatch::new(1, mean, vec![0.1; trajectories.len()])?)
         }
     }
 

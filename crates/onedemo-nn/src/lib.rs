@@ -71,6 +71,7 @@ pub mod gaussian_head;
 pub mod gru_encoder;
 pub mod icm;
 pub mod imitation;
+pub mod imitator;
 pub mod init;
 pub mod last_obs_encoder;
 pub mod mlp;

@@ -7,6 +7,7 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod explorer;
 pub mod networks;
 pub mod polyak;
 pub mod sac;

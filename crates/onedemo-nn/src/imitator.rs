@@ -1,0 +1,45 @@
+//! The Gaussian-factor encoder and context policy as core's [`Imitator`]
+//! behaviour, so Algorithm 1 (`onedemo_core::algorithm`) can train them.
+
+use crate::convert::values;
+use crate::encoder::GaussianEncoder;
+use crate::imitation::{ImitationBatch, ImitationLearner};
+use burn::prelude::*;
+use onedemo_core::algorithm::{ComponentError, Imitator};
+use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
+use onedemo_core::gaussian::GaussianBatch;
+use onedemo_core::seed::Rng;
+use onedemo_core::trajectory::Trajectory;
+
+/// E (Gaussian factors) and π(s, z), trained on one (s, a) per trajectory.
+pub struct GaussianImitator {
+    /// The learner.
+    pub learner: ImitationLearner<GaussianEncoder>,
+    /// The (autodiff) device the learner lives on.
+    pub device: Device,
+}
+
+impl Imitator for GaussianImitator {
+    fn imitation_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        let steps = buffer.sample_steps(ids, rng)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
+        Ok(f64::from(self.learner.step(&batch)))
+    }
+
+    fn encode(
+        &mut self,
+        trajectories: &[&Trajectory],
+    ) -> Result<GaussianBatch<f64>, ComponentError> {
+        let encoder = self.learner.encoder.valid();
+        let post = encoder.encode_trajectories(trajectories, None, &Device::flex());
+        let d = encoder.latent();
+        let mean = values(post.mean).into_iter().map(f64::from).collect();
+        let var = values(post.var).into_iter().map(f64::from).collect();
+        Ok(GaussianBatch::new(d, mean, var)?)
+    }
+}
