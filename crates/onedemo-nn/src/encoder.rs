@@ -283,11 +283,16 @@ mod tests {
     fn gradients_through_the_product_match_finite_differences() {
         // L = Σ μ_τ + Σ ln σ²_τ, differentiated with respect to the inputs.
         let device = Device::flex().autodiff();
-        // Fixed weights, so the check is repeatable (ReLU kinks included).
-        device.seed(7);
-        let enc = GaussianEncoderConfig::new(3, 2)
-            .with_latent(4)
-            .init(&device);
+        // A smooth f_φ (tanh) so central differences are accurate everywhere
+        // (the product, softplus and clamp are what is under test), with
+        // weights from a fixed stream so the check is the same on every run.
+        let enc = crate::init::seeded(
+            GaussianEncoderConfig::new(3, 2)
+                .with_latent(4)
+                .with_activation(Activation::Tanh)
+                .init(&device),
+            &mut onedemo_core::seed::Seeds::new(7).rng("init"),
+        );
         let data: Vec<f32> = (0..4 * 5)
             .map(|i| ((i * 37 % 11) as f32 - 5.0) / 5.0)
             .collect();
@@ -306,9 +311,12 @@ mod tests {
             up[i] += h;
             down[i] -= h;
             let f = |d: &[f32]| values(loss(tensor3(d, [1, 4, 5], &device)))[0];
-            let numeric = (f(&up) - f(&down)) / (2.0 * h);
+            let (fu, fd) = (f(&up), f(&down));
+            let numeric = (fu - fd) / (2.0 * h);
+            // f32 rounding of L itself limits the difference quotient.
+            let rounding = 8.0 * f32::EPSILON * fu.abs().max(fd.abs()) / (2.0 * h);
             assert!(
-                (numeric - analytic[i]).abs() <= 2e-2 * analytic[i].abs() + 2e-3,
+                (numeric - analytic[i]).abs() <= 2e-2 * analytic[i].abs() + 1e-3 + rounding,
                 "input {i}: analytic {} vs numeric {numeric}",
                 analytic[i]
             );
