@@ -15,7 +15,7 @@ use crate::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch
 use crate::diversity::{RewardNormalisation, kl_diversity, normalise_rewards};
 use crate::env::Env;
 use crate::gaussian::{GaussianBatch, GaussianError};
-use crate::policy::Policy;
+use crate::policy::{Policy, RandomPolicy};
 use crate::rollout::{RolloutError, rollout};
 use crate::seed::{Rng, Seeds};
 use crate::trajectory::Trajectory;
@@ -71,6 +71,9 @@ pub struct LoopConfig {
     pub imitation_batch: usize,
     /// SAC updates per environment step collected (Table 1: 1).
     pub updates_per_step: usize,
+    /// Environment steps taken with uniform random actions before ρ acts
+    /// (Table 1: 200 random initial steps).
+    pub random_steps: usize,
     /// SAC minibatch (Table 1: 64).
     pub sac_batch: usize,
     /// Over which trajectories R_i is summed.
@@ -88,6 +91,7 @@ impl Default for LoopConfig {
             imitation_steps: 10,
             imitation_batch: 20,
             updates_per_step: 1,
+            random_steps: 200,
             sac_batch: 64,
             comparison: ComparisonSet::Buffer,
             normalisation: RewardNormalisation::None,
@@ -134,12 +138,16 @@ pub struct IterationReport {
     pub reward_max: f64,
 }
 
-/// The loop's own random streams.
+/// The loop's own random streams and counters (serialisable, so a resumed
+/// run continues exactly).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct LoopStreams {
     episode_seeds: Seeds,
     minibatch: Rng,
     replay: Rng,
+    random_actions: Rng,
     episodes: u64,
+    env_steps: u64,
 }
 
 impl LoopStreams {
@@ -149,7 +157,41 @@ impl LoopStreams {
             episode_seeds: seeds.child("explore-episodes"),
             minibatch: seeds.rng("imitation-minibatch"),
             replay: seeds.rng("sac-replay"),
+            random_actions: seeds.rng("random-initial-actions"),
             episodes: 0,
+            env_steps: 0,
+        }
+    }
+
+    /// Trajectories collected so far.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// Environment steps collected so far.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+}
+
+/// Uniform random actions for the first `remaining` steps, then ρ (Table 1's
+/// random initial steps).
+struct Warmup<'a> {
+    random: RandomPolicy,
+    explorer: &'a mut dyn Policy,
+    remaining: u64,
+}
+
+impl Policy for Warmup<'_> {
+    fn reset(&mut self, task: crate::task::Task) {
+        self.explorer.reset(task);
+    }
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        if self.remaining > 0 {
+            self.remaining -= 1;
+            self.random.act(obs, action);
+        } else {
+            self.explorer.act(obs, action);
         }
     }
 }
@@ -190,7 +232,14 @@ fn collect(
     for _ in 0..config.trajectories_per_iteration {
         let seed = streams.episode_seeds.seed(&streams.episodes.to_string());
         streams.episodes += 1;
-        let episode = rollout(env, explorer.policy(), seed, None)?;
+        let mut policy = Warmup {
+            random: RandomPolicy::new(streams.random_actions.clone()),
+            explorer: explorer.policy(),
+            remaining: (config.random_steps as u64).saturating_sub(streams.env_steps),
+        };
+        let episode = rollout(env, &mut policy, seed, None)?;
+        streams.random_actions = policy.random.rng().clone();
+        streams.env_steps += episode.trajectory.len() as u64;
         steps += episode.trajectory.len();
         ids.push(buffer.push(episode.trajectory)?);
     }
@@ -441,6 +490,7 @@ mod tests {
             trajectories_per_iteration: 4,
             imitation_steps: 3,
             sac_batch: 8,
+            random_steps: 0,
             ..LoopConfig::default()
         };
         let (calls, _, buffer, report) = run(&config);
@@ -504,5 +554,18 @@ mod tests {
         // On the first iteration every trajectory is new: same rewards.
         let (_, _, _, c) = run(&new_only);
         assert!((c.reward_mean - a.reward_mean).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_first_random_steps_use_uniform_actions_not_the_explorer() {
+        let config = LoopConfig {
+            trajectories_per_iteration: 4,
+            random_steps: 7,
+            ..LoopConfig::default()
+        };
+        let (calls, _, buffer, _) = run(&config);
+        // 20 steps collected, the first 7 random: ρ acted 13 times.
+        assert_eq!(calls.iter().filter(|c| **c == "act").count(), 13);
+        assert_eq!(buffer.transitions(), 20);
     }
 }

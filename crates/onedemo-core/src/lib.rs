@@ -44,6 +44,7 @@ pub mod buffer;
 pub mod demo;
 pub mod diversity;
 pub mod env;
+pub mod evaluation;
 pub mod gaussian;
 pub mod io;
 pub mod policy;
@@ -62,6 +63,7 @@ pub mod prelude {
         RewardNormalisation, euclidean_diversity, kl_diversity, normalise_rewards,
     };
     pub use crate::env::{Backend, Env, EnvError, EnvSpec, Metric, RewardPart, StepOutcome};
+    pub use crate::evaluation::{DemoAgent, EvalReport, EvalSettings, evaluate, normalised_score};
     pub use crate::gaussian::{DiagGaussian, GaussianBatch, GaussianError, product_of_gaussians};
     pub use crate::policy::{Policy, RandomPolicy};
     pub use crate::rollout::{Episode, RolloutError, rollout};
