@@ -18,6 +18,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Train One-Demo (Algorithm 1) on one env and seed; evaluate it and the baselines by evaluation.md's protocol.
+    Train(cmd::train::Args),
+    /// Re-evaluate a run's checkpoint (optionally with several demos per episode).
+    Eval(cmd::eval::Args),
+    /// Run a configuration over several seeds in parallel; write a results table (mean ± 95% CI) and plots.
+    Experiment(cmd::experiment::Args),
     /// List the registered environments: ids, backends, sizes, horizon, metric.
     Envs(cmd::envs::Args),
     /// Record expert demonstrations of an env into a directory.
@@ -30,7 +36,11 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    init_logging();
     let result = match cli.command {
+        Command::Train(a) => cmd::train::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
+        Command::Experiment(a) => cmd::experiment::run(a),
         Command::Envs(a) => cmd::envs::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::Rollout(a) => cmd::rollout::run(a),
@@ -44,4 +54,17 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `tracing` logs on stderr; the level from `ONEDEMO_LOG` (error, warn,
+/// info, debug, trace; default warn).
+fn init_logging() {
+    let level = std::env::var("ONEDEMO_LOG")
+        .ok()
+        .and_then(|v| v.parse::<tracing_subscriber::filter::LevelFilter>().ok())
+        .unwrap_or(tracing_subscriber::filter::LevelFilter::WARN);
+    let _ = tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_max_level(level)
+        .try_init();
 }

@@ -136,6 +136,37 @@ pub struct IterationReport {
     pub reward_mean: f64,
     /// See `reward_mean`.
     pub reward_max: f64,
+    /// Wall time of each step of the iteration.
+    pub times: PhaseTimes,
+}
+
+/// Wall-clock seconds spent in each step of Algorithm 1 (the iteration
+/// benchmark of `docs/benchmarks.md`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PhaseTimes {
+    /// Rolling out ρ.
+    pub collect: f64,
+    /// The imitation steps.
+    pub imitate: f64,
+    /// Encoding the comparison set and writing R_i.
+    pub relabel: f64,
+    /// The SAC updates.
+    pub explore: f64,
+}
+
+impl PhaseTimes {
+    /// Adds another iteration's times.
+    pub fn add(&mut self, other: &PhaseTimes) {
+        self.collect += other.collect;
+        self.imitate += other.imitate;
+        self.relabel += other.relabel;
+        self.explore += other.explore;
+    }
+
+    /// The sum of the phases.
+    pub fn total(&self) -> f64 {
+        self.collect + self.imitate + self.relabel + self.explore
+    }
 }
 
 /// The loop's own random streams and counters (serialisable, so a resumed
@@ -205,10 +236,15 @@ pub fn iteration(
     streams: &mut LoopStreams,
     config: &LoopConfig,
 ) -> Result<IterationReport, LoopError> {
+    let mut clock = Stopwatch::start();
     let (new_ids, env_steps) = collect(env, explorer, buffer, streams, config)?;
+    let collect_s = clock.lap();
     let imitation_loss = imitate(imitator, buffer, streams, config)?;
+    let imitate_s = clock.lap();
     let rewards = relabel(imitator, buffer, &new_ids, config)?;
+    let relabel_s = clock.lap();
     explore(explorer, buffer, streams, config, env_steps)?;
+    let explore_s = clock.lap();
     let reward_mean = rewards.iter().sum::<f64>() / rewards.len().max(1) as f64;
     let reward_max = rewards.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok(IterationReport {
@@ -216,7 +252,28 @@ pub fn iteration(
         imitation_loss,
         reward_mean,
         reward_max,
+        times: PhaseTimes {
+            collect: collect_s,
+            imitate: imitate_s,
+            relabel: relabel_s,
+            explore: explore_s,
+        },
     })
+}
+
+/// Seconds between laps.
+struct Stopwatch(std::time::Instant);
+
+impl Stopwatch {
+    fn start() -> Self {
+        Self(std::time::Instant::now())
+    }
+    fn lap(&mut self) -> f64 {
+        let now = std::time::Instant::now();
+        let s = (now - self.0).as_secs_f64();
+        self.0 = now;
+        s
+    }
 }
 
 /// Alg. 1: roll out ρ → new trajectories into B.

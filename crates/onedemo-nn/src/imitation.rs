@@ -211,4 +211,14 @@ impl BcLearner {
         self.policy = self.optim.step(self.lr, self.policy.clone(), grads);
         value
     }
+
+    /// The optimizer's state (for checkpoints).
+    pub fn optimizer(&self) -> &ModuleOptimizer {
+        &self.optim
+    }
+
+    /// Replaces the optimizer's state (checkpoint restore).
+    pub fn set_optimizer(&mut self, optim: ModuleOptimizer) {
+        self.optim = optim;
+    }
 }

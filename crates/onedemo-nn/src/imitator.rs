@@ -35,9 +35,22 @@ impl Imitator for GaussianImitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError> {
-        let encoder = self.learner.encoder.valid();
-        let post = encoder.encode_trajectories(trajectories, None, &Device::flex());
+        Self::posteriors(&self.learner.encoder.valid(), trajectories)
+    }
+}
+
+impl GaussianImitator {
+    /// The posteriors N(μ_τ, σ²_τ) of `trajectories` under an inference
+    /// (non-autodiff) `encoder`, as core's batch (validated: finite, σ² > 0).
+    pub fn posteriors(
+        encoder: &GaussianEncoder,
+        trajectories: &[&Trajectory],
+    ) -> Result<GaussianBatch<f64>, ComponentError> {
         let d = encoder.latent();
+        if trajectories.is_empty() {
+            return Ok(GaussianBatch::new(d, vec![], vec![])?);
+        }
+        let post = encoder.encode_trajectories(trajectories, None, &Device::flex());
         let mean = values(post.mean).into_iter().map(f64::from).collect();
         let var = values(post.var).into_iter().map(f64::from).collect();
         Ok(GaussianBatch::new(d, mean, var)?)

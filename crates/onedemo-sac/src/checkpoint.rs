@@ -36,7 +36,8 @@ pub enum CheckpointError {
     },
 }
 
-pub(crate) fn io_err(path: &Path, source: std::io::Error) -> CheckpointError {
+/// A file-system error at `path` as a checkpoint error.
+pub fn io_err(path: &Path, source: std::io::Error) -> CheckpointError {
     CheckpointError::Io {
         path: path.to_path_buf(),
         source,
@@ -44,10 +45,7 @@ pub(crate) fn io_err(path: &Path, source: std::io::Error) -> CheckpointError {
 }
 
 /// Serialises `value` to `path` atomically.
-pub(crate) fn write_json<T: serde::Serialize>(
-    path: &Path,
-    value: &T,
-) -> Result<(), CheckpointError> {
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), CheckpointError> {
     let text = serde_json::to_vec(value).map_err(|e| CheckpointError::Json {
         path: path.to_path_buf(),
         what: e.to_string(),
@@ -56,10 +54,38 @@ pub(crate) fn write_json<T: serde::Serialize>(
 }
 
 /// Reads a JSON file written by [`write_json`].
-pub(crate) fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CheckpointError> {
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CheckpointError> {
     let text = std::fs::read(path).map_err(|e| io_err(path, e))?;
     serde_json::from_slice(&text).map_err(|e| CheckpointError::Json {
         path: path.to_path_buf(),
         what: e.to_string(),
     })
+}
+
+/// Writes a checkpoint directory as a whole: `write` fills a fresh sibling
+/// directory, which then replaces `dir` by renames. The previous checkpoint
+/// in `dir` stays intact until the new one is complete, so a crash or a kill
+/// at any point leaves one complete checkpoint.
+pub fn write_dir_atomically(
+    dir: &Path,
+    write: impl FnOnce(&Path) -> Result<(), CheckpointError>,
+) -> Result<(), CheckpointError> {
+    let parent = dir.parent().unwrap_or(Path::new("."));
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = parent.join(format!(".{name}.partial"));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(|e| io_err(&tmp, e))?;
+    write(&tmp)?;
+    // Swap directories: old → .old, new → dir, then drop .old.
+    let old = parent.join(format!(".{name}.old"));
+    let _ = std::fs::remove_dir_all(&old);
+    if dir.exists() {
+        std::fs::rename(dir, &old).map_err(|e| io_err(dir, e))?;
+    }
+    std::fs::rename(&tmp, dir).map_err(|e| io_err(dir, e))?;
+    let _ = std::fs::remove_dir_all(&old);
+    Ok(())
 }

@@ -66,6 +66,11 @@ pub struct Sac {
     /// device RNG), so a run's randomness is one checkpointable stream.
     rng: Rng,
     updates: u64,
+    /// A non-autodiff copy of the actor for acting, rebuilt after updates.
+    /// Forward passes on the autodiff actor without a backward leave graph
+    /// nodes that burn's autodiff sweeps on every later backward of any
+    /// network, so acting with it made every update slower over time.
+    inference_actor: Option<Actor>,
 }
 
 impl Sac {
@@ -101,6 +106,7 @@ impl Sac {
             device,
             rng: seeds.rng("sac-noise"),
             updates: 0,
+            inference_actor: None,
         }
     }
 
@@ -129,14 +135,22 @@ impl Sac {
     /// The action for one observation: a sample of π(·|s) for exploration,
     /// or tanh(μ) for evaluation.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
-        let s = tensor2(obs, 1, self.obs_dim, &self.device);
-        let a = if deterministic {
-            self.actor.deterministic(s)
-        } else {
-            let noise = self.noise(1);
-            self.actor.sample(s, noise).action
+        let device = Device::flex();
+        let s = tensor2(obs, 1, self.obs_dim, &device);
+        let noise = (!deterministic).then(|| {
+            let n: Vec<f32> = (0..self.act_dim)
+                .map(|_| standard_normal(&mut self.rng) as f32)
+                .collect();
+            tensor2(&n, 1, self.act_dim, &device)
+        });
+        let actor = self
+            .inference_actor
+            .get_or_insert_with(|| self.actor.valid());
+        let a = match noise {
+            None => actor.deterministic(s),
+            Some(noise) => actor.sample(s, noise).action,
         };
-        values(a.detach())
+        values(a)
     }
 
     fn to_device(&self, b: &TransitionBatch) -> Batch {
@@ -226,6 +240,7 @@ impl Sac {
         let value = loss.clone().into_scalar::<f32>();
         let mut grads = loss.backward();
         let grads = GradientsParams::from_module(&mut grads, &self.actor);
+        self.inference_actor = None;
         self.actor = self
             .actor_optim
             .step(self.config.lr, self.actor.clone(), grads);
@@ -275,10 +290,11 @@ impl Sac {
     /// Q1(s, a) for rows of observations and actions (diagnostics, tests).
     pub fn q_values(&self, obs: &[f32], actions: &[f32]) -> Vec<f32> {
         let n = obs.len() / self.obs_dim;
-        let (q1, _) = self.critic.forward(
-            tensor2(obs, n, self.obs_dim, &self.device),
-            tensor2(actions, n, self.act_dim, &self.device),
+        let device = Device::flex();
+        let (q1, _) = self.critic.valid().forward(
+            tensor2(obs, n, self.obs_dim, &device),
+            tensor2(actions, n, self.act_dim, &device),
         );
-        values(q1.detach())
+        values(q1)
     }
 }

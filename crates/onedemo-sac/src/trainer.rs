@@ -8,7 +8,7 @@
 //! scheduled at episode ends so the buffer holds whole trajectories whose
 //! rewards can be relabelled (algorithm.md).
 
-use crate::checkpoint::{CheckpointError, io_err, read_json, write_json};
+use crate::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use crate::sac::{Sac, UpdateStats};
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
 use onedemo_core::env::Env;
@@ -130,33 +130,19 @@ impl RlTrainer {
     /// continues exactly as if uninterrupted. The previous checkpoint in
     /// `dir` stays intact until the new one is complete.
     pub fn save(&self, dir: &std::path::Path) -> Result<(), CheckpointError> {
-        let parent = dir.parent().unwrap_or(std::path::Path::new("."));
-        let name = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = parent.join(format!(".{name}.partial"));
-        let _ = std::fs::remove_dir_all(&tmp);
-        self.sac.save(&tmp.join("sac"))?;
-        write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
-        let state = TrainerState {
-            random_rng: self.random.rng().clone(),
-            batch_rng: self.batch_rng.clone(),
-            seeds: self.seeds,
-            env_steps: self.env_steps,
-            episodes: self.episodes,
-            task: self.task,
-        };
-        write_json(&tmp.join("trainer.json"), &state)?;
-        // Swap directories: old → .old, new → dir, then drop .old.
-        let old = parent.join(format!(".{name}.old"));
-        let _ = std::fs::remove_dir_all(&old);
-        if dir.exists() {
-            std::fs::rename(dir, &old).map_err(|e| io_err(dir, e))?;
-        }
-        std::fs::rename(&tmp, dir).map_err(|e| io_err(dir, e))?;
-        let _ = std::fs::remove_dir_all(&old);
-        Ok(())
+        write_dir_atomically(dir, |tmp| {
+            self.sac.save(&tmp.join("sac"))?;
+            write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
+            let state = TrainerState {
+                random_rng: self.random.rng().clone(),
+                batch_rng: self.batch_rng.clone(),
+                seeds: self.seeds,
+                env_steps: self.env_steps,
+                episodes: self.episodes,
+                task: self.task,
+            };
+            write_json(&tmp.join("trainer.json"), &state)
+        })
     }
 
     /// Restores a trainer saved by [`RlTrainer::save`].

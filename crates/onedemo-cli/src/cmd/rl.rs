@@ -7,7 +7,6 @@ use onedemo_core::io::write_atomic;
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
 use onedemo_sac::{RlTrainer, Sac, SacConfig};
-use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -181,7 +180,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let eval_seeds: Vec<u64> = (500..500 + run.eval_episodes as u64).collect();
     let wall_before = rows.last().map_or(0.0, |r| r.wall_s);
     let start = Instant::now();
-    let bar = progress_bar(run.steps as u64, trainer.env_steps() as u64);
+    let bar = super::progress_bar(run.steps as u64, trainer.env_steps() as u64, "steps");
     let mut next_eval = (trainer.env_steps() / run.eval_every + 1) * run.eval_every;
     let mut last = None;
     while trainer.env_steps() < run.steps {
@@ -211,11 +210,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 row.alpha,
                 row.critic_loss
             );
-            if bar.is_hidden() {
-                println!("{line}");
-            } else {
-                bar.println(line);
-            }
+            super::say(&bar, &line);
             // Checkpoint first: metrics never get ahead of a resumable state.
             trainer.save(&ckpt)?;
             rows.push(row);
@@ -233,19 +228,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.out.display()
     );
     Ok(())
-}
-
-/// A bar with ETA on a terminal; hidden (plain lines instead) otherwise.
-fn progress_bar(total: u64, at: u64) -> indicatif::ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}")
-    {
-        bar.set_style(style);
-    }
-    bar.set_position(at);
-    bar
 }

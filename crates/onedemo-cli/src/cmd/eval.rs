@@ -1,0 +1,68 @@
+//! `onedemo eval`: re-evaluates a run's checkpoint by the protocol of
+//! evaluation.md, optionally with several demonstrations per episode.
+
+use onedemo_train::config::MultiDemo;
+use onedemo_train::run::Run;
+use std::path::PathBuf;
+
+/// Arguments of `onedemo eval`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The run directory (holding checkpoint/).
+    #[arg(long)]
+    pub run: PathBuf,
+    /// Demonstrations per evaluation episode, of the same task (paper Q5). Default: the run's config (1).
+    #[arg(long)]
+    pub demos: Option<usize>,
+    /// How several demos combine: context (mean z, the paper's Fig. 8) or action (mean of π(s, z_i)).
+    #[arg(long, value_enum)]
+    pub combine: Option<Combine>,
+}
+
+/// `--combine` values.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Combine {
+    /// z = mean of the demos' z_i.
+    Context,
+    /// a = mean of π(s, z_i).
+    Action,
+}
+
+/// Loads the checkpoint and prints One-Demo's and the baselines' scores.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut run = Run::load(&args.run.join("checkpoint"))?;
+    if let Some(c) = args.combine {
+        run.set_combine(match c {
+            Combine::Context => MultiDemo::Context,
+            Combine::Action => MultiDemo::Action,
+        });
+    }
+    let demos = args.demos.unwrap_or(run.config().eval.demos);
+    let (one, none) = run.evaluate_now(demos)?;
+    let refs = run.references().clone();
+    println!(
+        "{} seed {}: checkpoint after {} iterations ({} env steps), {demos} demo(s) per episode",
+        run.config().env,
+        run.config().seed,
+        run.iterations_done(),
+        run.env_steps()
+    );
+    println!("| agent | score | normalised |\n| --- | ---: | ---: |");
+    for (name, v) in [
+        ("expert", refs.expert.mean),
+        ("random", refs.random.mean),
+        ("BC (1 demo)", refs.bc.mean),
+        ("no encoder", none.mean),
+        ("One-Demo", one.mean),
+    ] {
+        println!("| {name} | {v:.4} | {:.3} |", refs.normalise(v));
+    }
+    println!("\nOne-Demo per demo:");
+    for e in &one.episodes {
+        println!(
+            "  demo {:2} task {:?} seed {}: {:.4}",
+            e.demo, e.task, e.seed, e.score
+        );
+    }
+    Ok(())
+}

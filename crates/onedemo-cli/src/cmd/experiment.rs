@@ -1,0 +1,73 @@
+//! `onedemo experiment`: one configuration over several seeds in parallel,
+//! aggregated into a results table (mean ± 95% CI over seeds) and a plot.
+
+use onedemo_train::experiment::{results_markdown, run_experiment};
+use std::path::PathBuf;
+
+/// Arguments of `onedemo experiment`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// TOML config (see configs/). Default: configs/<env>.toml when it exists, else the paper's defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Env id; overrides the config's.
+    #[arg(long)]
+    pub env: Option<String>,
+    /// Number of seeds: 0, 1, …, N−1 (evaluation.md: at least 5).
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+    /// First seed (seeds are first, first+1, …).
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Outer iterations per run; overrides the config's.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Any config key, as key.path=value (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Runs at a time. Default: one per core.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Experiment directory: seed-<s>/ per run, results.md, results.json, curves.png, curves.svg.
+    /// Re-running the same command resumes unfinished seeds.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs the experiment and prints the table.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.seeds >= 1, "--seeds must be at least 1");
+    let config = super::train::resolve(
+        args.config.as_ref(),
+        args.env.as_ref(),
+        None,
+        args.iterations,
+        &args.overrides,
+    )?;
+    let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    std::fs::create_dir_all(&args.out)?;
+    println!(
+        "{}: {} seeds, {} iterations each, {threads} at a time, into {}",
+        config.env,
+        seeds.len(),
+        config.iterations,
+        args.out.display()
+    );
+    let result = run_experiment(&config, &seeds, &args.out, threads, &|seed, p| {
+        if let Some(e) = p.evaluation {
+            println!(
+                "seed {seed}: iteration {}/{} ({} env steps): one-demo {:.4} (normalised {:.2}), no encoder {:.4}",
+                p.iteration, p.total, p.env_steps, e.one_demo, e.one_demo_normalised, e.no_encoder
+            );
+        }
+    })?;
+    println!("\n{}", results_markdown(&result));
+    println!(
+        "written: {}/results.md, results.json, curves.png, curves.svg",
+        args.out.display()
+    );
+    Ok(())
+}

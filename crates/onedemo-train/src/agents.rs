@@ -1,0 +1,262 @@
+//! Everything the evaluation protocol scores, as core's [`DemoAgent`]:
+//! One-Demo (z = E(demo), then π(s, z)), and the baselines of evaluation.md —
+//! no encoder (π(s) trained on the same buffer), BC (1 demo), random, expert.
+
+use crate::config::MultiDemo;
+use burn::prelude::*;
+use onedemo_core::algorithm::ComponentError;
+use onedemo_core::demo::Demonstration;
+use onedemo_core::evaluation::DemoAgent;
+use onedemo_core::policy::{Policy, RandomPolicy};
+use onedemo_core::seed::Seeds;
+use onedemo_core::task::Task;
+use onedemo_nn::context_policy::{BcPolicy, BcPolicyConfig, ContextPolicy};
+use onedemo_nn::convert::{tensor2, values};
+use onedemo_nn::encoder::GaussianEncoder;
+use onedemo_nn::imitation::BcLearner;
+use onedemo_nn::init::seeded;
+
+/// The inference device (no autodiff).
+fn device() -> Device {
+    Device::flex()
+}
+
+/// π(s, z) with z fixed for the episode: one row per demo's context, the
+/// action averaged over rows (a single row for context averaging).
+struct ContextActor<'a> {
+    policy: &'a ContextPolicy,
+    z: Tensor<2>,
+    rows: usize,
+    obs_dim: usize,
+}
+
+impl Policy for ContextActor<'_> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let dev = device();
+        let repeated: Vec<f32> = (0..self.rows).flat_map(|_| obs.iter().copied()).collect();
+        let a = self
+            .policy
+            .forward(
+                tensor2(&repeated, self.rows, self.obs_dim, &dev),
+                self.z.clone(),
+            )
+            .mean_dim(0);
+        action.copy_from_slice(&values(a));
+    }
+}
+
+/// One-Demo at test time: z = posterior mean of E(demo) (algorithm.md's
+/// default), deterministic π(s, z). With several demos, their contexts or
+/// actions are averaged (paper Q5).
+pub struct OneDemoAgent {
+    /// E (inference copy).
+    pub encoder: GaussianEncoder,
+    /// π(s, z) (inference copy).
+    pub policy: ContextPolicy,
+    /// How several demos combine.
+    pub combine: MultiDemo,
+    /// Encode only the last k steps (App. Q8).
+    pub last_k: Option<usize>,
+}
+
+impl DemoAgent for OneDemoAgent {
+    fn name(&self) -> &str {
+        "one-demo"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        demos: &[&Demonstration],
+        _index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        let dev = device();
+        let trajectories: Vec<_> = demos.iter().map(|d| &d.trajectory).collect();
+        let post = self
+            .encoder
+            .encode_trajectories(&trajectories, self.last_k, &dev);
+        let (z, rows) = match self.combine {
+            MultiDemo::Context => (post.mean.mean_dim(0), 1),
+            MultiDemo::Action => (post.mean, demos.len()),
+        };
+        if values(z.clone()).iter().any(|v| !v.is_finite()) {
+            return Err("the demo's encoding is not finite".into());
+        }
+        Ok(Box::new(ContextActor {
+            policy: &self.policy,
+            z,
+            rows,
+            obs_dim: trajectories[0].obs_dim(),
+        }))
+    }
+}
+
+/// π(s) evaluated on its own.
+struct StateActor<'a> {
+    policy: &'a BcPolicy,
+    obs_dim: usize,
+}
+
+impl Policy for StateActor<'_> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let a = self
+            .policy
+            .forward(tensor2(obs, 1, self.obs_dim, &device()));
+        action.copy_from_slice(&values(a));
+    }
+}
+
+/// The no-encoder baseline (paper Fig. 4): π(s) trained on the exploration
+/// buffer alongside One-Demo; it ignores the demo entirely.
+pub struct NoEncoderAgent {
+    /// π(s) (inference copy).
+    pub policy: BcPolicy,
+    /// Observation size.
+    pub obs_dim: usize,
+}
+
+impl DemoAgent for NoEncoderAgent {
+    fn name(&self) -> &str {
+        "no-encoder"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        _demos: &[&Demonstration],
+        _index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        Ok(Box::new(StateActor {
+            policy: &self.policy,
+            obs_dim: self.obs_dim,
+        }))
+    }
+}
+
+/// BC (1 demo): one π(s) per demo, trained by supervised learning on that
+/// demo's (s, a) pairs only, same network as π without z.
+pub struct BcAgent {
+    models: Vec<BcPolicy>,
+    obs_dim: usize,
+    /// Each model's final training loss.
+    pub final_losses: Vec<f32>,
+}
+
+impl BcAgent {
+    /// Trains one model per demo: `steps` full-batch Adam steps at `lr`,
+    /// each model initialised from its own stream of `seeds`.
+    pub fn train(
+        demos: &[Demonstration],
+        hidden: usize,
+        layers: usize,
+        steps: usize,
+        lr: f64,
+        seeds: &Seeds,
+    ) -> Self {
+        let dev = device().autodiff();
+        let mut models = Vec::with_capacity(demos.len());
+        let mut final_losses = Vec::with_capacity(demos.len());
+        let obs_dim = demos.first().map_or(0, |d| d.trajectory.obs_dim());
+        for (i, demo) in demos.iter().enumerate() {
+            let t = &demo.trajectory;
+            let (n, od, ad) = (t.len(), t.obs_dim(), t.act_dim());
+            let obs = tensor2(&t.observations()[..n * od], n, od, &dev);
+            let actions = tensor2(t.actions(), n, ad, &dev);
+            let policy = seeded(
+                BcPolicyConfig::new(od, ad)
+                    .with_hidden(hidden)
+                    .with_layers(layers)
+                    .init(&dev),
+                &mut seeds.rng(&format!("bc-{i}")),
+            );
+            let mut learner = BcLearner::new(policy, lr);
+            let mut loss = f32::NAN;
+            for _ in 0..steps {
+                loss = learner.step(obs.clone(), actions.clone());
+            }
+            models.push(learner.policy.valid());
+            final_losses.push(loss);
+        }
+        Self {
+            models,
+            obs_dim,
+            final_losses,
+        }
+    }
+}
+
+impl DemoAgent for BcAgent {
+    fn name(&self) -> &str {
+        "bc-1-demo"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        _demos: &[&Demonstration],
+        index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        let policy = self
+            .models
+            .get(index)
+            .ok_or_else(|| format!("no BC model for demo {index}"))?;
+        Ok(Box::new(StateActor {
+            policy,
+            obs_dim: self.obs_dim,
+        }))
+    }
+}
+
+/// Uniform random actions (the 0 of the normalised score).
+pub struct RandomAgent {
+    /// One stream for every episode, in order.
+    pub policy: RandomPolicy,
+}
+
+/// A borrowed policy as a boxed one.
+struct Borrowed<'a>(&'a mut dyn Policy);
+
+impl Policy for Borrowed<'_> {
+    fn reset(&mut self, task: Task) {
+        self.0.reset(task);
+    }
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        self.0.act(obs, action);
+    }
+}
+
+impl DemoAgent for RandomAgent {
+    fn name(&self) -> &str {
+        "random"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        _demos: &[&Demonstration],
+        _index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        Ok(Box::new(Borrowed(&mut self.policy)))
+    }
+}
+
+/// The env's scripted expert, told the demo's task (the 1 of the
+/// normalised score, under the same protocol and seeds).
+pub struct ExpertAgent {
+    /// The env id (`onedemo_envs::expert`).
+    pub env: String,
+}
+
+impl DemoAgent for ExpertAgent {
+    fn name(&self) -> &str {
+        "expert"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        demos: &[&Demonstration],
+        _index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        let mut expert = onedemo_envs::expert(&self.env)?;
+        // rollout also calls reset with the env's task; set it now so the
+        // policy is complete on its own.
+        expert.reset(demos.first().map_or(Task::Empty, |d| d.trajectory.task()));
+        Ok(Box::new(expert))
+    }
+}

@@ -1,0 +1,463 @@
+//! One serde tree for a whole run. Every default is the paper's Table 1 or
+//! the decisions table of `docs/algorithm.md`; `configs/<env>.toml` holds
+//! each task's departures from them. Unknown keys are errors (a typo must not
+//! silently run the defaults).
+
+use onedemo_core::algorithm::LoopConfig;
+use onedemo_core::evaluation::EvalSettings;
+use onedemo_sac::SacConfig;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A whole run: env, seed, schedule and every component's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Env id (`onedemo envs`).
+    pub env: String,
+    /// The master seed: every random stream of the run derives from it.
+    pub seed: u64,
+    /// Outer iterations of Algorithm 1.
+    pub iterations: usize,
+    /// Evaluate (evaluation.md) every this many iterations (and after the last).
+    pub eval_every: usize,
+    /// Write a checkpoint every this many iterations (and after the last).
+    pub checkpoint_every: usize,
+    /// The demo set; default `assets/demos/<env>` of this repository.
+    pub demos: Option<PathBuf>,
+    /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
+    #[serde(rename = "loop")]
+    pub algorithm: LoopConfig,
+    /// The explorer ρ (Table 1).
+    pub sac: SacConfig,
+    /// The encoder E (Eqs. 3–5).
+    pub encoder: EncoderConfig,
+    /// The context policy π(s, z).
+    pub policy: PolicyConfig,
+    /// Learning rates of the imitation step.
+    pub imitation: ImitationSettings,
+    /// The evaluation protocol.
+    pub eval: EvaluationConfig,
+    /// The baselines evaluated with One-Demo.
+    pub baselines: BaselineConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            env: "point-multi-goal".into(),
+            seed: 0,
+            iterations: 40,
+            eval_every: 5,
+            checkpoint_every: 5,
+            demos: None,
+            algorithm: LoopConfig::default(),
+            sac: SacConfig::default(),
+            encoder: EncoderConfig::default(),
+            policy: PolicyConfig::default(),
+            imitation: ImitationSettings::default(),
+            eval: EvaluationConfig::default(),
+            baselines: BaselineConfig::default(),
+        }
+    }
+}
+
+/// The Gaussian-factor encoder (algorithm.md: 3 × 32 ReLU, d = 16).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EncoderConfig {
+    /// Latent size d.
+    pub latent: usize,
+    /// Hidden width of f_φ.
+    pub hidden: usize,
+    /// Hidden layers of f_φ.
+    pub layers: usize,
+    /// Multiply in an N(0, I) prior factor (off, as in the paper).
+    pub prior: bool,
+}
+
+impl Default for EncoderConfig {
+    fn default() -> Self {
+        Self {
+            latent: 16,
+            hidden: 32,
+            layers: 3,
+            prior: false,
+        }
+    }
+}
+
+/// How z enters π (paper App. Q7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConditioningMode {
+    /// [s, z] into one MLP.
+    #[default]
+    Concat,
+    /// Separate embeddings of s and z.
+    Net,
+    /// FiLM / conditional batch norm.
+    Cbn,
+}
+
+/// π(s, z) (algorithm.md: 3 × 32 ReLU); the BC and no-encoder baselines use
+/// the same trunk without z.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolicyConfig {
+    /// Hidden width.
+    pub hidden: usize,
+    /// Hidden layers.
+    pub layers: usize,
+    /// How z is used.
+    pub conditioning: ConditioningMode,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        Self {
+            hidden: 32,
+            layers: 3,
+            conditioning: ConditioningMode::Concat,
+        }
+    }
+}
+
+/// The imitation step's optimisers (algorithm.md: α = β = 1e-3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitationSettings {
+    /// α, the policy's learning rate.
+    pub lr_policy: f64,
+    /// β, the encoder's learning rate.
+    pub lr_encoder: f64,
+    /// Train with z sampled from the posterior (else its mean).
+    pub sample_z: bool,
+}
+
+impl Default for ImitationSettings {
+    fn default() -> Self {
+        Self {
+            lr_policy: 1e-3,
+            lr_encoder: 1e-3,
+            sample_z: true,
+        }
+    }
+}
+
+/// With several demonstrations per episode (paper Q5), how they combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MultiDemo {
+    /// z = the mean of the demos' z_i (the paper's Fig. 8).
+    #[default]
+    Context,
+    /// a = the mean of π(s, z_i).
+    Action,
+}
+
+/// The evaluation protocol's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluationConfig {
+    /// Evaluation seed = demo seed + this (distinct from every demo seed).
+    pub seed_offset: u64,
+    /// Demonstrations per episode (1: one-shot).
+    pub demos: usize,
+    /// How several demos combine.
+    pub combine: MultiDemo,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        let core = EvalSettings::default();
+        Self {
+            seed_offset: core.seed_offset,
+            demos: core.demos,
+            combine: MultiDemo::Context,
+        }
+    }
+}
+
+impl EvaluationConfig {
+    /// Core's view of the protocol.
+    pub fn settings(&self) -> EvalSettings {
+        EvalSettings {
+            seed_offset: self.seed_offset,
+            demos: self.demos,
+        }
+    }
+}
+
+/// The baselines of evaluation.md.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaselineConfig {
+    /// Full-batch gradient steps of each BC (1 demo) model on its demo.
+    pub bc_steps: usize,
+    /// BC's learning rate (as π's).
+    pub bc_lr: f64,
+}
+
+impl Default for BaselineConfig {
+    fn default() -> Self {
+        Self {
+            bc_steps: 1_000,
+            bc_lr: 1e-3,
+        }
+    }
+}
+
+/// A configuration that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("config {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// Malformed TOML, an unknown key or a value of the wrong type.
+    #[error("config {origin}: {message}")]
+    Parse {
+        /// The file, or `--set`.
+        origin: String,
+        /// The parser's message (it names the key).
+        message: String,
+    },
+    /// A `--set` argument is not `key.path=value`.
+    #[error("override `{0}`: expected key.path=value (e.g. sac.gamma=0.99)")]
+    Override(String),
+    /// A value out of its range.
+    #[error("config: {0}")]
+    Invalid(String),
+}
+
+impl TrainConfig {
+    /// Parses TOML text; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            origin: origin.into(),
+            message: e.message().to_string() + &span_hint(text, e.span()),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads and validates a TOML file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The resolved configuration as TOML (what a run directory records).
+    pub fn to_toml(&self) -> String {
+        // Every field is a plain value or table: serialisation cannot fail.
+        toml::to_string(self).unwrap_or_else(|e| format!("# unserialisable config: {e}\n"))
+    }
+
+    /// Applies `key.path=value` overrides (TOML values; bare words are
+    /// strings), then validates. Unknown keys are rejected.
+    pub fn with_overrides(&self, overrides: &[String]) -> Result<Self, ConfigError> {
+        if overrides.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut text = self.to_toml();
+        let mut tree: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+            origin: "resolved config".into(),
+            message: e.to_string(),
+        })?;
+        for item in overrides {
+            let (key, raw) = item
+                .split_once('=')
+                .ok_or_else(|| ConfigError::Override(item.clone()))?;
+            let path: Vec<&str> = key.trim().split('.').collect();
+            if path.iter().any(|p| p.is_empty()) {
+                return Err(ConfigError::Override(item.clone()));
+            }
+            let value = parse_value(raw.trim());
+            let mut table = &mut tree;
+            for part in &path[..path.len() - 1] {
+                let entry = table
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                table = entry.as_table_mut().ok_or_else(|| ConfigError::Parse {
+                    origin: format!("--set {item}"),
+                    message: format!("`{part}` is not a table"),
+                })?;
+            }
+            table.insert(path[path.len() - 1].to_string(), value);
+        }
+        text = toml::to_string(&tree).map_err(|e| ConfigError::Parse {
+            origin: "--set".into(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml(&text, "--set")
+    }
+
+    /// Checks ranges serde cannot.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |what: &str| Err(ConfigError::Invalid(what.to_string()));
+        let l = &self.algorithm;
+        if self.iterations == 0 {
+            return bad("iterations must be ≥ 1");
+        }
+        if self.eval_every == 0 || self.checkpoint_every == 0 {
+            return bad("eval_every and checkpoint_every must be ≥ 1");
+        }
+        if l.trajectories_per_iteration == 0 || l.imitation_batch == 0 || l.sac_batch == 0 {
+            return bad(
+                "loop.trajectories_per_iteration, imitation_batch and sac_batch must be ≥ 1",
+            );
+        }
+        if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
+            return bad("loop.reward_scale must be a positive finite number");
+        }
+        if self.encoder.latent == 0 || self.encoder.hidden == 0 || self.policy.hidden == 0 {
+            return bad("encoder.latent, encoder.hidden and policy.hidden must be ≥ 1");
+        }
+        for (name, lr) in [
+            ("imitation.lr_policy", self.imitation.lr_policy),
+            ("imitation.lr_encoder", self.imitation.lr_encoder),
+            ("baselines.bc_lr", self.baselines.bc_lr),
+            ("sac.lr", self.sac.lr),
+        ] {
+            if !(lr.is_finite() && lr > 0.0) {
+                return bad(&format!("{name} must be a positive finite number"));
+            }
+        }
+        if !(0.0..1.0).contains(&self.sac.gamma) {
+            return bad("sac.gamma must be in [0, 1)");
+        }
+        if self.eval.demos == 0 {
+            return bad("eval.demos must be ≥ 1");
+        }
+        Ok(())
+    }
+
+    /// The demo directory this run evaluates on.
+    pub fn demo_dir(&self) -> PathBuf {
+        self.demos
+            .clone()
+            .unwrap_or_else(|| default_demo_dir(&self.env))
+    }
+}
+
+/// `assets/demos/<env>` of this repository.
+pub fn default_demo_dir(env: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/demos")
+        .join(env)
+}
+
+/// `configs/<env>.toml` of this repository.
+pub fn default_config_path(env: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs")
+        .join(format!("{env}.toml"))
+}
+
+/// A TOML value, or the text as a string when it is not one (`env=point-chase`).
+fn parse_value(raw: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+}
+
+/// " (line L)" for a parse error's byte span.
+fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    span.map(|s| {
+        let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+        format!(" (line {line})")
+    })
+    .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers() {
+        let c = TrainConfig::default();
+        assert_eq!(c.sac.gamma, 0.995);
+        assert_eq!(c.sac.buffer_capacity, 50_000);
+        assert_eq!(c.sac.random_steps, 200);
+        assert_eq!((c.sac.layers, c.sac.hidden, c.sac.batch_size), (3, 64, 64));
+        assert_eq!(
+            (c.encoder.latent, c.encoder.hidden, c.encoder.layers),
+            (16, 32, 3)
+        );
+        assert_eq!((c.policy.hidden, c.policy.layers), (32, 3));
+        assert_eq!(c.algorithm.imitation_batch, 20);
+        assert_eq!(c.algorithm.random_steps, c.sac.random_steps);
+        assert_eq!(
+            (c.imitation.lr_policy, c.imitation.lr_encoder),
+            (1e-3, 1e-3)
+        );
+        c.validate().expect("defaults are valid");
+    }
+
+    #[test]
+    fn toml_round_trips_and_unknown_keys_are_rejected() {
+        let c = TrainConfig::default();
+        assert_eq!(TrainConfig::from_toml(&c.to_toml(), "t").expect("parse"), c);
+        let e = TrainConfig::from_toml("[sac]\ngamma = 0.9\nlearning_rate = 1.0\n", "t.toml")
+            .expect_err("unknown key");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("learning_rate") && msg.contains("t.toml"),
+            "{msg}"
+        );
+        let e = TrainConfig::from_toml("iterations = \"many\"\n", "t").expect_err("type");
+        assert!(e.to_string().contains("line 1"), "{e}");
+        let e = TrainConfig::from_toml("[loop]\nreward_scale = -1.0\n", "t").expect_err("range");
+        assert!(matches!(e, ConfigError::Invalid(_)));
+    }
+
+    #[test]
+    fn overrides_set_nested_keys_and_reject_unknown_ones() {
+        let c = TrainConfig::default()
+            .with_overrides(&[
+                "sac.gamma=0.99".into(),
+                "env=point-chase".into(),
+                "loop.comparison=\"new_trajectories\"".into(),
+            ])
+            .expect("overrides");
+        assert_eq!(c.sac.gamma, 0.99);
+        assert_eq!(c.env, "point-chase");
+        assert_eq!(
+            c.algorithm.comparison,
+            onedemo_core::algorithm::ComparisonSet::NewTrajectories
+        );
+        assert!(
+            TrainConfig::default()
+                .with_overrides(&["sac.gama=0.9".into()])
+                .is_err()
+        );
+        assert!(matches!(
+            TrainConfig::default().with_overrides(&["gamma".into()]),
+            Err(ConfigError::Override(_))
+        ));
+    }
+
+    #[test]
+    fn the_committed_configs_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).expect("configs/") {
+            let path = entry.expect("entry").path();
+            let c = TrainConfig::load(&path).expect("config parses");
+            assert!(onedemo_envs::entry(&c.env).is_ok(), "{}", path.display());
+            assert!(c.demo_dir().is_dir(), "{}", path.display());
+            n += 1;
+        }
+        assert!(n >= 2);
+    }
+}

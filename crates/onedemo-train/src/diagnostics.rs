@@ -1,0 +1,113 @@
+//! What to look at when One-Demo does not beat its baselines (issue 5):
+//! is the buffer diverse, has the encoder collapsed, does π use z at all?
+
+use crate::imitator::{RunImitator, encode_with};
+use burn::prelude::*;
+use onedemo_core::algorithm::ComponentError;
+use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::diversity::kl_diversity;
+use onedemo_core::seed::Rng;
+use onedemo_nn::convert::{tensor2, values};
+use onedemo_nn::imitation::euclidean_loss;
+use rand::seq::SliceRandom as _;
+use serde::{Deserialize, Serialize};
+
+/// Statistics of the buffer's encodings and of π's use of z.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    /// Mean posterior variance σ²_τ over the buffer and dimensions.
+    pub posterior_var: f64,
+    /// Mean over dimensions of the standard deviation of μ_τ across the
+    /// buffer: near 0 means every trajectory gets the same z (collapse).
+    pub mean_spread: f64,
+    /// Mean, min and max over trajectories of the mean KL to the others
+    /// (R_i / N, before scaling).
+    pub kl_mean: f64,
+    /// See `kl_mean`.
+    pub kl_min: f64,
+    /// See `kl_mean`.
+    pub kl_max: f64,
+    /// Imitation loss on buffer steps with each trajectory's own z = μ_τ.
+    pub loss_own_z: f64,
+    /// The same rows with z taken from other trajectories (a permutation):
+    /// equal to `loss_own_z` when π ignores z.
+    pub loss_shuffled_z: f64,
+    /// The no-encoder π(s) on the same rows.
+    pub loss_no_encoder: f64,
+}
+
+/// Rows per diagnostic batch.
+const ROWS: usize = 256;
+
+/// Computes the diagnostics on the current buffer.
+pub fn diagnose(
+    imitator: &RunImitator,
+    buffer: &TrajectoryBuffer,
+    rng: &mut Rng,
+) -> Result<Diagnostics, ComponentError> {
+    let all: Vec<_> = buffer.iter().map(|(_, t)| t).collect();
+    if all.is_empty() {
+        return Ok(Diagnostics::default());
+    }
+    let post = encode_with(&imitator.learner.encoder, &all)?;
+    let (n, d) = (post.len(), post.dim());
+    let mut var_sum = 0.0;
+    let mut spread = 0.0;
+    for k in 0..d {
+        let m: Vec<f64> = (0..n).map(|i| post.mean(i)[k]).collect();
+        let mu = m.iter().sum::<f64>() / n as f64;
+        spread += (m.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / n as f64).sqrt();
+        var_sum += (0..n).map(|i| post.var(i)[k]).sum::<f64>();
+    }
+    let kl: Vec<f64> = kl_diversity(&post, &post)?
+        .into_iter()
+        .map(|r| r / n as f64)
+        .collect();
+
+    // One random step of each of ROWS random trajectories.
+    let ids = buffer.sample_ids(ROWS.min(n.max(1)), rng)?;
+    let steps = buffer.sample_steps(&ids, rng)?;
+    let index: Vec<usize> = {
+        let order: Vec<_> = buffer.iter().map(|(id, _)| id).collect();
+        ids.iter()
+            .map(|id| order.iter().position(|o| o == id).unwrap_or(0))
+            .collect()
+    };
+    let rows = ids.len();
+    let (od, ad) = (all[0].obs_dim(), all[0].act_dim());
+    let dev = Device::flex();
+    let z_own: Vec<f32> = index
+        .iter()
+        .flat_map(|i| post.mean(*i).iter().map(|v| *v as f32))
+        .collect();
+    let mut perm = index.clone();
+    perm.shuffle(rng);
+    let z_shuffled: Vec<f32> = perm
+        .iter()
+        .flat_map(|i| post.mean(*i).iter().map(|v| *v as f32))
+        .collect();
+    let obs = tensor2(&steps.obs, rows, od, &dev);
+    let actions = tensor2(&steps.actions, rows, ad, &dev);
+    let policy = imitator.learner.policy.valid();
+    let loss = |z: &[f32]| {
+        let pred = policy.forward(obs.clone(), tensor2(z, rows, d, &dev));
+        f64::from(values(euclidean_loss(pred, actions.clone()))[0])
+    };
+    let no_encoder = imitator.no_encoder.policy.valid();
+    let loss_no_encoder = f64::from(
+        values(euclidean_loss(
+            no_encoder.forward(obs.clone()),
+            actions.clone(),
+        ))[0],
+    );
+    Ok(Diagnostics {
+        posterior_var: var_sum / (n * d) as f64,
+        mean_spread: spread / d as f64,
+        kl_mean: kl.iter().sum::<f64>() / n as f64,
+        kl_min: kl.iter().copied().fold(f64::INFINITY, f64::min),
+        kl_max: kl.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        loss_own_z: loss(&z_own),
+        loss_shuffled_z: loss(&z_shuffled),
+        loss_no_encoder,
+    })
+}

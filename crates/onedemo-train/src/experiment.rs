@@ -1,0 +1,404 @@
+//! One configuration over several seeds (evaluation.md, "Reporting"): each
+//! seed is an independent run in its own directory, run in parallel (rayon),
+//! then aggregated: mean and 95% confidence interval over seeds (not over the
+//! demos of one run), a Markdown table and a plot of every curve.
+
+use crate::config::TrainConfig;
+use crate::plot::{Chart, Series};
+use crate::run::{EvalRecord, References, RunError};
+use crate::run_dir::{Progress, RunDir, Start, train};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Mean and 95% confidence half-width of a sample (Student t, n − 1 dof).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Interval {
+    /// Sample mean.
+    pub mean: f64,
+    /// Half-width: the interval is mean ± half_width.
+    pub half_width: f64,
+    /// Sample size.
+    pub n: usize,
+}
+
+impl Interval {
+    /// The interval of `values` (NaNs are dropped; one value → width NaN).
+    pub fn of(values: &[f64]) -> Self {
+        let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        let n = v.len();
+        if n == 0 {
+            return Self {
+                mean: f64::NAN,
+                half_width: f64::NAN,
+                n,
+            };
+        }
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let half_width = if n < 2 {
+            f64::NAN
+        } else {
+            let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+            t_975(n - 1) * (var / n as f64).sqrt()
+        };
+        Self {
+            mean,
+            half_width,
+            n,
+        }
+    }
+
+    /// Whether two intervals do not overlap.
+    pub fn separated_from(&self, other: &Interval) -> bool {
+        self.mean - self.half_width > other.mean + other.half_width
+            || other.mean - other.half_width > self.mean + self.half_width
+    }
+}
+
+/// The 0.975 quantile of Student's t with `dof` degrees of freedom.
+pub fn t_975(dof: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match dof {
+        0 => f64::NAN,
+        1..=30 => TABLE[dof - 1],
+        _ => 1.96 + 2.4 / dof as f64,
+    }
+}
+
+/// One seed's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedResult {
+    /// The master seed.
+    pub seed: u64,
+    /// The baselines.
+    pub references: References,
+    /// Every evaluation of the run.
+    pub records: Vec<EvalRecord>,
+    /// Training wall time.
+    pub wall_s: f64,
+}
+
+impl SeedResult {
+    fn last(&self) -> Option<&EvalRecord> {
+        self.records.last()
+    }
+}
+
+/// One agent's row of the results table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentRow {
+    /// The agent.
+    pub agent: String,
+    /// Raw score over seeds.
+    pub raw: Interval,
+    /// Normalised score over seeds.
+    pub normalised: Interval,
+}
+
+/// The aggregate of an experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExperimentResult {
+    /// The configuration (seed = the first seed's).
+    pub config: TrainConfig,
+    /// The seeds' results.
+    pub seeds: Vec<SeedResult>,
+    /// expert, random, BC (1 demo), no encoder, One-Demo.
+    pub rows: Vec<AgentRow>,
+    /// Wall time of the whole experiment.
+    pub wall_s: f64,
+}
+
+/// Aggregates seed results into the table rows (final evaluation of each run).
+pub fn aggregate(seeds: &[SeedResult]) -> Vec<AgentRow> {
+    let row = |agent: &str, f: &dyn Fn(&SeedResult) -> Option<f64>| {
+        let raw: Vec<f64> = seeds.iter().filter_map(f).collect();
+        let norm: Vec<f64> = seeds
+            .iter()
+            .filter_map(|s| f(s).map(|v| s.references.normalise(v)))
+            .collect();
+        AgentRow {
+            agent: agent.into(),
+            raw: Interval::of(&raw),
+            normalised: Interval::of(&norm),
+        }
+    };
+    vec![
+        row("expert", &|s| Some(s.references.expert.mean)),
+        row("random", &|s| Some(s.references.random.mean)),
+        row("BC (1 demo)", &|s| Some(s.references.bc.mean)),
+        row("no encoder", &|s| s.last().map(|r| r.no_encoder)),
+        row("One-Demo", &|s| s.last().map(|r| r.one_demo)),
+    ]
+}
+
+/// Runs `config` once per seed into `out/seed-<s>/` with `threads` runs at
+/// a time, and aggregates. A seed whose directory already holds a finished
+/// run is resumed (and so only re-read), so an interrupted experiment can be
+/// restarted with the same command.
+pub fn run_experiment(
+    config: &TrainConfig,
+    seeds: &[u64],
+    out: &Path,
+    threads: usize,
+    on_progress: &(dyn Fn(u64, &Progress<'_>) + Sync),
+) -> Result<ExperimentResult, RunError> {
+    let start = std::time::Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| RunError::Diagnostics(format!("thread pool: {e}")))?;
+    let results: Result<Vec<SeedResult>, RunError> = pool.install(|| {
+        seeds
+            .par_iter()
+            .map(|&seed| {
+                let dir = RunDir::new(out.join(format!("seed-{seed}")));
+                let start = if dir.checkpoint().exists() {
+                    Start::Resume {
+                        iterations: Some(config.iterations),
+                    }
+                } else {
+                    Start::Fresh(Box::new(TrainConfig {
+                        seed,
+                        ..config.clone()
+                    }))
+                };
+                let run = train(&dir, start, &mut |p| on_progress(seed, p))?;
+                Ok(SeedResult {
+                    seed,
+                    references: run.references().clone(),
+                    records: run.records().to_vec(),
+                    wall_s: run.wall_s(),
+                })
+            })
+            .collect()
+    });
+    let seeds = results?;
+    let result = ExperimentResult {
+        rows: aggregate(&seeds),
+        config: config.clone(),
+        seeds,
+        wall_s: start.elapsed().as_secs_f64(),
+    };
+    write_experiment(out, &result)?;
+    Ok(result)
+}
+
+fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {
+    let write = |name: &str, bytes: &[u8]| {
+        let path = out.join(name);
+        onedemo_core::io::write_atomic(&path, bytes)
+            .map_err(|e| RunError::Checkpoint(onedemo_sac::checkpoint::io_err(&path, e)))
+    };
+    write("results.md", results_markdown(r).as_bytes())?;
+    write(
+        "results.json",
+        &serde_json::to_vec_pretty(r).unwrap_or_default(),
+    )?;
+    let chart = curves(r);
+    write("curves.svg", chart.to_svg().as_bytes())?;
+    write("curves.png", &chart.to_png())?;
+    Ok(())
+}
+
+fn fmt(i: &Interval, digits: usize) -> String {
+    if i.half_width.is_finite() {
+        format!("{:.*} ± {:.*}", digits, i.mean, digits, i.half_width)
+    } else {
+        format!("{:.*}", digits, i.mean)
+    }
+}
+
+/// The results table (Markdown) with the seeds, schedule and wall time.
+pub fn results_markdown(r: &ExperimentResult) -> String {
+    let mut s = String::new();
+    let seeds: Vec<String> = r.seeds.iter().map(|s| s.seed.to_string()).collect();
+    let steps = r
+        .seeds
+        .first()
+        .and_then(|s| s.last())
+        .map_or(0, |l| l.env_steps);
+    let _ = writeln!(
+        s,
+        "**{}** — {} seeds ({}), {} iterations ({} env steps per run), final evaluation; \
+mean ± 95% CI over seeds (Student t). Experiment wall time {:.0} s.\n",
+        r.config.env,
+        r.seeds.len(),
+        seeds.join(", "),
+        r.config.iterations,
+        steps,
+        r.wall_s
+    );
+    let _ = writeln!(
+        s,
+        "| agent | score (final-step reward) | normalised |\n| --- | ---: | ---: |"
+    );
+    for row in &r.rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} |",
+            row.agent,
+            fmt(&row.raw, 4),
+            fmt(&row.normalised, 3)
+        );
+    }
+    let find = |name: &str| r.rows.iter().find(|x| x.agent == name);
+    if let (Some(one), Some(bc), Some(ne)) =
+        (find("One-Demo"), find("BC (1 demo)"), find("no encoder"))
+    {
+        let works = one.normalised.mean > bc.normalised.mean
+            && one.normalised.mean > ne.normalised.mean
+            && one.normalised.separated_from(&bc.normalised)
+            && one.normalised.separated_from(&ne.normalised);
+        let _ = writeln!(
+            s,
+            "\nevaluation.md's criterion (above BC (1 demo) and no encoder, non-overlapping 95% intervals): **{}**; \
+project goal normalised ≥ 0.8: **{}**.",
+            if works { "met" } else { "not met" },
+            if one.normalised.mean >= 0.8 {
+                "met"
+            } else {
+                "not met"
+            }
+        );
+    }
+    let last: Vec<&EvalRecord> = r.seeds.iter().filter_map(|s| s.last()).collect();
+    if !last.is_empty() {
+        let mean = |f: &dyn Fn(&EvalRecord) -> f64| {
+            Interval::of(&last.iter().map(|x| f(x)).collect::<Vec<_>>())
+        };
+        let _ = writeln!(
+            s,
+            "\nDiagnostics at the final evaluation (mean ± 95% CI over seeds):\n"
+        );
+        let _ = writeln!(s, "| diagnostic | value |\n| --- | ---: |");
+        let rows: [(&str, Interval); 8] = [
+            (
+                "imitation loss, own z (π(s, μ_τ))",
+                mean(&|x| x.diagnostics.loss_own_z),
+            ),
+            (
+                "imitation loss, shuffled z",
+                mean(&|x| x.diagnostics.loss_shuffled_z),
+            ),
+            (
+                "imitation loss, no encoder π(s)",
+                mean(&|x| x.diagnostics.loss_no_encoder),
+            ),
+            (
+                "spread of μ_τ across the buffer (mean per-dim std)",
+                mean(&|x| x.diagnostics.mean_spread),
+            ),
+            (
+                "posterior variance σ²_τ (mean)",
+                mean(&|x| x.diagnostics.posterior_var),
+            ),
+            (
+                "mean pairwise KL in the buffer",
+                mean(&|x| x.diagnostics.kl_mean),
+            ),
+            (
+                "min over τ of mean KL to the others",
+                mean(&|x| x.diagnostics.kl_min),
+            ),
+            ("SAC temperature α", mean(&|x| x.alpha)),
+        ];
+        for (name, i) in rows {
+            let _ = writeln!(s, "| {name} | {} |", fmt(&i, 4));
+        }
+        let t = mean(&|x| x.phase_times.total());
+        let _ = writeln!(s, "\nTraining wall time per run: {} s.", fmt(&t, 0));
+    }
+    s
+}
+
+/// Every seed's One-Demo curve (faint), the mean with its 95% band, and the
+/// references' means.
+pub fn curves(r: &ExperimentResult) -> Chart {
+    let mut series = vec![];
+    for s in &r.seeds {
+        series.push(Series {
+            name: String::new(),
+            points: s
+                .records
+                .iter()
+                .map(|x| (x.env_steps as f64, x.one_demo))
+                .collect(),
+            band: vec![],
+            faint: true,
+            colour: 0,
+        });
+    }
+    let n_points = r.seeds.iter().map(|s| s.records.len()).min().unwrap_or(0);
+    let mean_curve = |f: &dyn Fn(&EvalRecord) -> f64| -> Vec<(f64, Interval)> {
+        (0..n_points)
+            .map(|k| {
+                let xs: Vec<f64> = r.seeds.iter().map(|s| f(&s.records[k])).collect();
+                (r.seeds[0].records[k].env_steps as f64, Interval::of(&xs))
+            })
+            .collect()
+    };
+    for (name, colour, f) in [
+        (
+            "one-demo (mean, 95% CI)",
+            0,
+            &(|x: &EvalRecord| x.one_demo) as &dyn Fn(&EvalRecord) -> f64,
+        ),
+        ("no encoder (mean)", 1, &|x: &EvalRecord| x.no_encoder),
+    ] {
+        let c = mean_curve(f);
+        series.push(Series {
+            name: name.into(),
+            points: c.iter().map(|(x, i)| (*x, i.mean)).collect(),
+            band: if colour == 0 {
+                c.iter()
+                    .filter(|(_, i)| i.half_width.is_finite())
+                    .map(|(x, i)| (*x, i.mean - i.half_width, i.mean + i.half_width))
+                    .collect()
+            } else {
+                vec![]
+            },
+            faint: false,
+            colour,
+        });
+    }
+    let row = |name: &str| {
+        r.rows
+            .iter()
+            .find(|x| x.agent == name)
+            .map_or(f64::NAN, |x| x.raw.mean)
+    };
+    Chart {
+        title: format!("{}: One-Demo over {} seeds", r.config.env, r.seeds.len()),
+        x_label: "environment steps".into(),
+        y_label: "score (final-step reward)".into(),
+        series,
+        references: vec![
+            ("expert".into(), row("expert")),
+            ("BC (1 demo)".into(), row("BC (1 demo)")),
+            ("random".into(), row("random")),
+        ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_matches_a_hand_computed_t_interval() {
+        // mean 3, sample sd √2.5, n 5: half-width 2.776 · √(2.5/5).
+        let i = Interval::of(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert!((i.mean - 3.0).abs() < 1e-12);
+        assert!((i.half_width - 2.776 * 0.5f64.sqrt()).abs() < 1e-9);
+        assert!(Interval::of(&[2.0]).half_width.is_nan());
+        assert!(Interval::of(&[]).mean.is_nan());
+        assert!(
+            Interval::of(&[0.0, 0.1, 0.0, 0.1]).separated_from(&Interval::of(&[1.0, 1.1, 1.0]))
+        );
+    }
+}

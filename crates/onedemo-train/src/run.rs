@@ -1,0 +1,574 @@
+//! One training run of One-Demo: Algorithm 1 (`onedemo_core::algorithm`)
+//! with SAC as ρ and the Gaussian encoder + π(s, z) as the imitator,
+//! evaluated by the protocol of evaluation.md against its baselines, with a
+//! checkpoint that resumes exactly.
+
+use crate::agents::{BcAgent, ExpertAgent, NoEncoderAgent, OneDemoAgent, RandomAgent};
+use crate::config::{ConditioningMode, TrainConfig};
+use crate::diagnostics::{Diagnostics, diagnose};
+use crate::imitator::RunImitator;
+use burn::prelude::*;
+use onedemo_core::algorithm::{IterationReport, LoopError, LoopStreams, PhaseTimes, iteration};
+use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
+use onedemo_core::env::{Env, EnvSpec};
+use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
+use onedemo_core::policy::RandomPolicy;
+use onedemo_core::seed::{Rng, Seeds};
+use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
+use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
+use onedemo_nn::encoder::GaussianEncoderConfig;
+use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner};
+use onedemo_nn::init::seeded;
+use onedemo_sac::Sac;
+use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Why a run could not be built, stepped, evaluated or restored.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The config is invalid.
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    /// The env id is unknown or its backend is not built.
+    #[error(transparent)]
+    Env(#[from] onedemo_envs::MakeError),
+    /// The demo set is missing or malformed.
+    #[error(transparent)]
+    Demos(#[from] DemoError),
+    /// The demo set has no demonstration.
+    #[error("no demonstrations in {0}")]
+    NoDemos(String),
+    /// An iteration of Algorithm 1 failed.
+    #[error("iteration {iteration}: {source}")]
+    Loop {
+        /// The failing iteration.
+        iteration: usize,
+        /// The error.
+        source: LoopError,
+    },
+    /// Evaluation failed.
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+    /// A diagnostic computation failed.
+    #[error("diagnostics: {0}")]
+    Diagnostics(String),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A network or optimizer file could not be read.
+    #[error(transparent)]
+    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
+    /// A checkpoint belongs to another configuration.
+    #[error("checkpoint {path}: {what}")]
+    Mismatch {
+        /// The checkpoint.
+        path: String,
+        /// What differs.
+        what: String,
+    },
+}
+
+/// The reference scores of evaluation.md, computed once per run under the
+/// same protocol and seeds as One-Demo.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct References {
+    /// Uniform random actions.
+    pub random: EvalReport,
+    /// The env's scripted expert told the demo's task.
+    pub expert: EvalReport,
+    /// BC (1 demo): one π(s) per demo, trained on that demo only.
+    pub bc: EvalReport,
+    /// Mean score of the demos themselves (their own episodes).
+    pub demos: f64,
+}
+
+impl References {
+    /// (score − random) / (expert − random), NaN when undefined.
+    pub fn normalise(&self, score: f64) -> f64 {
+        normalised_score(score, self.random.mean, self.expert.mean).unwrap_or(f64::NAN)
+    }
+}
+
+/// One evaluation point of the learning curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalRecord {
+    /// Outer iterations done.
+    pub iteration: usize,
+    /// Environment steps collected.
+    pub env_steps: u64,
+    /// Training wall time so far (seconds, summed over resumed sessions).
+    pub wall_s: f64,
+    /// One-Demo's score (mean over demos, the env's metric).
+    pub one_demo: f64,
+    /// Normalised.
+    pub one_demo_normalised: f64,
+    /// The no-encoder baseline's score.
+    pub no_encoder: f64,
+    /// Normalised.
+    pub no_encoder_normalised: f64,
+    /// One-Demo's score per demo.
+    pub per_demo: Vec<f64>,
+    /// Mean imitation loss over the iterations since the last evaluation.
+    pub imitation_loss: f64,
+    /// Mean diversity reward written in the last iteration (after scaling).
+    pub reward_mean: f64,
+    /// Its maximum.
+    pub reward_max: f64,
+    /// SAC's temperature α.
+    pub alpha: f64,
+    /// Buffer and encoder statistics.
+    pub diagnostics: Diagnostics,
+    /// Wall time per phase of Algorithm 1, summed over the run so far.
+    pub phase_times: PhaseTimes,
+}
+
+/// The scalar state of a checkpoint.
+#[derive(Serialize, Deserialize)]
+struct RunState {
+    config: TrainConfig,
+    iteration: usize,
+    wall_s: f64,
+    streams: LoopStreams,
+    z_noise: Rng,
+    diagnostics_rng: Rng,
+    references: References,
+    records: Vec<EvalRecord>,
+    phase_times: PhaseTimes,
+    pending_losses: Vec<f64>,
+    last_report: Option<(f64, f64)>,
+}
+
+/// A run in memory.
+pub struct Run {
+    config: TrainConfig,
+    env: Box<dyn Env>,
+    spec: EnvSpec,
+    demos: Vec<Demonstration>,
+    sac: Sac,
+    imitator: RunImitator,
+    buffer: TrajectoryBuffer,
+    streams: LoopStreams,
+    diagnostics_rng: Rng,
+    iteration: usize,
+    wall_s: f64,
+    references: References,
+    records: Vec<EvalRecord>,
+    phase_times: PhaseTimes,
+    pending_losses: Vec<f64>,
+    last_report: Option<(f64, f64)>,
+}
+
+impl Run {
+    /// A fresh run: networks initialised from the master seed, the demo set
+    /// loaded and checked against the env, the references evaluated.
+    pub fn new(config: TrainConfig) -> Result<Self, RunError> {
+        config.validate()?;
+        check_schedule(&config)?;
+        let env = onedemo_envs::make(&config.env, None)?;
+        let spec = env.spec().clone();
+        let demos = load_demos(&config, &spec)?;
+        let seeds = Seeds::new(config.seed);
+        let sac = Sac::new(
+            spec.obs_dim,
+            spec.act_dim,
+            config.sac.clone(),
+            &seeds.child("sac"),
+        );
+        let imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
+        let mut run = Self {
+            buffer: TrajectoryBuffer::new(config.sac.buffer_capacity),
+            streams: LoopStreams::new(&seeds.child("loop")),
+            diagnostics_rng: seeds.rng("diagnostics"),
+            references: References {
+                random: empty_report("random"),
+                expert: empty_report("expert"),
+                bc: empty_report("bc-1-demo"),
+                demos: 0.0,
+            },
+            config,
+            env,
+            spec,
+            demos,
+            sac,
+            imitator,
+            iteration: 0,
+            wall_s: 0.0,
+            records: vec![],
+            phase_times: PhaseTimes::default(),
+            pending_losses: vec![],
+            last_report: None,
+        };
+        run.references = run.evaluate_references(&seeds)?;
+        Ok(run)
+    }
+
+    fn evaluate_references(&mut self, seeds: &Seeds) -> Result<References, RunError> {
+        let settings = self.config.eval.settings();
+        let one = onedemo_core::evaluation::EvalSettings {
+            demos: 1,
+            ..settings.clone()
+        };
+        let mut random = RandomAgent {
+            policy: RandomPolicy::new(seeds.rng("eval-random")),
+        };
+        let random = evaluate(self.env.as_mut(), &self.demos, &mut random, &one)?;
+        let mut expert = ExpertAgent {
+            env: self.config.env.clone(),
+        };
+        let expert = evaluate(self.env.as_mut(), &self.demos, &mut expert, &one)?;
+        let mut bc = BcAgent::train(
+            &self.demos,
+            self.config.policy.hidden,
+            self.config.policy.layers,
+            self.config.baselines.bc_steps,
+            self.config.baselines.bc_lr,
+            &seeds.child("bc-1-demo"),
+        );
+        let bc = evaluate(self.env.as_mut(), &self.demos, &mut bc, &one)?;
+        let demos = self.demos.iter().map(|d| d.meta.score).sum::<f64>() / self.demos.len() as f64;
+        Ok(References {
+            random,
+            expert,
+            bc,
+            demos,
+        })
+    }
+
+    /// The resolved configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// The env's spec.
+    pub fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    /// Outer iterations done.
+    pub fn iterations_done(&self) -> usize {
+        self.iteration
+    }
+
+    /// Environment steps collected.
+    pub fn env_steps(&self) -> u64 {
+        self.streams.env_steps()
+    }
+
+    /// Training wall time so far.
+    pub fn wall_s(&self) -> f64 {
+        self.wall_s
+    }
+
+    /// The baselines' scores.
+    pub fn references(&self) -> &References {
+        &self.references
+    }
+
+    /// Every evaluation so far.
+    pub fn records(&self) -> &[EvalRecord] {
+        &self.records
+    }
+
+    /// Sets the total number of iterations (to extend a resumed run).
+    pub fn set_iterations(&mut self, iterations: usize) {
+        self.config.iterations = iterations;
+    }
+
+    /// How several demos combine at evaluation (paper Q5).
+    pub fn set_combine(&mut self, combine: crate::config::MultiDemo) {
+        self.config.eval.combine = combine;
+    }
+
+    /// Whether the configured iterations are done.
+    pub fn finished(&self) -> bool {
+        self.iteration >= self.config.iterations
+    }
+
+    /// One outer iteration of Algorithm 1.
+    pub fn iterate(&mut self) -> Result<IterationReport, RunError> {
+        let start = std::time::Instant::now();
+        let report = iteration(
+            self.env.as_mut(),
+            &mut self.sac,
+            &mut self.imitator,
+            &mut self.buffer,
+            &mut self.streams,
+            &self.config.algorithm,
+        )
+        .map_err(|source| RunError::Loop {
+            iteration: self.iteration,
+            source,
+        })?;
+        self.iteration += 1;
+        self.phase_times.add(&report.times);
+        self.pending_losses.push(report.imitation_loss);
+        self.last_report = Some((report.reward_mean, report.reward_max));
+        self.wall_s += start.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// Whether the protocol runs after the current iteration.
+    pub fn evaluation_due(&self) -> bool {
+        self.iteration.is_multiple_of(self.config.eval_every) || self.finished()
+    }
+
+    /// Whether a checkpoint is due after the current iteration.
+    pub fn checkpoint_due(&self) -> bool {
+        self.iteration.is_multiple_of(self.config.checkpoint_every) || self.finished()
+    }
+
+    /// One-Demo's evaluation agent on the current networks (n demos per
+    /// episode as configured).
+    pub fn one_demo_agent(&self) -> OneDemoAgent {
+        OneDemoAgent {
+            encoder: self.imitator.learner.encoder.valid(),
+            policy: self.imitator.learner.policy.valid(),
+            combine: self.config.eval.combine,
+            last_k: None,
+        }
+    }
+
+    /// Evaluates One-Demo and the no-encoder baseline now (evaluation.md),
+    /// with `demos` demonstrations per episode.
+    pub fn evaluate_now(&mut self, demos: usize) -> Result<(EvalReport, EvalReport), RunError> {
+        let settings = onedemo_core::evaluation::EvalSettings {
+            demos,
+            ..self.config.eval.settings()
+        };
+        let mut agent = self.one_demo_agent();
+        let one = evaluate(self.env.as_mut(), &self.demos, &mut agent, &settings)?;
+        let mut baseline = NoEncoderAgent {
+            policy: self.imitator.no_encoder.policy.valid(),
+            obs_dim: self.spec.obs_dim,
+        };
+        let none = evaluate(self.env.as_mut(), &self.demos, &mut baseline, &settings)?;
+        Ok((one, none))
+    }
+
+    /// Runs the protocol and records a point of the learning curve.
+    pub fn record_evaluation(&mut self) -> Result<&EvalRecord, RunError> {
+        let (one, none) = self.evaluate_now(self.config.eval.demos)?;
+        let diagnostics = diagnose(&self.imitator, &self.buffer, &mut self.diagnostics_rng)
+            .map_err(|e| RunError::Diagnostics(e.to_string()))?;
+        let losses = std::mem::take(&mut self.pending_losses);
+        let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
+        self.records.push(EvalRecord {
+            iteration: self.iteration,
+            env_steps: self.env_steps(),
+            wall_s: self.wall_s,
+            one_demo: one.mean,
+            one_demo_normalised: self.references.normalise(one.mean),
+            no_encoder: none.mean,
+            no_encoder_normalised: self.references.normalise(none.mean),
+            per_demo: one.episodes.iter().map(|e| e.score).collect(),
+            imitation_loss: losses.iter().sum::<f64>() / losses.len().max(1) as f64,
+            reward_mean,
+            reward_max,
+            alpha: self.sac.alpha(),
+            diagnostics,
+            phase_times: self.phase_times,
+        });
+        Ok(self.records.last().expect("just pushed"))
+    }
+
+    /// Writes the whole state into `dir` (replacing a previous checkpoint
+    /// only once the new one is complete).
+    pub fn save(&self, dir: &Path) -> Result<(), RunError> {
+        write_dir_atomically(dir, |tmp| {
+            self.sac.save(&tmp.join("sac"))?;
+            let l = &self.imitator.learner;
+            save_module(&l.encoder, &tmp.join("encoder.bpk"))?;
+            save_module(&l.policy, &tmp.join("policy.bpk"))?;
+            let (enc_opt, pol_opt) = l.optimizers();
+            save_optimizer(enc_opt, &tmp.join("encoder_optim.bpk"))?;
+            save_optimizer(pol_opt, &tmp.join("policy_optim.bpk"))?;
+            save_module(
+                &self.imitator.no_encoder.policy,
+                &tmp.join("no_encoder.bpk"),
+            )?;
+            save_optimizer(
+                self.imitator.no_encoder.optimizer(),
+                &tmp.join("no_encoder_optim.bpk"),
+            )?;
+            write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
+            write_json(
+                &tmp.join("state.json"),
+                &RunState {
+                    config: self.config.clone(),
+                    iteration: self.iteration,
+                    wall_s: self.wall_s,
+                    streams: self.streams.clone(),
+                    z_noise: l.rng().clone(),
+                    diagnostics_rng: self.diagnostics_rng.clone(),
+                    references: self.references.clone(),
+                    records: self.records.clone(),
+                    phase_times: self.phase_times,
+                    pending_losses: self.pending_losses.clone(),
+                    last_report: self.last_report,
+                },
+            )
+        })?;
+        Ok(())
+    }
+
+    /// Restores a run saved by [`Run::save`]; it continues exactly as the
+    /// saved one would have. A checkpoint interrupted between its two
+    /// renames is found under its `.old` name.
+    pub fn load(dir: &Path) -> Result<Self, RunError> {
+        let dir = &existing_checkpoint(dir);
+        let state: RunState = read_json(&dir.join("state.json"))?;
+        let config = state.config;
+        let env = onedemo_envs::make(&config.env, None)?;
+        let spec = env.spec().clone();
+        let demos = load_demos(&config, &spec)?;
+        let sac = Sac::load(&dir.join("sac"))?;
+        let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
+        let l = &mut imitator.learner;
+        l.encoder = load_module(l.encoder.clone(), &dir.join("encoder.bpk"))?;
+        l.policy = load_module(l.policy.clone(), &dir.join("policy.bpk"))?;
+        let (enc_opt, pol_opt) = l.optimizers();
+        let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
+        let pol_opt = load_optimizer(pol_opt.clone(), &dir.join("policy_optim.bpk"))?;
+        l.set_optimizers(enc_opt, pol_opt);
+        let ne = &mut imitator.no_encoder;
+        ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
+        let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
+        ne.set_optimizer(ne_opt);
+        let buffer =
+            TrajectoryBuffer::restore(read_json(&dir.join("buffer.json"))?).map_err(|e| {
+                RunError::Mismatch {
+                    path: dir.join("buffer.json").display().to_string(),
+                    what: e.to_string(),
+                }
+            })?;
+        Ok(Self {
+            config,
+            env,
+            spec,
+            demos,
+            sac,
+            imitator,
+            buffer,
+            streams: state.streams,
+            diagnostics_rng: state.diagnostics_rng,
+            iteration: state.iteration,
+            wall_s: state.wall_s,
+            references: state.references,
+            records: state.records,
+            phase_times: state.phase_times,
+            pending_losses: state.pending_losses,
+            last_report: state.last_report,
+        })
+    }
+}
+
+/// `dir`, or its `.old` sibling when a save was interrupted between renames.
+fn existing_checkpoint(dir: &Path) -> std::path::PathBuf {
+    if dir.exists() {
+        return dir.to_path_buf();
+    }
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let old = dir
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(format!(".{name}.old"));
+    if old.exists() { old } else { dir.to_path_buf() }
+}
+
+/// The loop's copies of SAC's schedule must agree with SAC's own.
+fn check_schedule(config: &TrainConfig) -> Result<(), RunError> {
+    let (l, s) = (&config.algorithm, &config.sac);
+    for (name, a, b) in [
+        ("sac_batch / batch_size", l.sac_batch, s.batch_size),
+        ("updates_per_step", l.updates_per_step, s.updates_per_step),
+        ("random_steps", l.random_steps, s.random_steps),
+    ] {
+        if a != b {
+            return Err(crate::config::ConfigError::Invalid(format!(
+                "loop.{} = {a} but sac.{} = {b}: set both to the same value",
+                name.split(" / ").next().unwrap_or(name),
+                name.split(" / ").last().unwrap_or(name),
+            ))
+            .into());
+        }
+    }
+    Ok(())
+}
+
+fn load_demos(config: &TrainConfig, spec: &EnvSpec) -> Result<Vec<Demonstration>, RunError> {
+    let dir = config.demo_dir();
+    let demos = load_demo_dir(&dir, Some(spec))?;
+    if demos.is_empty() {
+        return Err(RunError::NoDemos(dir.display().to_string()));
+    }
+    Ok(demos)
+}
+
+fn build_imitator(
+    config: &TrainConfig,
+    spec: &EnvSpec,
+    seeds: &Seeds,
+    z_noise: Rng,
+) -> RunImitator {
+    let device = Device::flex().autodiff();
+    let mut init = seeds.rng("imitation-init");
+    let e = &config.encoder;
+    let encoder = seeded(
+        GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
+            .with_latent(e.latent)
+            .with_hidden(e.hidden)
+            .with_layers(e.layers)
+            .with_prior(e.prior)
+            .init(&device),
+        &mut init,
+    );
+    let p = &config.policy;
+    let conditioning = match p.conditioning {
+        ConditioningMode::Concat => Conditioning::Concat,
+        ConditioningMode::Net => Conditioning::Net,
+        ConditioningMode::Cbn => Conditioning::Cbn,
+    };
+    let policy = seeded(
+        ContextPolicyConfig::new(spec.obs_dim, e.latent, spec.act_dim)
+            .with_hidden(p.hidden)
+            .with_layers(p.layers)
+            .with_conditioning(conditioning)
+            .init(&device),
+        &mut init,
+    );
+    let no_encoder = seeded(
+        BcPolicyConfig::new(spec.obs_dim, spec.act_dim)
+            .with_hidden(p.hidden)
+            .with_layers(p.layers)
+            .init(&device),
+        &mut seeds.rng("no-encoder-init"),
+    );
+    let i = &config.imitation;
+    RunImitator {
+        learner: ImitationLearner::new(
+            encoder,
+            policy,
+            ImitationConfig::new()
+                .with_lr_policy(i.lr_policy)
+                .with_lr_encoder(i.lr_encoder)
+                .with_sample_z(i.sample_z),
+            z_noise,
+        ),
+        no_encoder: BcLearner::new(no_encoder, i.lr_policy),
+        device,
+        last_no_encoder_loss: f64::NAN,
+    }
+}
+
+fn empty_report(agent: &str) -> EvalReport {
+    EvalReport {
+        agent: agent.into(),
+        episodes: vec![],
+        mean: f64::NAN,
+    }
+}
