@@ -1,0 +1,136 @@
+//! A short real run (tiny sizes): deterministic per seed, resumable exactly,
+//! and its training never sees the demo set.
+
+use onedemo_core::demo::{Demonstration, load_demo_dir};
+use onedemo_core::trajectory::Trajectory;
+use onedemo_train::config::{TrainConfig, default_demo_dir};
+use onedemo_train::run::{EvalRecord, Run};
+use onedemo_train::run_dir::{RunDir, Start, train};
+
+fn tiny(seed: u64) -> TrainConfig {
+    TrainConfig::default()
+        .with_overrides(&[
+            format!("seed={seed}"),
+            "iterations=4".into(),
+            "eval_every=2".into(),
+            "checkpoint_every=2".into(),
+            "loop.trajectories_per_iteration=2".into(),
+            "loop.imitation_steps=3".into(),
+            "loop.sac_batch=16".into(),
+            "sac.batch_size=16".into(),
+            "sac.hidden=16".into(),
+            "sac.layers=2".into(),
+            "encoder.hidden=16".into(),
+            "encoder.latent=4".into(),
+            "policy.hidden=16".into(),
+            "baselines.bc_steps=5".into(),
+            "loop.normalisation=\"divide_by_mean\"".into(),
+        ])
+        .expect("tiny config")
+}
+
+/// The parts of a record that must not depend on wall time.
+fn learned(r: &EvalRecord) -> (usize, u64, f64, f64, Vec<f64>, f64, f64, String) {
+    (
+        r.iteration,
+        r.env_steps,
+        r.one_demo,
+        r.no_encoder,
+        r.per_demo.clone(),
+        r.imitation_loss,
+        r.reward_mean,
+        format!("{:?}", r.diagnostics),
+    )
+}
+
+fn train_fresh(config: TrainConfig, dir: &std::path::Path) -> Run {
+    train(&RunDir::new(dir), Start::Fresh(Box::new(config)), &mut |_| {}).expect("train")
+}
+
+#[test]
+fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let a = train_fresh(tiny(3), &tmp.path().join("a"));
+    let b = train_fresh(tiny(3), &tmp.path().join("b"));
+    let ra: Vec<_> = a.records().iter().map(learned).collect();
+    let rb: Vec<_> = b.records().iter().map(learned).collect();
+    assert_eq!(ra.len(), 2);
+    assert_eq!(ra, rb, "same seed, different results");
+    assert_eq!(a.references(), b.references());
+
+    let c = train_fresh(tiny(4), &tmp.path().join("c"));
+    let rc: Vec<_> = c.records().iter().map(learned).collect();
+    assert_ne!(ra, rc, "the seed changes nothing");
+
+    // Stop after 2 iterations, then resume to 4: same as uninterrupted.
+    let dir = tmp.path().join("resumed");
+    let mut half = tiny(3);
+    half.iterations = 2;
+    train_fresh(half, &dir);
+    let resumed = train(&RunDir::new(&dir), Start::Resume { iterations: Some(4) }, &mut |_| {})
+        .expect("resume");
+    let rr: Vec<_> = resumed.records().iter().map(learned).collect();
+    assert_eq!(rr, ra, "resumed run differs from the uninterrupted one");
+
+    // The run directory.
+    for f in ["config.toml", "references.json", "metrics.jsonl", "metrics.csv", "curve.svg", "curve.png", "summary.md"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    let jsonl = std::fs::read_to_string(dir.join("metrics.jsonl")).expect("jsonl");
+    assert_eq!(jsonl.lines().count(), 2);
+    let config = TrainConfig::load(&dir.join("config.toml")).expect("resolved config parses");
+    assert_eq!(config.iterations, 4);
+    // A second fresh run into the same directory is refused.
+    assert!(train(&RunDir::new(&dir), Start::Fresh(Box::new(tiny(3))), &mut |_| {}).is_err());
+}
+
+/// The demo set with every action replaced: a run whose training read the
+/// demos would change.
+fn scrambled_demos(dir: &std::path::Path) {
+    let spec = onedemo_envs::entry("point-multi-goal").expect("entry").spec;
+    let demos = load_demo_dir(&default_demo_dir("point-multi-goal"), Some(&spec)).expect("demos");
+    std::fs::create_dir_all(dir).expect("dir");
+    for (i, d) in demos.into_iter().enumerate() {
+        let mut parts = d.trajectory.into_parts();
+        for a in &mut parts.actions {
+            *a = -*a * 0.5;
+        }
+        let demo = Demonstration {
+            meta: d.meta,
+            trajectory: Trajectory::new(parts).expect("trajectory"),
+        };
+        demo.save(&dir.join(onedemo_core::demo::demo_file_name(i))).expect("save");
+    }
+}
+
+#[test]
+fn training_never_reads_the_demo_set() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let other = tmp.path().join("demos");
+    scrambled_demos(&other);
+    let mut config = tiny(5);
+    config.iterations = 2;
+    let a = train_fresh(config.clone(), &tmp.path().join("a"));
+    config.demos = Some(other);
+    let b = train_fresh(config, &tmp.path().join("b"));
+    let train_part = |r: &EvalRecord| (r.imitation_loss, r.reward_mean, format!("{:?}", r.diagnostics));
+    assert_eq!(
+        a.records().iter().map(train_part).collect::<Vec<_>>(),
+        b.records().iter().map(train_part).collect::<Vec<_>>(),
+        "training depends on the demos"
+    );
+    // …while the evaluation does read them (different demo, different z).
+    assert_ne!(a.records()[0].per_demo, b.records()[0].per_demo);
+    assert_ne!(a.references().bc, b.references().bc);
+}
+
+#[test]
+fn mismatched_schedules_and_missing_demos_are_typed_errors() {
+    let mut c = tiny(1);
+    c.algorithm.sac_batch = 32;
+    let e = Run::new(c).err().expect("schedule mismatch");
+    assert!(e.to_string().contains("sac_batch"), "{e}");
+    let mut c = tiny(1);
+    c.demos = Some("/nonexistent/demos".into());
+    assert!(Run::new(c).is_err());
+}
