@@ -139,3 +139,122 @@ fn rl_runs_and_resumes_exactly() {
     let (ok, _, err) = onedemo(&["rl", "--env", "pendulum", "--out", &straight]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
 }
+
+/// `--set` flags of a run that takes seconds.
+const TINY: [&str; 22] = [
+    "--set",
+    "eval_every=1",
+    "--set",
+    "checkpoint_every=1",
+    "--set",
+    "loop.trajectories_per_iteration=2",
+    "--set",
+    "loop.imitation_steps=2",
+    "--set",
+    "loop.sac_batch=16",
+    "--set",
+    "sac.batch_size=16",
+    "--set",
+    "sac.hidden=16",
+    "--set",
+    "encoder.hidden=16",
+    "--set",
+    "policy.hidden=16",
+    "--set",
+    "baselines.bc_steps=5",
+    "--set",
+    "encoder.latent=4",
+];
+
+#[test]
+fn train_writes_a_run_directory_resumes_and_evaluates() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("run");
+    let d = dir.to_str().expect("utf-8");
+    let mut args = vec!["train", "--iterations", "1", "--out", d];
+    args.extend(TINY);
+    let (ok, out, err) = onedemo(&args);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("| One-Demo |") && out.contains("| BC (1 demo) |"),
+        "{out}"
+    );
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "metrics.csv",
+        "curve.png",
+        "curve.svg",
+        "summary.md",
+        "checkpoint/state.json",
+    ] {
+        assert!(dir.join(f).exists(), "missing {f}");
+    }
+    let (ok, _, err) = onedemo(&["train", "--resume", d, "--iterations", "2"]);
+    assert!(ok, "{err}");
+    let metrics = std::fs::read_to_string(dir.join("metrics.jsonl")).expect("metrics");
+    assert_eq!(metrics.lines().count(), 2);
+    // Several demos per episode: point-multi-goal has ≥ 2 demos per goal.
+    let (ok, out, err) = onedemo(&["eval", "--run", d, "--demos", "2", "--combine", "action"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("2 demo(s) per episode") && out.contains("| One-Demo |"),
+        "{out}"
+    );
+    let (ok, _, err) = onedemo(&["eval", "--run", d, "--demos", "9"]);
+    assert!(
+        !ok && err.lines().count() == 1 && err.contains("share demo"),
+        "{err}"
+    );
+    // The same directory again is refused.
+    let (ok, _, err) = onedemo(&args);
+    assert!(!ok && err.contains("already holds a run"), "{err}");
+}
+
+#[test]
+fn train_rejects_unknown_config_keys_in_one_line() {
+    let (ok, _, err) = onedemo(&[
+        "train",
+        "--set",
+        "sac.learning_rate=1",
+        "--out",
+        "/nonexistent/x",
+    ]);
+    assert!(!ok);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("learning_rate"), "{err}");
+    let tmp = tempfile::tempdir().expect("tmp");
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "iterations = 3\n[sac]\ngamma = 2.0\n").expect("write");
+    let (ok, _, err) = onedemo(&["train", "--config", bad.to_str().expect("utf-8")]);
+    assert!(!ok && err.contains("gamma"), "{err}");
+}
+
+#[test]
+fn experiment_aggregates_seeds_into_a_table() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let d = tmp.path().to_str().expect("utf-8");
+    let mut args = vec![
+        "experiment",
+        "--seeds",
+        "2",
+        "--iterations",
+        "1",
+        "--out",
+        d,
+    ];
+    args.extend(TINY);
+    let (ok, out, err) = onedemo(&args);
+    assert!(ok, "{err}");
+    assert!(out.contains("| One-Demo |") && out.contains(" ± "), "{out}");
+    for f in [
+        "results.md",
+        "results.json",
+        "curves.svg",
+        "curves.png",
+        "seed-0/metrics.csv",
+        "seed-1/metrics.csv",
+    ] {
+        assert!(tmp.path().join(f).exists(), "missing {f}");
+    }
+}

@@ -6,6 +6,7 @@ use burn::prelude::*;
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::buffer::TrajectoryBuffer;
 use onedemo_core::diversity::kl_diversity;
+use onedemo_core::gaussian::kl_diag;
 use onedemo_core::seed::Rng;
 use onedemo_nn::convert::{tensor2, values};
 use onedemo_nn::imitation::euclidean_loss;
@@ -34,6 +35,14 @@ pub struct Diagnostics {
     pub loss_shuffled_z: f64,
     /// The no-encoder π(s) on the same rows.
     pub loss_no_encoder: f64,
+    /// Median over the demos of the KL from the demo's posterior to its
+    /// nearest buffer trajectory: is the demo inside what π was trained on?
+    #[serde(default)]
+    pub demo_nearest_kl: f64,
+    /// The same for the buffer's own trajectories (nearest other one): the
+    /// scale `demo_nearest_kl` compares to.
+    #[serde(default)]
+    pub buffer_nearest_kl: f64,
 }
 
 /// Rows per diagnostic batch.
@@ -43,6 +52,7 @@ const ROWS: usize = 256;
 pub fn diagnose(
     imitator: &RunImitator,
     buffer: &TrajectoryBuffer,
+    demos: &[&onedemo_core::trajectory::Trajectory],
     rng: &mut Rng,
 ) -> Result<Diagnostics, ComponentError> {
     let all: Vec<_> = buffer.iter().map(|(_, t)| t).collect();
@@ -100,7 +110,25 @@ pub fn diagnose(
             actions.clone(),
         ))[0],
     );
+    let demo_post = encode_with(&imitator.learner.encoder, demos)?;
+    let nearest = |m: &[f64], v: &[f64], skip: Option<usize>| -> Result<f64, ComponentError> {
+        let mut best = f64::INFINITY;
+        for j in 0..n {
+            if Some(j) != skip {
+                best = best.min(kl_diag(m, v, post.mean(j), post.var(j))?);
+            }
+        }
+        Ok(best)
+    };
+    let demo_nn = (0..demo_post.len())
+        .map(|i| nearest(demo_post.mean(i), demo_post.var(i), None))
+        .collect::<Result<Vec<_>, _>>()?;
+    let buffer_nn = (0..n)
+        .map(|i| nearest(post.mean(i), post.var(i), Some(i)))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Diagnostics {
+        demo_nearest_kl: median(demo_nn),
+        buffer_nearest_kl: median(buffer_nn),
         posterior_var: var_sum / (n * d) as f64,
         mean_spread: spread / d as f64,
         kl_mean: kl.iter().sum::<f64>() / n as f64,
@@ -110,4 +138,18 @@ pub fn diagnose(
         loss_shuffled_z: loss(&z_shuffled),
         loss_no_encoder,
     })
+}
+
+/// The median (NaN for none; infinite values sort last).
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let k = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[k]
+    } else {
+        0.5 * (v[k - 1] + v[k])
+    }
 }

@@ -276,7 +276,7 @@ project goal normalised ≥ 0.8: **{}**.",
             "\nDiagnostics at the final evaluation (mean ± 95% CI over seeds):\n"
         );
         let _ = writeln!(s, "| diagnostic | value |\n| --- | ---: |");
-        let rows: [(&str, Interval); 8] = [
+        let rows: [(&str, Interval); 10] = [
             (
                 "imitation loss, own z (π(s, μ_τ))",
                 mean(&|x| x.diagnostics.loss_own_z),
@@ -304,6 +304,14 @@ project goal normalised ≥ 0.8: **{}**.",
             (
                 "min over τ of mean KL to the others",
                 mean(&|x| x.diagnostics.kl_min),
+            ),
+            (
+                "demo → nearest buffer trajectory, KL (median over demos)",
+                mean(&|x| x.diagnostics.demo_nearest_kl),
+            ),
+            (
+                "buffer → nearest other trajectory, KL (median)",
+                mean(&|x| x.diagnostics.buffer_nearest_kl),
             ),
             ("SAC temperature α", mean(&|x| x.alpha)),
         ];

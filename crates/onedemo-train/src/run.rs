@@ -347,11 +347,22 @@ impl Run {
         Ok((one, none))
     }
 
+    /// The diagnostics of the current buffer, encoder and policies.
+    pub fn diagnostics_now(&mut self) -> Result<Diagnostics, RunError> {
+        let demos: Vec<_> = self.demos.iter().map(|d| &d.trajectory).collect();
+        diagnose(
+            &self.imitator,
+            &self.buffer,
+            &demos,
+            &mut self.diagnostics_rng,
+        )
+        .map_err(|e| RunError::Diagnostics(e.to_string()))
+    }
+
     /// Runs the protocol and records a point of the learning curve.
     pub fn record_evaluation(&mut self) -> Result<&EvalRecord, RunError> {
         let (one, none) = self.evaluate_now(self.config.eval.demos)?;
-        let diagnostics = diagnose(&self.imitator, &self.buffer, &mut self.diagnostics_rng)
-            .map_err(|e| RunError::Diagnostics(e.to_string()))?;
+        let diagnostics = self.diagnostics_now()?;
         let losses = std::mem::take(&mut self.pending_losses);
         let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
         self.records.push(EvalRecord {

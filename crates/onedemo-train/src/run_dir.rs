@@ -194,14 +194,14 @@ pub fn metrics_csv(records: &[EvalRecord]) -> String {
     let mut s = String::from(
         "iteration,env_steps,wall_s,one_demo,one_demo_normalised,no_encoder,no_encoder_normalised,\
 imitation_loss,reward_mean,reward_max,alpha,posterior_var,mean_spread,kl_mean,kl_min,kl_max,\
-loss_own_z,loss_shuffled_z,loss_no_encoder,t_collect,t_imitate,t_relabel,t_explore\n",
+loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,t_collect,t_imitate,t_relabel,t_explore\n",
     );
     for r in records {
         let d = &r.diagnostics;
         let t = &r.phase_times;
         let _ = writeln!(
             s,
-            "{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
+            "{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
             r.iteration,
             r.env_steps,
             r.wall_s,
@@ -221,6 +221,8 @@ loss_own_z,loss_shuffled_z,loss_no_encoder,t_collect,t_imitate,t_relabel,t_explo
             d.loss_own_z,
             d.loss_shuffled_z,
             d.loss_no_encoder,
+            d.demo_nearest_kl,
+            d.buffer_nearest_kl,
             t.collect,
             t.imitate,
             t.relabel,

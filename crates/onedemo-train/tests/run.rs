@@ -44,7 +44,12 @@ fn learned(r: &EvalRecord) -> (usize, u64, f64, f64, Vec<f64>, f64, f64, String)
 }
 
 fn train_fresh(config: TrainConfig, dir: &std::path::Path) -> Run {
-    train(&RunDir::new(dir), Start::Fresh(Box::new(config)), &mut |_| {}).expect("train")
+    train(
+        &RunDir::new(dir),
+        Start::Fresh(Box::new(config)),
+        &mut |_| {},
+    )
+    .expect("train")
 }
 
 #[test]
@@ -67,13 +72,27 @@ fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
     let mut half = tiny(3);
     half.iterations = 2;
     train_fresh(half, &dir);
-    let resumed = train(&RunDir::new(&dir), Start::Resume { iterations: Some(4) }, &mut |_| {})
-        .expect("resume");
+    let resumed = train(
+        &RunDir::new(&dir),
+        Start::Resume {
+            iterations: Some(4),
+        },
+        &mut |_| {},
+    )
+    .expect("resume");
     let rr: Vec<_> = resumed.records().iter().map(learned).collect();
     assert_eq!(rr, ra, "resumed run differs from the uninterrupted one");
 
     // The run directory.
-    for f in ["config.toml", "references.json", "metrics.jsonl", "metrics.csv", "curve.svg", "curve.png", "summary.md"] {
+    for f in [
+        "config.toml",
+        "references.json",
+        "metrics.jsonl",
+        "metrics.csv",
+        "curve.svg",
+        "curve.png",
+        "summary.md",
+    ] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
     let jsonl = std::fs::read_to_string(dir.join("metrics.jsonl")).expect("jsonl");
@@ -81,7 +100,14 @@ fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
     let config = TrainConfig::load(&dir.join("config.toml")).expect("resolved config parses");
     assert_eq!(config.iterations, 4);
     // A second fresh run into the same directory is refused.
-    assert!(train(&RunDir::new(&dir), Start::Fresh(Box::new(tiny(3))), &mut |_| {}).is_err());
+    assert!(
+        train(
+            &RunDir::new(&dir),
+            Start::Fresh(Box::new(tiny(3))),
+            &mut |_| {}
+        )
+        .is_err()
+    );
 }
 
 /// The demo set with every action replaced: a run whose training read the
@@ -99,7 +125,8 @@ fn scrambled_demos(dir: &std::path::Path) {
             meta: d.meta,
             trajectory: Trajectory::new(parts).expect("trajectory"),
         };
-        demo.save(&dir.join(onedemo_core::demo::demo_file_name(i))).expect("save");
+        demo.save(&dir.join(onedemo_core::demo::demo_file_name(i)))
+            .expect("save");
     }
 }
 
@@ -113,7 +140,13 @@ fn training_never_reads_the_demo_set() {
     let a = train_fresh(config.clone(), &tmp.path().join("a"));
     config.demos = Some(other);
     let b = train_fresh(config, &tmp.path().join("b"));
-    let train_part = |r: &EvalRecord| (r.imitation_loss, r.reward_mean, format!("{:?}", r.diagnostics));
+    let train_part = |r: &EvalRecord| {
+        (
+            r.imitation_loss,
+            r.reward_mean,
+            format!("{:?}", r.diagnostics),
+        )
+    };
     assert_eq!(
         a.records().iter().map(train_part).collect::<Vec<_>>(),
         b.records().iter().map(train_part).collect::<Vec<_>>(),

@@ -57,6 +57,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     ] {
         println!("| {name} | {v:.4} | {:.3} |", refs.normalise(v));
     }
+    let d = run.diagnostics_now()?;
+    println!(
+        "\ndiagnostics: imitation loss own z {:.4}, shuffled z {:.4}, no encoder {:.4}; μ spread {:.4}; \
+nearest-neighbour KL: demo→buffer {:.2}, buffer→buffer {:.2}",
+        d.loss_own_z,
+        d.loss_shuffled_z,
+        d.loss_no_encoder,
+        d.mean_spread,
+        d.demo_nearest_kl,
+        d.buffer_nearest_kl
+    );
     println!("\nOne-Demo per demo:");
     for e in &one.episodes {
         println!(
