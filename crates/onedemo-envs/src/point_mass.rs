@@ -138,3 +138,35 @@ pub(crate) fn distance_outcome(obs: Vec<f32>, distance: f32, truncated: bool) ->
         }],
     }
 }
+
+/// A scripted explorer for the point-mass tasks (a diagnostic alternative to
+/// SAC, never an expert): each episode it draws a target uniformly in
+/// [-0.9, 0.9]² and drives there with the PD controller, then holds. It knows
+/// nothing of goals or tasks; it only covers "go somewhere and stop" evenly.
+#[derive(Debug, Clone)]
+pub struct RandomTargetExplorer {
+    /// The target stream (one draw per episode).
+    pub rng: onedemo_core::seed::Rng,
+    target: [f32; 2],
+}
+
+impl RandomTargetExplorer {
+    /// An explorer drawing its targets from `rng`.
+    pub fn new(rng: onedemo_core::seed::Rng) -> Self {
+        Self {
+            rng,
+            target: [0.0; 2],
+        }
+    }
+}
+
+impl onedemo_core::policy::Policy for RandomTargetExplorer {
+    fn reset(&mut self, _task: onedemo_core::task::Task) {
+        self.target = uniform_point(&mut self.rng, 0.9);
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let a = pd_action([obs[0], obs[1]], [obs[2], obs[3]], self.target, [0.0, 0.0], 8.0);
+        action.copy_from_slice(&a);
+    }
+}

@@ -25,6 +25,8 @@ pub struct TrainConfig {
     pub checkpoint_every: usize,
     /// The demo set; default `assets/demos/<env>` of this repository.
     pub demos: Option<PathBuf>,
+    /// Who collects the trajectories of B.
+    pub explorer: ExplorerKind,
     /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
     #[serde(rename = "loop")]
     pub algorithm: LoopConfig,
@@ -51,6 +53,7 @@ impl Default for TrainConfig {
             eval_every: 5,
             checkpoint_every: 5,
             demos: None,
+            explorer: ExplorerKind::Sac,
             algorithm: LoopConfig::default(),
             sac: SacConfig::default(),
             encoder: EncoderConfig::default(),
@@ -60,6 +63,19 @@ impl Default for TrainConfig {
             baselines: BaselineConfig::default(),
         }
     }
+}
+
+/// Who collects B's trajectories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExplorerKind {
+    /// SAC on the diversity reward (the paper).
+    #[default]
+    Sac,
+    /// Diagnostic, point tasks only: PD to a uniformly random target per
+    /// episode, no learning (`onedemo_envs::point_mass::RandomTargetExplorer`).
+    /// Tests the encoder and π on a buffer that covers the arena evenly.
+    RandomTargets,
 }
 
 /// The Gaussian-factor encoder (algorithm.md: 3 × 32 ReLU, d = 16).

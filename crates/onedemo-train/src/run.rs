@@ -4,11 +4,16 @@
 //! checkpoint that resumes exactly.
 
 use crate::agents::{BcAgent, ExpertAgent, NoEncoderAgent, OneDemoAgent, RandomAgent};
-use crate::config::{ConditioningMode, TrainConfig};
+use crate::config::{ConditioningMode, ExplorerKind, TrainConfig};
 use crate::diagnostics::{Diagnostics, diagnose};
 use crate::imitator::RunImitator;
 use burn::prelude::*;
-use onedemo_core::algorithm::{IterationReport, LoopError, LoopStreams, PhaseTimes, iteration};
+use onedemo_core::algorithm::{
+    Explorer, IterationReport, LoopError, LoopStreams, PhaseTimes, iteration,
+};
+use onedemo_core::buffer::TransitionBatch;
+use onedemo_core::policy::Policy;
+use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_core::buffer::TrajectoryBuffer;
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{Env, EnvSpec};
@@ -124,6 +129,27 @@ pub struct EvalRecord {
     pub phase_times: PhaseTimes,
 }
 
+/// ρ: SAC (the paper) or the scripted diagnostic explorer.
+enum RunExplorer {
+    Sac(Box<Sac>),
+    RandomTargets(RandomTargetExplorer),
+}
+
+impl Explorer for RunExplorer {
+    fn policy(&mut self) -> &mut dyn Policy {
+        match self {
+            RunExplorer::Sac(s) => s.as_mut(),
+            RunExplorer::RandomTargets(p) => p,
+        }
+    }
+
+    fn update(&mut self, batch: &TransitionBatch) {
+        if let RunExplorer::Sac(s) = self {
+            Explorer::update(s.as_mut(), batch);
+        }
+    }
+}
+
 /// The scalar state of a checkpoint.
 #[derive(Serialize, Deserialize)]
 struct RunState {
@@ -138,6 +164,8 @@ struct RunState {
     phase_times: PhaseTimes,
     pending_losses: Vec<f64>,
     last_report: Option<(f64, f64)>,
+    #[serde(default)]
+    scripted_explorer: Option<Rng>,
 }
 
 /// A run in memory.
@@ -146,7 +174,7 @@ pub struct Run {
     env: Box<dyn Env>,
     spec: EnvSpec,
     demos: Vec<Demonstration>,
-    sac: Sac,
+    sac: RunExplorer,
     imitator: RunImitator,
     buffer: TrajectoryBuffer,
     streams: LoopStreams,
@@ -170,12 +198,26 @@ impl Run {
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
         let seeds = Seeds::new(config.seed);
-        let sac = Sac::new(
-            spec.obs_dim,
-            spec.act_dim,
-            config.sac.clone(),
-            &seeds.child("sac"),
-        );
+        let sac = match config.explorer {
+            ExplorerKind::Sac => RunExplorer::Sac(Box::new(Sac::new(
+                spec.obs_dim,
+                spec.act_dim,
+                config.sac.clone(),
+                &seeds.child("sac"),
+            ))),
+            ExplorerKind::RandomTargets => {
+                if !config.env.starts_with("point-") {
+                    return Err(crate::config::ConfigError::Invalid(format!(
+                        "explorer = \"random_targets\" is for the point-mass tasks, not `{}`",
+                        config.env
+                    ))
+                    .into());
+                }
+                RunExplorer::RandomTargets(RandomTargetExplorer::new(
+                    seeds.rng("random-target-explorer"),
+                ))
+            }
+        };
         let imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
         let mut run = Self {
             buffer: TrajectoryBuffer::new(config.sac.buffer_capacity),
@@ -377,7 +419,10 @@ impl Run {
             imitation_loss: losses.iter().sum::<f64>() / losses.len().max(1) as f64,
             reward_mean,
             reward_max,
-            alpha: self.sac.alpha(),
+            alpha: match &self.sac {
+                RunExplorer::Sac(s) => s.alpha(),
+                RunExplorer::RandomTargets(_) => f64::NAN,
+            },
             diagnostics,
             phase_times: self.phase_times,
         });
@@ -388,7 +433,9 @@ impl Run {
     /// only once the new one is complete).
     pub fn save(&self, dir: &Path) -> Result<(), RunError> {
         write_dir_atomically(dir, |tmp| {
-            self.sac.save(&tmp.join("sac"))?;
+            if let RunExplorer::Sac(sac) = &self.sac {
+                sac.save(&tmp.join("sac"))?;
+            }
             let l = &self.imitator.learner;
             save_module(&l.encoder, &tmp.join("encoder.bpk"))?;
             save_module(&l.policy, &tmp.join("policy.bpk"))?;
@@ -418,6 +465,10 @@ impl Run {
                     phase_times: self.phase_times,
                     pending_losses: self.pending_losses.clone(),
                     last_report: self.last_report,
+                    scripted_explorer: match &self.sac {
+                        RunExplorer::RandomTargets(p) => Some(p.rng.clone()),
+                        RunExplorer::Sac(_) => None,
+                    },
                 },
             )
         })?;
@@ -434,7 +485,12 @@ impl Run {
         let env = onedemo_envs::make(&config.env, None)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
-        let sac = Sac::load(&dir.join("sac"))?;
+        let sac = match (&config.explorer, state.scripted_explorer) {
+            (ExplorerKind::RandomTargets, Some(rng)) => {
+                RunExplorer::RandomTargets(RandomTargetExplorer::new(rng))
+            }
+            _ => RunExplorer::Sac(Box::new(Sac::load(&dir.join("sac"))?)),
+        };
         let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
         let l = &mut imitator.learner;
         l.encoder = load_module(l.encoder.clone(), &dir.join("encoder.bpk"))?;
