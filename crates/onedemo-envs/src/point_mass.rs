@@ -166,7 +166,13 @@ impl onedemo_core::policy::Policy for RandomTargetExplorer {
     }
 
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let a = pd_action([obs[0], obs[1]], [obs[2], obs[3]], self.target, [0.0, 0.0], 8.0);
+        let a = pd_action(
+            [obs[0], obs[1]],
+            [obs[2], obs[3]],
+            self.target,
+            [0.0, 0.0],
+            8.0,
+        );
         action.copy_from_slice(&a);
     }
 }

@@ -37,12 +37,17 @@ pub struct Diagnostics {
     pub loss_no_encoder: f64,
     /// Median over the demos of the KL from the demo's posterior to its
     /// nearest buffer trajectory: is the demo inside what π was trained on?
-    #[serde(default)]
+    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
     pub demo_nearest_kl: f64,
     /// The same for the buffer's own trajectories (nearest other one): the
     /// scale `demo_nearest_kl` compares to.
-    #[serde(default)]
+    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
     pub buffer_nearest_kl: f64,
+}
+
+/// Absent from records written before these diagnostics existed.
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// Rows per diagnostic batch.

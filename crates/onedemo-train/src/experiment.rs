@@ -225,7 +225,8 @@ pub fn results_markdown(r: &ExperimentResult) -> String {
     let _ = writeln!(
         s,
         "**{}** — {} seeds ({}), {} iterations ({} env steps per run), final evaluation; \
-mean ± 95% CI over seeds (Student t). Experiment wall time {:.0} s.\n",
+mean ± 95% CI over seeds (Student t). Wall time of this invocation {:.0} s \
+(seeds already finished are only re-read).\n",
         r.config.env,
         r.seeds.len(),
         seeds.join(", "),
@@ -315,7 +316,7 @@ project goal normalised ≥ 0.8: **{}**.",
             ),
             ("SAC temperature α", mean(&|x| x.alpha)),
         ];
-        for (name, i) in rows {
+        for (name, i) in rows.into_iter().filter(|(_, i)| i.n > 0) {
             let _ = writeln!(s, "| {name} | {} |", fmt(&i, 4));
         }
         let t = mean(&|x| x.phase_times.total());
@@ -352,11 +353,11 @@ pub fn curves(r: &ExperimentResult) -> Chart {
     };
     for (name, colour, f) in [
         (
-            "one-demo (mean, 95% CI)",
+            "one-demo ± 95% CI",
             0,
             &(|x: &EvalRecord| x.one_demo) as &dyn Fn(&EvalRecord) -> f64,
         ),
-        ("no encoder (mean)", 1, &|x: &EvalRecord| x.no_encoder),
+        ("no encoder", 1, &|x: &EvalRecord| x.no_encoder),
     ] {
         let c = mean_curve(f);
         series.push(Series {

@@ -11,15 +11,15 @@ use burn::prelude::*;
 use onedemo_core::algorithm::{
     Explorer, IterationReport, LoopError, LoopStreams, PhaseTimes, iteration,
 };
-use onedemo_core::buffer::TransitionBatch;
-use onedemo_core::policy::Policy;
-use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{Env, EnvSpec};
 use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
+use onedemo_core::policy::Policy;
 use onedemo_core::policy::RandomPolicy;
 use onedemo_core::seed::{Rng, Seeds};
+use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
@@ -107,11 +107,13 @@ pub struct EvalRecord {
     pub wall_s: f64,
     /// One-Demo's score (mean over demos, the env's metric).
     pub one_demo: f64,
-    /// Normalised.
+    /// Normalised (NaN when expert ≤ random).
+    #[serde(deserialize_with = "nan_from_null")]
     pub one_demo_normalised: f64,
     /// The no-encoder baseline's score.
     pub no_encoder: f64,
     /// Normalised.
+    #[serde(deserialize_with = "nan_from_null")]
     pub no_encoder_normalised: f64,
     /// One-Demo's score per demo.
     pub per_demo: Vec<f64>,
@@ -121,7 +123,8 @@ pub struct EvalRecord {
     pub reward_mean: f64,
     /// Its maximum.
     pub reward_max: f64,
-    /// SAC's temperature α.
+    /// SAC's temperature α (NaN for the scripted explorer).
+    #[serde(deserialize_with = "nan_from_null")]
     pub alpha: f64,
     /// Buffer and encoder statistics.
     pub diagnostics: Diagnostics,
@@ -132,14 +135,14 @@ pub struct EvalRecord {
 /// ρ: SAC (the paper) or the scripted diagnostic explorer.
 enum RunExplorer {
     Sac(Box<Sac>),
-    RandomTargets(RandomTargetExplorer),
+    RandomTargets(Box<RandomTargetExplorer>),
 }
 
 impl Explorer for RunExplorer {
     fn policy(&mut self) -> &mut dyn Policy {
         match self {
             RunExplorer::Sac(s) => s.as_mut(),
-            RunExplorer::RandomTargets(p) => p,
+            RunExplorer::RandomTargets(p) => p.as_mut(),
         }
     }
 
@@ -148,6 +151,11 @@ impl Explorer for RunExplorer {
             Explorer::update(s.as_mut(), batch);
         }
     }
+}
+
+/// JSON has no NaN: serde_json writes it as `null`; read that back as NaN.
+pub(crate) fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The scalar state of a checkpoint.
@@ -213,9 +221,9 @@ impl Run {
                     ))
                     .into());
                 }
-                RunExplorer::RandomTargets(RandomTargetExplorer::new(
+                RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(
                     seeds.rng("random-target-explorer"),
-                ))
+                )))
             }
         };
         let imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
@@ -487,7 +495,7 @@ impl Run {
         let demos = load_demos(&config, &spec)?;
         let sac = match (&config.explorer, state.scripted_explorer) {
             (ExplorerKind::RandomTargets, Some(rng)) => {
-                RunExplorer::RandomTargets(RandomTargetExplorer::new(rng))
+                RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(rng)))
             }
             _ => RunExplorer::Sac(Box::new(Sac::load(&dir.join("sac"))?)),
         };

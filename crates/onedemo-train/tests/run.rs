@@ -140,12 +140,11 @@ fn training_never_reads_the_demo_set() {
     let a = train_fresh(config.clone(), &tmp.path().join("a"));
     config.demos = Some(other);
     let b = train_fresh(config, &tmp.path().join("b"));
+    // Everything but the demo's own distance to B (an evaluation diagnostic).
     let train_part = |r: &EvalRecord| {
-        (
-            r.imitation_loss,
-            r.reward_mean,
-            format!("{:?}", r.diagnostics),
-        )
+        let mut d = r.diagnostics;
+        d.demo_nearest_kl = 0.0;
+        (r.imitation_loss, r.reward_mean, format!("{d:?}"))
     };
     assert_eq!(
         a.records().iter().map(train_part).collect::<Vec<_>>(),
@@ -166,4 +165,40 @@ fn mismatched_schedules_and_missing_demos_are_typed_errors() {
     let mut c = tiny(1);
     c.demos = Some("/nonexistent/demos".into());
     assert!(Run::new(c).is_err());
+}
+
+/// With a buffer that covers the arena (the scripted random-target explorer,
+/// no SAC), the encoder and π(s, z) learn to carry "which goal" from the demo:
+/// One-Demo clearly beats the no-encoder policy and random. (With SAC as the
+/// explorer at this budget it does not: docs/results.md.)
+#[test]
+fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let config = TrainConfig::default()
+        .with_overrides(&[
+            "explorer=\"random_targets\"".into(),
+            "iterations=150".into(),
+            "eval_every=150".into(),
+            "checkpoint_every=150".into(),
+            "baselines.bc_steps=10".into(),
+        ])
+        .expect("config");
+    let run = train_fresh(config, tmp.path());
+    let last = run.records().last().expect("evaluated");
+    assert!(
+        last.one_demo_normalised >= 0.5,
+        "One-Demo normalised {:.3}",
+        last.one_demo_normalised
+    );
+    assert!(
+        last.one_demo_normalised > last.no_encoder_normalised + 0.2,
+        "One-Demo {:.3} vs no encoder {:.3}",
+        last.one_demo_normalised,
+        last.no_encoder_normalised
+    );
+    // π uses z: its own z explains the actions far better than another's.
+    assert!(last.diagnostics.loss_own_z < 0.5 * last.diagnostics.loss_shuffled_z);
+    // Its checkpoint (α is NaN without SAC) reads back.
+    let loaded = Run::load(&tmp.path().join("checkpoint")).expect("checkpoint loads");
+    assert!(loaded.records().last().expect("record").alpha.is_nan());
 }
