@@ -260,3 +260,67 @@ impl DemoAgent for ExpertAgent {
         Ok(Box::new(expert))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use onedemo_core::evaluation::{EvalSettings, evaluate};
+    use onedemo_nn::context_policy::ContextPolicyConfig;
+    use onedemo_nn::encoder::GaussianEncoderConfig;
+
+    fn agent(combine: MultiDemo) -> OneDemoAgent {
+        let dev = device();
+        let mut rng = Seeds::new(9).rng("init");
+        OneDemoAgent {
+            encoder: seeded(GaussianEncoderConfig::new(12, 2).init(&dev), &mut rng),
+            policy: seeded(ContextPolicyConfig::new(12, 16, 2).init(&dev), &mut rng),
+            combine,
+            last_k: None,
+        }
+    }
+
+    fn first_action(agent: &mut OneDemoAgent, demos: &[&Demonstration]) -> Vec<f32> {
+        let obs = demos[0].trajectory.obs(0).to_vec();
+        let mut policy = agent.policy(demos, 0).expect("policy");
+        let mut a = vec![0.0; 2];
+        policy.act(&obs, &mut a);
+        a
+    }
+
+    #[test]
+    fn one_demo_given_twice_acts_as_one_and_two_demos_combine_as_configured() {
+        let demos = onedemo_core::demo::load_demo_dir(
+            &crate::config::default_demo_dir("point-multi-goal"),
+            None,
+        )
+        .expect("demos");
+        let (a, b) = (&demos[0], &demos[4]); // the same goal (index i mod 4)
+        assert_eq!(a.trajectory.task(), b.trajectory.task());
+        for mode in [MultiDemo::Context, MultiDemo::Action] {
+            let mut ag = agent(mode);
+            let one = first_action(&mut ag, &[a]);
+            let twice = first_action(&mut ag, &[a, a]);
+            for (x, y) in one.iter().zip(&twice) {
+                assert!((x - y).abs() < 1e-6, "{mode:?}: {one:?} vs {twice:?}");
+            }
+        }
+        // Context averaging and action averaging differ for different demos.
+        let ctx = first_action(&mut agent(MultiDemo::Context), &[a, b]);
+        let act = first_action(&mut agent(MultiDemo::Action), &[a, b]);
+        assert_ne!(ctx, act);
+        // And the protocol runs with two demos per episode.
+        let mut env = onedemo_envs::make("point-multi-goal", None).expect("env");
+        let settings = EvalSettings {
+            demos: 2,
+            ..EvalSettings::default()
+        };
+        let report = evaluate(
+            env.as_mut(),
+            &demos,
+            &mut agent(MultiDemo::Context),
+            &settings,
+        )
+        .expect("eval");
+        assert_eq!(report.episodes.len(), demos.len());
+    }
+}
