@@ -104,8 +104,9 @@ impl LogAlpha {
         self.value.val()
     }
 
-    /// α as a number.
+    /// α as a number (read without autodiff: an `exp` on the tracked
+    /// parameter that no backward consumes would be an orphan graph, ADR 0004).
     pub fn alpha(&self) -> f64 {
-        f64::from(self.value.val().exp().into_scalar::<f32>())
+        f64::from(self.value.val().detach().inner().exp().into_scalar::<f32>())
     }
 }

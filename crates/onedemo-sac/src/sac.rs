@@ -42,9 +42,6 @@ struct SacState {
 struct Batch {
     obs: Tensor<2>,
     actions: Tensor<2>,
-    rewards: Tensor<2>,
-    next_obs: Tensor<2>,
-    not_done: Tensor<2>,
 }
 
 /// Soft Actor-Critic with twin critics, target critics and automatic
@@ -93,7 +90,8 @@ impl Sac {
         };
         Self {
             actor,
-            target: critic.clone(),
+            // The target critics are never trained: held without autodiff.
+            target: critic.valid(),
             critic,
             log_alpha: LogAlpha::new(initial, &device),
             actor_optim: AdamConfig::new().init(),
@@ -125,11 +123,11 @@ impl Sac {
         self.log_alpha.alpha()
     }
 
-    fn noise(&mut self, rows: usize) -> Tensor<2> {
+    fn noise(&mut self, rows: usize, device: &Device) -> Tensor<2> {
         let n: Vec<f32> = (0..rows * self.act_dim)
             .map(|_| standard_normal(&mut self.rng) as f32)
             .collect();
-        tensor2(&n, rows, self.act_dim, &self.device)
+        tensor2(&n, rows, self.act_dim, device)
     }
 
     /// The action for one observation: a sample of π(·|s) for exploration,
@@ -155,13 +153,9 @@ impl Sac {
 
     fn to_device(&self, b: &TransitionBatch) -> Batch {
         let n = b.rewards.len();
-        let not_done: Vec<f32> = b.terminated.iter().map(|d| 1.0 - d).collect();
         Batch {
             obs: tensor2(&b.obs, n, self.obs_dim, &self.device),
             actions: tensor2(&b.actions, n, self.act_dim, &self.device),
-            rewards: tensor2(&b.rewards, n, 1, &self.device),
-            next_obs: tensor2(&b.next_obs, n, self.obs_dim, &self.device),
-            not_done: tensor2(&not_done, n, 1, &self.device),
         }
     }
 
@@ -170,16 +164,20 @@ impl Sac {
     pub fn update(&mut self, batch: &TransitionBatch) -> UpdateStats {
         let b = self.to_device(batch);
         let n = batch.rewards.len();
-        let eps_pi = self.noise(n);
-        let eps_next = self.noise(n);
+        let device = self.device.clone();
+        let eps_pi = self.noise(n, &device);
+        // The target y needs no gradient: it is computed on the inner
+        // (non-autodiff) backend, so no forward-only graph is left behind
+        // (ADR 0004).
+        let eps_next = self.noise(n, &Device::flex());
         // One reparameterised sample ã ~ π(·|s) serves the temperature step
         // (detached) and the actor step (with its graph); the actor does not
         // change in between.
         let pi = self.actor.sample(b.obs.clone(), eps_pi);
         let (alpha_loss, entropy) = self.update_temperature(pi.log_prob.clone().detach());
-        let (critic_loss, q_mean) = self.update_critics(&b, eps_next);
+        let (critic_loss, q_mean) = self.update_critics(&b, batch, eps_next);
         let actor_loss = self.update_actor(&b, pi);
-        self.target = polyak_update(self.target.clone(), &self.critic, self.config.tau);
+        self.target = polyak_update(self.target.clone(), &self.critic.valid(), self.config.tau);
         self.updates += 1;
         UpdateStats {
             critic_loss,
@@ -194,7 +192,9 @@ impl Sac {
     /// J(α) = E[−log α · (log π(a|s) + H̄)], H̄ = −dim(A) (Haarnoja et al.
     /// 2018b, Eq. 18). Returns (loss, entropy estimate).
     fn update_temperature(&mut self, log_prob: Tensor<2>) -> (f32, f32) {
-        let entropy = -log_prob.clone().mean().into_scalar::<f32>();
+        // On the inner backend: an op on a detached autodiff tensor that no
+        // backward consumes is an orphan graph (ADR 0004).
+        let entropy = -log_prob.clone().inner().mean().into_scalar::<f32>();
         if matches!(self.config.temperature, Temperature::Fixed { .. }) {
             return (0.0, entropy);
         }
@@ -211,13 +211,23 @@ impl Sac {
     /// J(Q) = ½ Σ_i E[(Q_i(s, a) − y)²], y = r + γ (1 − terminated)
     /// (min_i Q'_i(s', a') − α log π(a'|s')), a' ~ π(·|s') (Eq. 5). Only
     /// `terminated` stops bootstrapping; truncated transitions bootstrap.
-    fn update_critics(&mut self, b: &Batch, noise: Tensor<2>) -> (f32, f32) {
+    fn update_critics(
+        &mut self,
+        b: &Batch,
+        host: &TransitionBatch,
+        noise: Tensor<2>,
+    ) -> (f32, f32) {
         let alpha = self.alpha();
-        let next = self.actor.sample(b.next_obs.clone(), noise);
-        let q_next = self.target.min_q(b.next_obs.clone(), next.action.detach());
+        let inner = Device::flex();
+        let n = host.rewards.len();
+        let next_obs = tensor2(&host.next_obs, n, self.obs_dim, &inner);
+        let rewards = tensor2(&host.rewards, n, 1, &inner);
+        let not_done: Vec<f32> = host.terminated.iter().map(|d| 1.0 - d).collect();
+        let not_done = tensor2(&not_done, n, 1, &inner);
+        let next = self.actor.valid().sample(next_obs.clone(), noise);
+        let q_next = self.target.min_q(next_obs, next.action);
         let soft = q_next - next.log_prob.mul_scalar(alpha);
-        let y =
-            (b.rewards.clone() + b.not_done.clone() * soft.mul_scalar(self.config.gamma)).detach();
+        let y = Tensor::from_inner(rewards + not_done * soft.mul_scalar(self.config.gamma));
         let (q1, q2) = self.critic.forward(b.obs.clone(), b.actions.clone());
         let q_mean = q1.clone().mean().into_scalar::<f32>();
         let loss = ((q1 - y.clone()).powf_scalar(2.0).mean() + (q2 - y).powf_scalar(2.0).mean())
