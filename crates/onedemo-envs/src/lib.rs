@@ -28,6 +28,8 @@
 //! ```
 
 pub mod cylinder;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 pub mod pendulum;
 pub mod point_chase;
 pub mod point_mass;

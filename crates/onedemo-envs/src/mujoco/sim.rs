@@ -1,0 +1,495 @@
+//! A MuJoCo model and its data, with typed errors.
+
+use onedemo_mujoco_sys as sys;
+use std::ffi::{CStr, CString};
+use std::path::Path;
+use std::ptr::NonNull;
+
+/// What MuJoCo reported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MjError {
+    /// The library is not the version the bindings were generated from.
+    #[error("libmujoco is version {library}, the headers are {header}: reinstall libmujoco-dev")]
+    Version {
+        /// `mj_version()`.
+        library: i32,
+        /// `mjVERSION_HEADER`.
+        header: u32,
+    },
+    /// The XML could not be compiled; MuJoCo's own message.
+    #[error("MJCF {origin}: {message}")]
+    Load {
+        /// The file, or `<string>`.
+        origin: String,
+        /// MuJoCo's error text.
+        message: String,
+    },
+    /// A name not in the model.
+    #[error("MJCF has no {kind:?} named `{name}`")]
+    UnknownName {
+        /// Object kind.
+        kind: ObjKind,
+        /// The name.
+        name: String,
+    },
+    /// MuJoCo raised a warning during a step (e.g. `BADQACC`: instability).
+    #[error("MuJoCo warning {warning} at step {step} (info {info})")]
+    Warning {
+        /// The warning's name (`mjtWarning` without the prefix).
+        warning: &'static str,
+        /// Steps taken before the failing one.
+        step: u64,
+        /// MuJoCo's info field (often the offending index).
+        info: i32,
+    },
+    /// qacc became non-finite.
+    #[error("simulation diverged (non-finite qacc) at step {step}")]
+    Diverged {
+        /// Steps taken before the failing one.
+        step: u64,
+    },
+    /// A control vector of the wrong size or with a non-finite value.
+    #[error("control: {0}")]
+    Control(String),
+    /// A string with an interior NUL byte.
+    #[error("string contains a NUL byte")]
+    Nul,
+}
+
+/// Kinds of named objects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjKind {
+    /// A body.
+    Body,
+    /// A joint.
+    Joint,
+    /// A geom.
+    Geom,
+    /// A site.
+    Site,
+    /// An actuator.
+    Actuator,
+}
+
+impl ObjKind {
+    fn code(self) -> i32 {
+        (match self {
+            ObjKind::Body => sys::mjtObj__mjOBJ_BODY,
+            ObjKind::Joint => sys::mjtObj__mjOBJ_JOINT,
+            ObjKind::Geom => sys::mjtObj__mjOBJ_GEOM,
+            ObjKind::Site => sys::mjtObj__mjOBJ_SITE,
+            ObjKind::Actuator => sys::mjtObj__mjOBJ_ACTUATOR,
+        }) as i32
+    }
+}
+
+const WARNINGS: [&str; 8] = [
+    "INERTIA",
+    "CONTACTFULL",
+    "CNSTRFULL",
+    "VGEOMFULL",
+    "BADQPOS",
+    "BADQVEL",
+    "BADQACC",
+    "BADCTRL",
+];
+
+/// MuJoCo's version string (e.g. "2.2.2").
+pub fn version() -> String {
+    // SAFETY: mj_versionString returns a pointer to a static NUL-terminated string.
+    unsafe { CStr::from_ptr(sys::mj_versionString()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Checks that the loaded library matches the headers.
+pub fn check_version() -> Result<(), MjError> {
+    // SAFETY: a pure query without arguments.
+    let library = unsafe { sys::mj_version() };
+    if library as u32 != sys::mjVERSION_HEADER {
+        return Err(MjError::Version {
+            library,
+            header: sys::mjVERSION_HEADER,
+        });
+    }
+    Ok(())
+}
+
+/// A compiled model and its simulation state; both freed on drop.
+pub struct Sim {
+    model: NonNull<sys::mjModel>,
+    data: NonNull<sys::mjData>,
+    steps: u64,
+}
+
+// SAFETY: Sim owns its model and data exclusively; MuJoCo keeps no
+// thread-local state for them, so moving them to another thread is sound.
+unsafe impl Send for Sim {}
+
+impl Sim {
+    /// Compiles MJCF text (through MuJoCo's virtual file system, so no file
+    /// is written). `name` is how errors refer to it.
+    pub fn from_xml_str(xml: &str, name: &str) -> Result<Self, MjError> {
+        check_version()?;
+        let file = CString::new("model.xml").map_err(|_| MjError::Nul)?;
+        let bytes = xml.as_bytes();
+        if bytes.contains(&0) {
+            return Err(MjError::Nul);
+        }
+        // The 2.2.2 mjVFS is ~2 MB: on the heap, never the stack.
+        let mut vfs: Box<sys::mjVFS> = Box::default();
+        // SAFETY: vfs points to a valid, writable mjVFS for the calls below;
+        // the file is created with exactly bytes.len() bytes before copying.
+        let model = unsafe {
+            sys::mj_defaultVFS(vfs.as_mut());
+            if sys::mj_makeEmptyFileVFS(vfs.as_mut(), file.as_ptr(), bytes.len() as i32) != 0 {
+                sys::mj_deleteVFS(vfs.as_mut());
+                return Err(MjError::Load {
+                    origin: name.into(),
+                    message: "virtual file system is full".into(),
+                });
+            }
+            let index = sys::mj_findFileVFS(vfs.as_ref(), file.as_ptr());
+            let dst = vfs.filedata[index as usize] as *mut u8;
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), dst, bytes.len());
+            let model = load(&file, vfs.as_ref(), name);
+            sys::mj_deleteVFS(vfs.as_mut());
+            model
+        }?;
+        Self::with_model(model)
+    }
+
+    /// Compiles an MJCF file (relative includes resolve from its directory).
+    pub fn from_file(path: &Path) -> Result<Self, MjError> {
+        check_version()?;
+        let c = CString::new(path.to_string_lossy().as_bytes()).map_err(|_| MjError::Nul)?;
+        // SAFETY: a NULL vfs means "read from disk"; c outlives the call.
+        let model = unsafe { load(&c, std::ptr::null(), &path.display().to_string()) }?;
+        Self::with_model(model)
+    }
+
+    fn with_model(model: NonNull<sys::mjModel>) -> Result<Self, MjError> {
+        // SAFETY: model is a valid compiled model; mj_makeData returns NULL on failure.
+        let data = unsafe { sys::mj_makeData(model.as_ptr()) };
+        match NonNull::new(data) {
+            Some(data) => Ok(Self {
+                model,
+                data,
+                steps: 0,
+            }),
+            None => {
+                // SAFETY: we own the model and nothing else refers to it.
+                unsafe { sys::mj_deleteModel(model.as_ptr()) };
+                Err(MjError::Load {
+                    origin: "mj_makeData".into(),
+                    message: "could not allocate the model's data".into(),
+                })
+            }
+        }
+    }
+
+    fn m(&self) -> &sys::mjModel {
+        // SAFETY: the model is valid for self's lifetime and never mutated through &self.
+        unsafe { self.model.as_ref() }
+    }
+
+    fn d(&self) -> &sys::mjData {
+        // SAFETY: as for the model.
+        unsafe { self.data.as_ref() }
+    }
+
+    fn d_mut(&mut self) -> &mut sys::mjData {
+        // SAFETY: &mut self gives exclusive access to the data.
+        unsafe { self.data.as_mut() }
+    }
+
+    /// Resolves a name to its index (once, at load time).
+    pub fn id(&self, kind: ObjKind, name: &str) -> Result<usize, MjError> {
+        let c = CString::new(name).map_err(|_| MjError::Nul)?;
+        // SAFETY: valid model, NUL-terminated name.
+        let id = unsafe { sys::mj_name2id(self.model.as_ptr(), kind.code(), c.as_ptr()) };
+        usize::try_from(id).map_err(|_| MjError::UnknownName {
+            kind,
+            name: name.into(),
+        })
+    }
+
+    /// Number of generalised coordinates.
+    pub fn nq(&self) -> usize {
+        self.m().nq as usize
+    }
+
+    /// Number of degrees of freedom.
+    pub fn nv(&self) -> usize {
+        self.m().nv as usize
+    }
+
+    /// Number of actuators.
+    pub fn nu(&self) -> usize {
+        self.m().nu as usize
+    }
+
+    /// The integration timestep (seconds).
+    pub fn timestep(&self) -> f64 {
+        self.m().opt.timestep
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.d().time
+    }
+
+    /// Steps taken since the last reset.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Positions (nq).
+    pub fn qpos(&self) -> &[f64] {
+        // SAFETY: qpos holds nq values for the data's lifetime.
+        unsafe { std::slice::from_raw_parts(self.d().qpos, self.nq()) }
+    }
+
+    /// Positions, writable (call [`Sim::forward`] after editing).
+    pub fn qpos_mut(&mut self) -> &mut [f64] {
+        let n = self.nq();
+        // SAFETY: exclusive access through &mut self; nq values.
+        unsafe { std::slice::from_raw_parts_mut(self.d_mut().qpos, n) }
+    }
+
+    /// Velocities (nv).
+    pub fn qvel(&self) -> &[f64] {
+        // SAFETY: qvel holds nv values.
+        unsafe { std::slice::from_raw_parts(self.d().qvel, self.nv()) }
+    }
+
+    /// Velocities, writable.
+    pub fn qvel_mut(&mut self) -> &mut [f64] {
+        let n = self.nv();
+        // SAFETY: exclusive access; nv values.
+        unsafe { std::slice::from_raw_parts_mut(self.d_mut().qvel, n) }
+    }
+
+    /// World position of body `id` (after a step or [`Sim::forward`]).
+    pub fn body_pos(&self, id: usize) -> [f64; 3] {
+        assert!(id < self.m().nbody as usize, "body id out of range");
+        // SAFETY: xpos holds 3·nbody values; id checked above.
+        let p = unsafe { std::slice::from_raw_parts(self.d().xpos.add(3 * id), 3) };
+        [p[0], p[1], p[2]]
+    }
+
+    /// Sets the controls (nu values, finite).
+    pub fn set_ctrl(&mut self, ctrl: &[f64]) -> Result<(), MjError> {
+        if ctrl.len() != self.nu() {
+            return Err(MjError::Control(format!(
+                "{} values for {} actuators",
+                ctrl.len(),
+                self.nu()
+            )));
+        }
+        if let Some(i) = ctrl.iter().position(|c| !c.is_finite()) {
+            return Err(MjError::Control(format!("value {i} is not finite")));
+        }
+        let n = self.nu();
+        // SAFETY: ctrl holds nu values; exclusive access.
+        unsafe { std::slice::from_raw_parts_mut(self.d_mut().ctrl, n) }.copy_from_slice(ctrl);
+        Ok(())
+    }
+
+    /// Resets to the model's initial state.
+    pub fn reset(&mut self) {
+        // SAFETY: valid model and data, exclusive access.
+        unsafe { sys::mj_resetData(self.model.as_ptr(), self.data.as_ptr()) };
+        self.steps = 0;
+    }
+
+    /// Recomputes derived quantities (positions of bodies, …) without
+    /// advancing time.
+    pub fn forward(&mut self) -> Result<(), MjError> {
+        let before = self.warning_counts();
+        // SAFETY: valid model and data, exclusive access.
+        unsafe { sys::mj_forward(self.model.as_ptr(), self.data.as_ptr()) };
+        self.check(before)
+    }
+
+    /// One integration step; warnings and divergence are errors.
+    pub fn step(&mut self) -> Result<(), MjError> {
+        let before = self.warning_counts();
+        // SAFETY: valid model and data, exclusive access.
+        unsafe { sys::mj_step(self.model.as_ptr(), self.data.as_ptr()) };
+        self.check(before)?;
+        self.steps += 1;
+        Ok(())
+    }
+
+    fn warning_counts(&self) -> [i32; 8] {
+        let mut c = [0; 8];
+        for (k, w) in self.d().warning.iter().take(8).enumerate() {
+            c[k] = w.number;
+        }
+        c
+    }
+
+    fn check(&self, before: [i32; 8]) -> Result<(), MjError> {
+        for (k, w) in self.d().warning.iter().take(8).enumerate() {
+            if w.number > before[k] {
+                return Err(MjError::Warning {
+                    warning: WARNINGS[k],
+                    step: self.steps,
+                    info: w.lastinfo,
+                });
+            }
+        }
+        // SAFETY: qacc holds nv values.
+        let qacc = unsafe { std::slice::from_raw_parts(self.d().qacc, self.nv()) };
+        if qacc.iter().any(|a| !a.is_finite()) {
+            return Err(MjError::Diverged { step: self.steps });
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Sim {
+    fn drop(&mut self) {
+        // SAFETY: we own both; the data is freed before its model.
+        unsafe {
+            sys::mj_deleteData(self.data.as_ptr());
+            sys::mj_deleteModel(self.model.as_ptr());
+        }
+    }
+}
+
+/// mj_loadXML with its error buffer turned into a typed error.
+///
+/// # Safety
+/// `vfs` is NULL or a valid VFS holding `file`.
+unsafe fn load(
+    file: &CString,
+    vfs: *const sys::mjVFS,
+    origin: &str,
+) -> Result<NonNull<sys::mjModel>, MjError> {
+    let mut error = [0 as std::ffi::c_char; 1000];
+    // SAFETY: per the caller; the error buffer's size is passed.
+    let m = unsafe { sys::mj_loadXML(file.as_ptr(), vfs, error.as_mut_ptr(), error.len() as i32) };
+    NonNull::new(m).ok_or_else(|| {
+        // SAFETY: MuJoCo writes a NUL-terminated message into the buffer.
+        let message = unsafe { CStr::from_ptr(error.as_ptr()) }
+            .to_string_lossy()
+            .trim()
+            .to_string();
+        MjError::Load {
+            origin: origin.into(),
+            message: if message.is_empty() {
+                "unknown error".into()
+            } else {
+                message
+            },
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const POINT: &str = r#"<mujoco model="point">
+  <option timestep="0.01" integrator="RK4"/>
+  <worldbody>
+    <body name="agent" pos="0 0 0.02">
+      <joint name="x" type="slide" axis="1 0 0" damping="0.1"/>
+      <joint name="y" type="slide" axis="0 1 0" damping="0.1"/>
+      <geom type="sphere" size="0.02" mass="1"/>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor joint="x" gear="10" ctrlrange="-1 1" ctrllimited="true"/>
+    <motor joint="y" gear="10" ctrlrange="-1 1" ctrllimited="true"/>
+  </actuator>
+</mujoco>"#;
+
+    #[test]
+    fn the_library_matches_the_headers() {
+        check_version().expect("version");
+        assert!(version().starts_with("2."), "{}", version());
+    }
+
+    #[test]
+    fn a_model_from_a_string_steps_and_resets() {
+        let mut sim = Sim::from_xml_str(POINT, "point").expect("load");
+        assert_eq!((sim.nq(), sim.nv(), sim.nu()), (2, 2, 2));
+        assert_eq!(sim.timestep(), 0.01);
+        let agent = sim.id(ObjKind::Body, "agent").expect("body");
+        // 1 s of quasi-random control: no warning, and it moves.
+        for k in 0..100 {
+            let t = k as f64 * 0.37;
+            sim.set_ctrl(&[t.sin(), (1.7 * t).cos()]).expect("ctrl");
+            sim.step().expect("step");
+        }
+        assert_eq!(sim.steps(), 100);
+        assert!((sim.time() - 1.0).abs() < 1e-9);
+        assert!(sim.qpos().iter().any(|q| q.abs() > 1e-3));
+        // Body positions are those of the last forward pass: refresh them.
+        sim.forward().expect("forward");
+        assert!((sim.body_pos(agent)[0] - sim.qpos()[0]).abs() < 1e-12);
+        sim.reset();
+        assert_eq!(sim.qpos(), &[0.0, 0.0]);
+        assert_eq!(sim.steps(), 0);
+    }
+
+    #[test]
+    fn errors_are_typed_and_carry_mujocos_message() {
+        let e = Sim::from_xml_str(
+            "<mujoco><worldbody><body><geom type=\"sphere\"/></body>",
+            "bad",
+        )
+        .err()
+        .expect("malformed XML");
+        assert!(
+            matches!(&e, MjError::Load { origin, message } if origin == "bad" && !message.is_empty()),
+            "{e}"
+        );
+        let e = Sim::from_xml_str(
+            "<mujoco><worldbody><geom type=\"cylinderz\"/></worldbody></mujoco>",
+            "t",
+        )
+        .err()
+        .expect("bad attribute");
+        assert!(
+            e.to_string().contains("cylinderz") || e.to_string().contains("type"),
+            "{e}"
+        );
+        let sim = Sim::from_xml_str(POINT, "point").expect("load");
+        assert!(matches!(
+            sim.id(ObjKind::Joint, "z"),
+            Err(MjError::UnknownName {
+                kind: ObjKind::Joint,
+                ..
+            })
+        ));
+        let e = Sim::from_file(Path::new("/nonexistent/model.xml"))
+            .err()
+            .expect("no file");
+        assert!(matches!(e, MjError::Load { .. }));
+    }
+
+    #[test]
+    fn bad_controls_and_instability_are_reported_with_the_step() {
+        let mut sim = Sim::from_xml_str(POINT, "point").expect("load");
+        assert!(matches!(sim.set_ctrl(&[0.0]), Err(MjError::Control(_))));
+        assert!(matches!(
+            sim.set_ctrl(&[f64::NAN, 0.0]),
+            Err(MjError::Control(_))
+        ));
+        // A NaN velocity written directly makes MuJoCo raise BADQVEL.
+        sim.step().expect("step");
+        sim.qvel_mut()[0] = f64::NAN;
+        let e = sim.step().expect_err("NaN state");
+        assert!(
+            matches!(
+                e,
+                MjError::Warning { step: 1, .. } | MjError::Diverged { step: 1 }
+            ),
+            "{e}"
+        );
+    }
+}
