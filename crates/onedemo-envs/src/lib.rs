@@ -27,6 +27,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod agent_physics;
 pub mod cylinder;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;

@@ -1,16 +1,15 @@
 //! Point Chase: a point mass chases a moving target.
 
+use crate::agent_physics::{AgentPhysics, agent_physics};
 use crate::point_mass::{
-    ARENA_HALF, DT, Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action,
-    point_spec, uniform_point,
+    ARENA_HALF, DT, Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec,
+    uniform_point,
 };
-use crate::rapier::PlanarWorld;
-use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
+use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, standard_normal, uniform};
 use onedemo_core::task::Task;
 use rand::SeedableRng;
-use rapier3d::prelude::RigidBodyHandle;
 
 /// Target speed, m/s.
 pub const TARGET_SPEED: f32 = 0.4;
@@ -41,12 +40,11 @@ pub const TARGET_LIMIT: f32 = ARENA_HALF - 0.05;
 pub struct PointChase {
     spec: EnvSpec,
     clock: EpisodeClock,
+    physics: Box<dyn AgentPhysics>,
     state: Option<State>,
 }
 
 struct State {
-    world: PlanarWorld,
-    agent: RigidBodyHandle,
     target: [f32; 2],
     heading: f64,
     rng: Rng,
@@ -68,9 +66,9 @@ impl State {
         self.heading = f64::from(v[1]).atan2(f64::from(v[0]));
     }
 
-    fn observe(&self) -> Vec<f32> {
-        let p = self.world.position(self.agent);
-        let v = self.world.velocity(self.agent);
+    fn observe(&self, physics: &dyn AgentPhysics) -> Vec<f32> {
+        let p = physics.position();
+        let v = physics.velocity();
         vec![p[0], p[1], v[0], v[1], self.target[0], self.target[1]]
     }
 }
@@ -82,13 +80,22 @@ impl PointChase {
         point_spec("point-chase", &[Pos, Pos, Vel, Vel, Pos, Pos], 200, 1)
     }
 
-    /// A new env.
+    /// A new env (rapier).
     pub fn new() -> Self {
-        Self {
-            spec: Self::spec_for(),
+        // The rapier physics cannot fail to build.
+        Self::with_backend(Backend::Rapier).unwrap_or_else(|e| unreachable!("{e}"))
+    }
+
+    /// The env on `backend` (rapier, or MuJoCo with the `mujoco` feature).
+    pub fn with_backend(backend: Backend) -> Result<Self, String> {
+        let mut spec = Self::spec_for();
+        spec.backend = backend;
+        Ok(Self {
+            spec,
             clock: EpisodeClock::default(),
+            physics: agent_physics(backend)?,
             state: None,
-        }
+        })
     }
 }
 
@@ -109,15 +116,19 @@ impl Env for PointChase {
         let start = uniform_point(&mut rng, 0.5);
         let target = uniform_point(&mut rng, 0.8);
         let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
-        let (world, agent) = arena_with_agent(start);
+        self.physics
+            .reset(start)
+            .map_err(|what| EnvError::Diverged {
+                env: self.spec.id.clone(),
+                step: 0,
+                what,
+            })?;
         let state = State {
-            world,
-            agent,
             target,
             heading,
             rng,
         };
-        let obs = state.observe();
+        let obs = state.observe(self.physics.as_ref());
         self.state = Some(state);
         self.clock.start();
         Ok(obs)
@@ -130,10 +141,14 @@ impl Env for PointChase {
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
         let action = self.clock.begin_step(&self.spec, action)?;
         let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
-        s.world.set_force(s.agent, force(&action));
-        s.world.step();
+        self.physics.set_force(force(&action));
+        self.physics.step().map_err(|what| EnvError::Diverged {
+            env: self.spec.id.clone(),
+            step: self.clock.steps(),
+            what,
+        })?;
         s.advance_target();
-        let obs = s.observe();
+        let obs = s.observe(self.physics.as_ref());
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.target);
         let truncated = self.clock.tick(&self.spec, false);

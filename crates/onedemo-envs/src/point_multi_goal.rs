@@ -1,16 +1,14 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
+use crate::agent_physics::{AgentPhysics, agent_physics};
 use crate::point_mass::{
-    Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
-    uniform_point,
+    Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
-use crate::rapier::PlanarWorld;
-use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
+use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
 use rand::{Rng as _, SeedableRng};
-use rapier3d::prelude::RigidBodyHandle;
 
 /// Number of goals.
 pub const NUM_GOALS: usize = 4;
@@ -31,7 +29,7 @@ pub enum GoalLayout {
     Random,
 }
 
-/// **Point Multi-Goal** (`point-multi-goal`, version 1, rapier backend).
+/// **Point Multi-Goal** (`point-multi-goal`, version 1, rapier or MuJoCo backend).
 ///
 /// A 1 kg point mass in the arena [-1, 1]² and four goals; the task is the
 /// index k of the goal to reach, and it is **not** in the observation: only
@@ -53,12 +51,11 @@ pub struct PointMultiGoal {
     layout: GoalLayout,
     clock: EpisodeClock,
     task: Task,
+    physics: Box<dyn AgentPhysics>,
     state: Option<State>,
 }
 
 struct State {
-    world: PlanarWorld,
-    agent: RigidBodyHandle,
     goals: [[f32; 2]; NUM_GOALS],
     goal: usize,
 }
@@ -71,15 +68,24 @@ impl PointMultiGoal {
         point_spec("point-multi-goal", &layout, 200, NUM_GOALS)
     }
 
-    /// A new env with the given goal layout.
+    /// A new env with the given goal layout (rapier).
     pub fn new(layout: GoalLayout) -> Self {
-        Self {
-            spec: Self::spec_for(),
+        // The rapier physics cannot fail to build.
+        Self::with_backend(layout, Backend::Rapier).unwrap_or_else(|e| unreachable!("{e}"))
+    }
+
+    /// The env on `backend` (rapier, or MuJoCo with the `mujoco` feature).
+    pub fn with_backend(layout: GoalLayout, backend: Backend) -> Result<Self, String> {
+        let mut spec = Self::spec_for();
+        spec.backend = backend;
+        Ok(Self {
+            spec,
             layout,
             clock: EpisodeClock::default(),
             task: Task::Empty,
+            physics: agent_physics(backend)?,
             state: None,
-        }
+        })
     }
 
     fn draw_goals(&self, rng: &mut Rng) -> [[f32; 2]; NUM_GOALS] {
@@ -102,9 +108,9 @@ impl PointMultiGoal {
         }
     }
 
-    fn observe(s: &State) -> Vec<f32> {
-        let p = s.world.position(s.agent);
-        let v = s.world.velocity(s.agent);
+    fn observe(physics: &dyn AgentPhysics, s: &State) -> Vec<f32> {
+        let p = physics.position();
+        let v = physics.velocity();
         let mut obs = vec![p[0], p[1], v[0], v[1]];
         obs.extend(s.goals.iter().flatten());
         obs
@@ -138,14 +144,15 @@ impl Env for PointMultiGoal {
         let drawn = rng.random_range(0..NUM_GOALS);
         let goal = goal.unwrap_or(drawn);
         let start = uniform_point(&mut rng, 0.3);
-        let (world, agent) = arena_with_agent(start);
-        let state = State {
-            world,
-            agent,
-            goals,
-            goal,
-        };
-        let obs = Self::observe(&state);
+        self.physics
+            .reset(start)
+            .map_err(|what| EnvError::Diverged {
+                env: self.spec.id.clone(),
+                step: 0,
+                what,
+            })?;
+        let state = State { goals, goal };
+        let obs = Self::observe(self.physics.as_ref(), &state);
         self.state = Some(state);
         self.task = Task::Goal { index: goal };
         self.clock.start();
@@ -158,10 +165,14 @@ impl Env for PointMultiGoal {
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
         let action = self.clock.begin_step(&self.spec, action)?;
-        let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
-        s.world.set_force(s.agent, force(&action));
-        s.world.step();
-        let obs = Self::observe(s);
+        let s = self.state.as_ref().ok_or_else(|| self.spec.not_reset())?;
+        self.physics.set_force(force(&action));
+        self.physics.step().map_err(|what| EnvError::Diverged {
+            env: self.spec.id.clone(),
+            step: self.clock.steps(),
+            what,
+        })?;
+        let obs = Self::observe(self.physics.as_ref(), s);
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.goals[s.goal]);
         let truncated = self.clock.tick(&self.spec, false);

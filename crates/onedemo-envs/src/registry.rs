@@ -18,6 +18,16 @@ pub enum MakeError {
         /// The registered ids, comma-separated.
         known: String,
     },
+    /// The backend failed to build the env (e.g. MuJoCo rejected a model).
+    #[error("env `{id}` on `{backend}`: {message}")]
+    Backend {
+        /// The id.
+        id: String,
+        /// The backend.
+        backend: &'static str,
+        /// What failed.
+        message: String,
+    },
     /// The task exists, but not on this backend in this build.
     #[error("env `{id}` has no `{backend}` backend in this build (available: {available}){hint}")]
     UnavailableBackend {
@@ -48,12 +58,12 @@ pub fn list() -> Vec<EnvEntry> {
     vec![
         EnvEntry {
             spec: PointChase::spec_for(),
-            backends: vec![Backend::Rapier],
+            backends: point_backends(),
             expert: "pd-pursuit",
         },
         EnvEntry {
             spec: PointMultiGoal::spec_for(),
-            backends: vec![Backend::Rapier],
+            backends: point_backends(),
             expert: "pd-to-goal",
         },
         EnvEntry {
@@ -69,6 +79,22 @@ pub fn list() -> Vec<EnvEntry> {
     ]
 }
 
+/// The backends of the single-agent point tasks in this build.
+fn point_backends() -> Vec<Backend> {
+    let mut b = vec![Backend::Rapier];
+    if cfg!(feature = "mujoco") {
+        b.push(Backend::Mujoco);
+    }
+    b
+}
+
+/// The hint for a MuJoCo request this build cannot serve.
+const MUJOCO_HINT: &str = if cfg!(feature = "mujoco") {
+    "; this task is not on MuJoCo yet"
+} else {
+    "; build with the `mujoco` cargo feature (`--features onedemo-envs/mujoco`) after `apt-get install libmujoco-dev libclang-dev`"
+};
+
 /// The ids of the tasks the paper runs on MuJoCo, which this build lacks.
 const MUJOCO_ONLY: [&str; 4] = ["reacher", "hopper", "sawyer-reach", "sawyer-pick"];
 
@@ -80,12 +106,16 @@ pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
                 id: id.into(),
                 backend: Backend::Mujoco.name(),
                 available: "none".into(),
-                hint: "; MuJoCo tasks need the `mujoco` cargo feature and Debian's libmujoco-dev libclang-dev (not built yet)",
+                hint: "; the paper's MuJoCo tasks are not implemented yet (issue 6)",
             }
         } else {
             MakeError::UnknownEnv {
                 id: id.into(),
-                known: list().iter().map(|e| e.spec.id.clone()).collect::<Vec<_>>().join(", "),
+                known: list()
+                    .iter()
+                    .map(|e| e.spec.id.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             }
         }
     })
@@ -106,15 +136,23 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
                 .collect::<Vec<_>>()
                 .join(", "),
             hint: if backend == Backend::Mujoco {
-                "; the MuJoCo backend needs the `mujoco` cargo feature (not built yet)"
+                MUJOCO_HINT
             } else {
                 ""
             },
         });
     }
+    let failed = |message: String| MakeError::Backend {
+        id: id.into(),
+        backend: backend.name(),
+        message,
+    };
     Ok(match id {
-        "point-chase" => Box::new(PointChase::new()),
-        "point-multi-goal" => Box::new(PointMultiGoal::default()),
+        "point-chase" => Box::new(PointChase::with_backend(backend).map_err(failed)?),
+        "point-multi-goal" => Box::new(
+            PointMultiGoal::with_backend(crate::point_multi_goal::GoalLayout::Nominal, backend)
+                .map_err(failed)?,
+        ),
         "cylinder" => Box::new(Cylinder::new()),
         _ => Box::new(Pendulum::new()),
     })

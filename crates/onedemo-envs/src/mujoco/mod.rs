@@ -11,6 +11,7 @@
 
 #![allow(unsafe_code)]
 
+pub mod point;
 mod sim;
 
 pub use sim::{MjError, ObjKind, Sim, check_version, version};

@@ -102,8 +102,20 @@ pub fn version() -> String {
         .into_owned()
 }
 
-/// Checks that the loaded library matches the headers.
+/// MuJoCo's warnings reach us as counters in `mjData` (turned into
+/// [`MjError::Warning`]); this handler keeps MuJoCo from also printing them
+/// and appending to `MUJOCO_LOG.TXT` in the working directory. It does
+/// nothing, so it cannot panic across the FFI boundary.
+extern "C" fn quiet_warning(_message: *const std::ffi::c_char) {}
+
+static QUIET: std::sync::Once = std::sync::Once::new();
+
+/// Checks that the loaded library matches the headers (and installs the
+/// quiet warning handler, once).
 pub fn check_version() -> Result<(), MjError> {
+    // SAFETY: the handler pointer is written once, before any model exists
+    // in this process, behind a Once; MuJoCo only reads it.
+    QUIET.call_once(|| unsafe { sys::mju_user_warning = Some(quiet_warning) });
     // SAFETY: a pure query without arguments.
     let library = unsafe { sys::mj_version() };
     if library as u32 != sys::mjVERSION_HEADER {
@@ -296,6 +308,13 @@ impl Sim {
         Ok(())
     }
 
+    /// The raw model and data (for benchmarks against bare `mj_step` and for
+    /// calls this wrapper does not cover). The pointers stay valid while
+    /// `self` lives; MuJoCo's warnings are not checked on raw calls.
+    pub fn as_raw(&mut self) -> (*const sys::mjModel, *mut sys::mjData) {
+        (self.model.as_ptr(), self.data.as_ptr())
+    }
+
     /// Resets to the model's initial state.
     pub fn reset(&mut self) {
         // SAFETY: valid model and data, exclusive access.
@@ -306,33 +325,25 @@ impl Sim {
     /// Recomputes derived quantities (positions of bodies, …) without
     /// advancing time.
     pub fn forward(&mut self) -> Result<(), MjError> {
-        let before = self.warning_counts();
         // SAFETY: valid model and data, exclusive access.
         unsafe { sys::mj_forward(self.model.as_ptr(), self.data.as_ptr()) };
-        self.check(before)
+        self.check()
     }
 
     /// One integration step; warnings and divergence are errors.
     pub fn step(&mut self) -> Result<(), MjError> {
-        let before = self.warning_counts();
         // SAFETY: valid model and data, exclusive access.
         unsafe { sys::mj_step(self.model.as_ptr(), self.data.as_ptr()) };
-        self.check(before)?;
+        self.check()?;
         self.steps += 1;
         Ok(())
     }
 
-    fn warning_counts(&self) -> [i32; 8] {
-        let mut c = [0; 8];
+    /// Any warning counted since the last reset is an error: a successful
+    /// call never leaves one behind, so no counts need saving beforehand.
+    fn check(&self) -> Result<(), MjError> {
         for (k, w) in self.d().warning.iter().take(8).enumerate() {
-            c[k] = w.number;
-        }
-        c
-    }
-
-    fn check(&self, before: [i32; 8]) -> Result<(), MjError> {
-        for (k, w) in self.d().warning.iter().take(8).enumerate() {
-            if w.number > before[k] {
+            if w.number > 0 {
                 return Err(MjError::Warning {
                     warning: WARNINGS[k],
                     step: self.steps,

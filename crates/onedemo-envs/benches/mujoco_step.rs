@@ -1,0 +1,72 @@
+//! The MuJoCo backend's cost: env steps of the point tasks on MuJoCo (vs
+//! rapier in `env_step`), and the safe wrapper's `Sim::step` against a bare
+//! `mj_step` on the same model (issue 6's ≤ 5% overhead goal).
+//! `cargo bench -p onedemo-envs --features mujoco --bench mujoco_step`
+
+#![allow(missing_docs)] // criterion_group! generates undocumented items.
+#![allow(unsafe_code)] // the bare mj_step baseline
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use onedemo_core::prelude::*;
+use onedemo_envs::mujoco::Sim;
+use onedemo_envs::mujoco::point::POINT_MJCF;
+use std::hint::black_box;
+
+fn env_steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mujoco_env_step");
+    for id in ["point-chase", "point-multi-goal"] {
+        let mut env = onedemo_envs::make(id, Some(Backend::Mujoco)).expect("make");
+        let mut policy = RandomPolicy::new(Seeds::new(0).rng("bench"));
+        let mut obs = env.reset(0, None).expect("reset");
+        let mut a = vec![0.0; 2];
+        let mut seed = 0;
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                policy.act(&obs, &mut a);
+                let s = env.step(black_box(&a)).expect("step");
+                obs = if s.truncated {
+                    seed += 1;
+                    env.reset(seed, None).expect("reset")
+                } else {
+                    s.obs
+                };
+            })
+        });
+    }
+    g.finish();
+}
+
+fn wrapper_overhead(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mj_step");
+    let mut sim = Sim::from_xml_str(POINT_MJCF, "point").expect("load");
+    sim.set_ctrl(&[0.3, -0.2]).expect("ctrl");
+    g.bench_function("wrapper Sim::step", |b| {
+        b.iter(|| {
+            if sim.steps() > 400 {
+                sim.reset();
+                sim.set_ctrl(&[0.3, -0.2]).expect("ctrl");
+            }
+            sim.step().expect("step");
+        })
+    });
+    let mut raw = Sim::from_xml_str(POINT_MJCF, "point").expect("load");
+    raw.set_ctrl(&[0.3, -0.2]).expect("ctrl");
+    let (m, d) = raw.as_raw();
+    let mut k = 0u32;
+    g.bench_function("bare mj_step", |b| {
+        b.iter(|| {
+            k += 1;
+            if k > 400 {
+                k = 0;
+                // SAFETY: m and d come from a live Sim that nothing else uses.
+                unsafe { onedemo_mujoco_sys::mj_resetData(m, d) };
+            }
+            // SAFETY: as above.
+            unsafe { onedemo_mujoco_sys::mj_step(m, black_box(d)) };
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, env_steps, wrapper_overhead);
+criterion_main!(benches);
