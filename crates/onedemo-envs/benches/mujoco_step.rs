@@ -58,8 +58,14 @@ fn wrapper_overhead(c: &mut Criterion) {
             k += 1;
             if k > 400 {
                 k = 0;
-                // SAFETY: m and d come from a live Sim that nothing else uses.
-                unsafe { onedemo_mujoco_sys::mj_resetData(m, d) };
+                // SAFETY: m and d come from a live Sim that nothing else
+                // uses; ctrl holds nu = 2 values. The same reset and
+                // controls as the wrapper's loop, so both simulate the same.
+                unsafe {
+                    onedemo_mujoco_sys::mj_resetData(m, d);
+                    (*d).ctrl.write(0.3);
+                    (*d).ctrl.add(1).write(-0.2);
+                }
             }
             // SAFETY: as above.
             unsafe { onedemo_mujoco_sys::mj_step(m, black_box(d)) };
