@@ -91,7 +91,9 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
         let all: Vec<Vec<f32>> = (0..5)
             .flat_map(|s| random_run(env.as_mut(), s, spec.horizon, s))
             .collect();
-        for k in 0..spec.obs_dim {
+        // Dimensions the spec declares constant (low == high, e.g. Reacher's
+        // fingertip − target z, as in Gymnasium) are exempt.
+        for k in (0..spec.obs_dim).filter(|k| spec.obs_low[*k] < spec.obs_high[*k]) {
             let lo = all.iter().map(|o| o[k]).fold(f32::INFINITY, f32::min);
             let hi = all.iter().map(|o| o[k]).fold(f32::NEG_INFINITY, f32::max);
             assert!(

@@ -124,3 +124,30 @@ fn multi_goal_expert_goes_where_it_is_told() {
         }
     }
 }
+
+/// environments.md: the Reacher expert must reach within 0.01 m.
+#[cfg(feature = "mujoco")]
+#[test]
+fn reacher_expert_reaches_within_a_centimetre() {
+    let mut env = onedemo_envs::make("reacher", None).expect("make");
+    let mut expert = onedemo_envs::expert("reacher").expect("expert");
+    let mut worst_distance = 0.0f32;
+    for seed in 0..20 {
+        let ep = rollout(env.as_mut(), &mut expert, seed, None).expect("rollout");
+        let t = &ep.trajectory;
+        let last = t.obs(t.len());
+        let d = (last[8] * last[8] + last[9] * last[9]).sqrt();
+        worst_distance = worst_distance.max(d);
+    }
+    assert!(
+        worst_distance < 0.01,
+        "worst final distance {worst_distance} m"
+    );
+    let (ex, rn) = scores("reacher");
+    assert!(
+        mean(&ex) > mean(&rn) + 0.05,
+        "expert {} vs random {}",
+        mean(&ex),
+        mean(&rn)
+    );
+}

@@ -14,7 +14,7 @@ use std::hint::black_box;
 
 fn env_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("mujoco_env_step");
-    for id in ["point-chase", "point-multi-goal"] {
+    for id in ["point-chase", "point-multi-goal", "reacher"] {
         let mut env = onedemo_envs::make(id, Some(Backend::Mujoco)).expect("make");
         let mut policy = RandomPolicy::new(Seeds::new(0).rng("bench"));
         let mut obs = env.reset(0, None).expect("reset");

@@ -36,6 +36,8 @@ pub mod point_chase;
 pub mod point_mass;
 pub mod point_multi_goal;
 mod rapier;
+#[cfg(feature = "mujoco")]
+pub mod reacher;
 pub mod registry;
 
-pub use registry::{EnvEntry, MakeError, entry, expert, list, make};
+pub use registry::{EnvEntry, MakeError, entry, expert, list, make, mujoco_version};

@@ -76,7 +76,22 @@ pub fn list() -> Vec<EnvEntry> {
             backends: vec![Backend::Analytic],
             expert: "energy-pump-pd",
         },
+        #[cfg(feature = "mujoco")]
+        EnvEntry {
+            spec: crate::reacher::Reacher::spec_for(),
+            backends: vec![Backend::Mujoco],
+            expert: "ik-pd",
+        },
     ]
+}
+
+/// MuJoCo's version string in this build (`None` without the `mujoco`
+/// feature), for demo metadata.
+pub fn mujoco_version() -> Option<String> {
+    #[cfg(feature = "mujoco")]
+    return Some(crate::mujoco::version());
+    #[cfg(not(feature = "mujoco"))]
+    None
 }
 
 /// The backends of the single-agent point tasks in this build.
@@ -154,6 +169,8 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
                 .map_err(failed)?,
         ),
         "cylinder" => Box::new(Cylinder::new()),
+        #[cfg(feature = "mujoco")]
+        "reacher" => Box::new(crate::reacher::Reacher::new().map_err(failed)?),
         _ => Box::new(Pendulum::new()),
     })
 }
@@ -165,6 +182,8 @@ pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
         "point-chase" => Box::new(ChaseExpert::default()),
         "point-multi-goal" => Box::new(MultiGoalExpert::default()),
         "cylinder" => Box::new(CylinderExpert::default()),
+        #[cfg(feature = "mujoco")]
+        "reacher" => Box::new(crate::reacher::ReacherExpert),
         _ => Box::new(PendulumExpert),
     })
 }

@@ -50,7 +50,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 env_id: spec.id.clone(),
                 env_version: spec.version,
                 backend: spec.backend,
-                mujoco_version: None,
+                mujoco_version: (spec.backend == Backend::Mujoco)
+                    .then(onedemo_envs::mujoco_version)
+                    .flatten(),
                 expert: entry.expert.into(),
                 seed,
                 metric: spec.metric,

@@ -226,6 +226,20 @@ impl Sim {
         })
     }
 
+    /// The qpos index of joint `joint` (from [`Sim::id`]).
+    pub fn joint_qpos(&self, joint: usize) -> usize {
+        assert!(joint < self.m().njnt as usize, "joint id out of range");
+        // SAFETY: jnt_qposadr holds njnt values; index checked above.
+        unsafe { *self.m().jnt_qposadr.add(joint) as usize }
+    }
+
+    /// The qvel index of joint `joint`.
+    pub fn joint_dof(&self, joint: usize) -> usize {
+        assert!(joint < self.m().njnt as usize, "joint id out of range");
+        // SAFETY: jnt_dofadr holds njnt values; index checked above.
+        unsafe { *self.m().jnt_dofadr.add(joint) as usize }
+    }
+
     /// Number of generalised coordinates.
     pub fn nq(&self) -> usize {
         self.m().nq as usize
