@@ -121,7 +121,11 @@ pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
                 id: id.into(),
                 backend: Backend::Mujoco.name(),
                 available: "none".into(),
-                hint: "; the paper's MuJoCo tasks are not implemented yet (issue 6)",
+                hint: if id == "reacher" {
+                    MUJOCO_HINT
+                } else {
+                    "; hopper and the Sawyer tasks are not implemented yet (issue 6)"
+                },
             }
         } else {
             MakeError::UnknownEnv {
