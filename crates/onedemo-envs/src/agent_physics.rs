@@ -4,7 +4,7 @@
 
 use crate::point_mass::arena_with_agent;
 use crate::rapier::PlanarWorld;
-use onedemo_core::env::Backend;
+use onedemo_core::env::{Backend, EnvError, EnvSpec};
 use rapier3d::prelude::RigidBodyHandle;
 
 /// The agent's physics: reset to a start, push, step, observe.
@@ -19,6 +19,15 @@ pub(crate) trait AgentPhysics: Send {
     fn position(&self) -> [f32; 2];
     /// Agent velocity (m/s).
     fn velocity(&self) -> [f32; 2];
+}
+
+/// A physics failure at `step` as the env's typed error.
+pub(crate) fn physics_error(spec: &EnvSpec, step: usize) -> impl FnOnce(String) -> EnvError + '_ {
+    move |what| EnvError::Diverged {
+        env: spec.id.clone(),
+        step,
+        what,
+    }
 }
 
 /// The physics for `backend`; `Err` names what is missing.

@@ -1,6 +1,6 @@
 //! Point Chase: a point mass chases a moving target.
 
-use crate::agent_physics::{AgentPhysics, agent_physics};
+use crate::agent_physics::{AgentPhysics, agent_physics, physics_error};
 use crate::point_mass::{
     ARENA_HALF, DT, Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec,
     uniform_point,
@@ -118,11 +118,7 @@ impl Env for PointChase {
         let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
         self.physics
             .reset(start)
-            .map_err(|what| EnvError::Diverged {
-                env: self.spec.id.clone(),
-                step: 0,
-                what,
-            })?;
+            .map_err(physics_error(&self.spec, 0))?;
         let state = State {
             target,
             heading,
@@ -142,11 +138,9 @@ impl Env for PointChase {
         let action = self.clock.begin_step(&self.spec, action)?;
         let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
         self.physics.set_force(force(&action));
-        self.physics.step().map_err(|what| EnvError::Diverged {
-            env: self.spec.id.clone(),
-            step: self.clock.steps(),
-            what,
-        })?;
+        self.physics
+            .step()
+            .map_err(physics_error(&self.spec, self.clock.steps()))?;
         s.advance_target();
         let obs = s.observe(self.physics.as_ref());
         check_finite(&self.spec, self.clock.steps(), &obs)?;

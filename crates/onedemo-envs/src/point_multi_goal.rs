@@ -1,6 +1,6 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
-use crate::agent_physics::{AgentPhysics, agent_physics};
+use crate::agent_physics::{AgentPhysics, agent_physics, physics_error};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
@@ -146,11 +146,7 @@ impl Env for PointMultiGoal {
         let start = uniform_point(&mut rng, 0.3);
         self.physics
             .reset(start)
-            .map_err(|what| EnvError::Diverged {
-                env: self.spec.id.clone(),
-                step: 0,
-                what,
-            })?;
+            .map_err(physics_error(&self.spec, 0))?;
         let state = State { goals, goal };
         let obs = Self::observe(self.physics.as_ref(), &state);
         self.state = Some(state);
@@ -167,11 +163,9 @@ impl Env for PointMultiGoal {
         let action = self.clock.begin_step(&self.spec, action)?;
         let s = self.state.as_ref().ok_or_else(|| self.spec.not_reset())?;
         self.physics.set_force(force(&action));
-        self.physics.step().map_err(|what| EnvError::Diverged {
-            env: self.spec.id.clone(),
-            step: self.clock.steps(),
-            what,
-        })?;
+        self.physics
+            .step()
+            .map_err(physics_error(&self.spec, self.clock.steps()))?;
         let obs = Self::observe(self.physics.as_ref(), s);
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.goals[s.goal]);

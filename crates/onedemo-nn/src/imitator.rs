@@ -26,9 +26,8 @@ impl Imitator for GaussianImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
-        let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
-        Ok(f64::from(self.learner.step(&batch)))
+        let (loss, _) = self.step_on_sample(buffer, ids, rng)?;
+        Ok(loss)
     }
 
     fn encode(
@@ -40,6 +39,20 @@ impl Imitator for GaussianImitator {
 }
 
 impl GaussianImitator {
+    /// One joint step on one sampled (s, a) per trajectory of `ids`
+    /// (algorithm.md's minibatch); returns the loss and the batch it used,
+    /// so a baseline can be stepped on exactly the same rows.
+    pub fn step_on_sample(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<(f64, ImitationBatch), ComponentError> {
+        let steps = buffer.sample_steps(ids, rng)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
+        Ok((f64::from(self.learner.step(&batch)), batch))
+    }
+
     /// The posteriors N(μ_τ, σ²_τ) of `trajectories` under an inference
     /// (non-autodiff) `encoder`, as core's batch (validated: finite, σ² > 0).
     pub fn posteriors(

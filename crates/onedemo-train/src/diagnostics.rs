@@ -64,7 +64,7 @@ pub fn diagnose(
     if all.is_empty() {
         return Ok(Diagnostics::default());
     }
-    let post = encode_with(&imitator.learner.encoder, &all)?;
+    let post = encode_with(&imitator.main.learner.encoder, &all)?;
     let (n, d) = (post.len(), post.dim());
     let mut var_sum = 0.0;
     let mut spread = 0.0;
@@ -103,7 +103,7 @@ pub fn diagnose(
         .collect();
     let obs = tensor2(&steps.obs, rows, od, &dev);
     let actions = tensor2(&steps.actions, rows, ad, &dev);
-    let policy = imitator.learner.policy.valid();
+    let policy = imitator.main.learner.policy.valid();
     let loss = |z: &[f32]| {
         let pred = policy.forward(obs.clone(), tensor2(z, rows, d, &dev));
         f64::from(values(euclidean_loss(pred, actions.clone()))[0])
@@ -115,7 +115,7 @@ pub fn diagnose(
             actions.clone(),
         ))[0],
     );
-    let demo_post = encode_with(&imitator.learner.encoder, demos)?;
+    let demo_post = encode_with(&imitator.main.learner.encoder, demos)?;
     let nearest = |m: &[f64], v: &[f64], skip: Option<usize>| -> Result<f64, ComponentError> {
         let mut best = f64::INFINITY;
         for j in 0..n {

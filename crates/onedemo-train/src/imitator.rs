@@ -2,24 +2,22 @@
 //! the no-encoder baseline π(s) trained alongside on exactly the same
 //! minibatches (paper Fig. 4), so the two differ only by z.
 
-use burn::prelude::*;
+use burn::module::Module as _;
 use onedemo_core::algorithm::{ComponentError, Imitator};
 use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
 use onedemo_core::trajectory::Trajectory;
 use onedemo_nn::encoder::GaussianEncoder;
-use onedemo_nn::imitation::{BcLearner, ImitationBatch, ImitationLearner};
+use onedemo_nn::imitation::BcLearner;
 use onedemo_nn::imitator::GaussianImitator;
 
 /// E + π(s, z), and π(s) on the same batches.
 pub struct RunImitator {
-    /// One-Demo's learner.
-    pub learner: ImitationLearner<GaussianEncoder>,
+    /// One-Demo's learner (and its autodiff device).
+    pub main: GaussianImitator,
     /// The no-encoder baseline.
     pub no_encoder: BcLearner,
-    /// The autodiff device both live on.
-    pub device: Device,
     /// The no-encoder loss of the last step.
     pub last_no_encoder_loss: f64,
 }
@@ -31,25 +29,16 @@ impl Imitator for RunImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
-        let t0 = std::time::Instant::now();
-        let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
-        let t1 = t0.elapsed();
-        let loss = self.learner.step(&batch);
-        let t2 = t0.elapsed();
-        self.last_no_encoder_loss = f64::from(
-            self.no_encoder
-                .step(batch.obs.clone(), batch.actions.clone()),
-        );
-        tracing::debug!(batch = ?t1, one_demo = ?(t2 - t1), no_encoder = ?(t0.elapsed() - t2), "imitation step");
-        Ok(f64::from(loss))
+        let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
+        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
+        Ok(loss)
     }
 
     fn encode(
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError> {
-        encode_with(&self.learner.encoder, trajectories)
+        encode_with(&self.main.learner.encoder, trajectories)
     }
 }
 

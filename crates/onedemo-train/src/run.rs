@@ -24,6 +24,7 @@ use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_opti
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner};
+use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
 use onedemo_sac::Sac;
 use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
@@ -373,8 +374,8 @@ impl Run {
     /// episode as configured).
     pub fn one_demo_agent(&self) -> OneDemoAgent {
         OneDemoAgent {
-            encoder: self.imitator.learner.encoder.valid(),
-            policy: self.imitator.learner.policy.valid(),
+            encoder: self.imitator.main.learner.encoder.valid(),
+            policy: self.imitator.main.learner.policy.valid(),
             combine: self.config.eval.combine,
             last_k: None,
         }
@@ -444,7 +445,7 @@ impl Run {
             if let RunExplorer::Sac(sac) = &self.sac {
                 sac.save(&tmp.join("sac"))?;
             }
-            let l = &self.imitator.learner;
+            let l = &self.imitator.main.learner;
             save_module(&l.encoder, &tmp.join("encoder.bpk"))?;
             save_module(&l.policy, &tmp.join("policy.bpk"))?;
             let (enc_opt, pol_opt) = l.optimizers();
@@ -500,7 +501,7 @@ impl Run {
             _ => RunExplorer::Sac(Box::new(Sac::load(&dir.join("sac"))?)),
         };
         let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
-        let l = &mut imitator.learner;
+        let l = &mut imitator.main.learner;
         l.encoder = load_module(l.encoder.clone(), &dir.join("encoder.bpk"))?;
         l.policy = load_module(l.policy.clone(), &dir.join("policy.bpk"))?;
         let (enc_opt, pol_opt) = l.optimizers();
@@ -625,17 +626,19 @@ fn build_imitator(
     );
     let i = &config.imitation;
     RunImitator {
-        learner: ImitationLearner::new(
-            encoder,
-            policy,
-            ImitationConfig::new()
-                .with_lr_policy(i.lr_policy)
-                .with_lr_encoder(i.lr_encoder)
-                .with_sample_z(i.sample_z),
-            z_noise,
-        ),
+        main: GaussianImitator {
+            learner: ImitationLearner::new(
+                encoder,
+                policy,
+                ImitationConfig::new()
+                    .with_lr_policy(i.lr_policy)
+                    .with_lr_encoder(i.lr_encoder)
+                    .with_sample_z(i.sample_z),
+                z_noise,
+            ),
+            device,
+        },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
-        device,
         last_no_encoder_loss: f64::NAN,
     }
 }
