@@ -47,6 +47,7 @@ pub mod env;
 pub mod evaluation;
 pub mod gaussian;
 pub mod io;
+pub mod mlp_policy;
 pub mod policy;
 pub mod rollout;
 pub mod seed;

@@ -30,6 +30,8 @@
 mod agent_physics;
 pub mod cylinder;
 #[cfg(feature = "mujoco")]
+pub mod hopper;
+#[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod pendulum;
 pub mod point_chase;

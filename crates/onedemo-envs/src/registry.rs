@@ -82,6 +82,12 @@ pub fn list() -> Vec<EnvEntry> {
             backends: vec![Backend::Mujoco],
             expert: "ik-pd",
         },
+        #[cfg(feature = "mujoco")]
+        EnvEntry {
+            spec: crate::hopper::Hopper::spec_for(),
+            backends: vec![Backend::Mujoco],
+            expert: "sac",
+        },
     ]
 }
 
@@ -121,10 +127,10 @@ pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
                 id: id.into(),
                 backend: Backend::Mujoco.name(),
                 available: "none".into(),
-                hint: if id == "reacher" {
-                    MUJOCO_HINT
+                hint: if id.starts_with("sawyer") {
+                    "; the Sawyer tasks are not implemented yet (issue 6)"
                 } else {
-                    "; hopper and the Sawyer tasks are not implemented yet (issue 6)"
+                    MUJOCO_HINT
                 },
             }
         } else {
@@ -175,6 +181,8 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
         "cylinder" => Box::new(Cylinder::new()),
         #[cfg(feature = "mujoco")]
         "reacher" => Box::new(crate::reacher::Reacher::new().map_err(failed)?),
+        #[cfg(feature = "mujoco")]
+        "hopper" => Box::new(crate::hopper::Hopper::new().map_err(failed)?),
         _ => Box::new(Pendulum::new()),
     })
 }

@@ -46,6 +46,11 @@ impl TanhGaussianHeadConfig {
 }
 
 impl TanhGaussianHead {
+    /// The mean layer μ as plain numbers (the deterministic action is tanh(μ)).
+    pub fn mean_layer(&self) -> onedemo_core::mlp_policy::DenseLayer {
+        crate::mlp::dense_layer(&self.mean)
+    }
+
     /// (μ, log σ), each `[batch, act_dim]`, log σ clamped.
     pub fn forward(&self, features: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let mean = self.mean.forward(features.clone());

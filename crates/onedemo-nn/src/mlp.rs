@@ -69,6 +69,29 @@ impl Mlp {
         }
         self.output.forward(x)
     }
+
+    /// The layers as plain numbers, input first (for [`onedemo_core::mlp_policy`]).
+    pub fn dense_layers(&self) -> Vec<onedemo_core::mlp_policy::DenseLayer> {
+        self.hidden
+            .iter()
+            .chain(std::iter::once(&self.output))
+            .map(dense_layer)
+            .collect()
+    }
+}
+
+/// A burn `Linear` (weight `[input, output]`) as a [`DenseLayer`](onedemo_core::mlp_policy::DenseLayer).
+pub fn dense_layer(layer: &Linear) -> onedemo_core::mlp_policy::DenseLayer {
+    let [input, output] = layer.weight.val().dims();
+    onedemo_core::mlp_policy::DenseLayer {
+        input,
+        output,
+        weights: crate::convert::values(layer.weight.val()),
+        bias: layer
+            .bias
+            .as_ref()
+            .map_or_else(|| vec![0.0; output], |b| crate::convert::values(b.val())),
+    }
 }
 
 #[cfg(test)]

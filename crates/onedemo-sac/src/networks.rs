@@ -44,6 +44,14 @@ impl Actor {
     pub fn deterministic(&self, obs: Tensor<2>) -> Tensor<2> {
         self.head.deterministic(self.features(obs))
     }
+
+    /// The deterministic policy tanh(μ(s)) as plain numbers (ReLU after every
+    /// trunk layer, as [`Actor::features`]), runnable without burn.
+    pub fn export(&self, source: String) -> onedemo_core::mlp_policy::MlpPolicy {
+        let mut layers = self.trunk.dense_layers();
+        layers.push(self.head.mean_layer());
+        onedemo_core::mlp_policy::MlpPolicy { source, layers }
+    }
 }
 
 /// Q1 and Q2 (clipped double-Q, Fujimoto et al. 2018).

@@ -258,6 +258,12 @@ impl Sac {
     }
 
     /// Writes every network, target and optimizer (burnpack) and the scalar
+    /// The deterministic policy tanh(μ(s)) as plain numbers (see
+    /// [`onedemo_core::mlp_policy::MlpPolicy`]); `source` records its origin.
+    pub fn export_policy(&self, source: String) -> onedemo_core::mlp_policy::MlpPolicy {
+        self.actor.valid().export(source)
+    }
+
     /// state (JSON) into `dir`, each file atomically.
     pub fn save(&self, dir: &std::path::Path) -> Result<(), crate::checkpoint::CheckpointError> {
         use onedemo_nn::checkpoint::{save_module, save_optimizer};

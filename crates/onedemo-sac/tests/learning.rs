@@ -202,3 +202,32 @@ fn point_multi_goal_with_the_true_reward_reaches_the_goal() {
     }
     assert!(best >= -0.1, "best mean final distance {}", -best);
 }
+
+/// The exported plain-numbers policy acts exactly like the SAC actor's
+/// deterministic action (up to f32 summation order), on a network that has
+/// been trained a little so no parameter is at its initial value.
+#[test]
+fn the_exported_policy_matches_the_deterministic_actor() {
+    let seeds = Seeds::new(3);
+    let config = SacConfig {
+        random_steps: 50,
+        ..SacConfig::default()
+    };
+    let mut env = onedemo_envs::make("pendulum", None).expect("env");
+    let sac = Sac::new(3, 1, config, &seeds);
+    let mut trainer = RlTrainer::new(sac, seeds);
+    trainer.episode(env.as_mut()).expect("episode");
+    let policy = trainer.sac.export_policy("test".into());
+    policy.validate().expect("valid");
+    assert_eq!((policy.input(), policy.output()), (3, 1));
+    assert_eq!(policy.layers.len(), 4, "3 hidden layers and the mean");
+    let mut max_err = 0.0f32;
+    for k in 0..50 {
+        let t = k as f32 * 0.37;
+        let obs = [t.cos(), t.sin(), 8.0 * (t * 1.7).sin()];
+        let a = trainer.sac.act(&obs, true);
+        let b = policy.action(&obs);
+        max_err = max_err.max((a[0] - b[0]).abs());
+    }
+    assert!(max_err < 1e-5, "max |Δa| = {max_err}");
+}

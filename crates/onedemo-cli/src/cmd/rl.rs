@@ -34,7 +34,11 @@ pub struct Args {
     /// Train and evaluate on this task index only (for envs whose task is hidden, e.g. point-multi-goal).
     #[arg(long)]
     task: Option<usize>,
-    /// Discount γ (default: the paper's 0.995).
+    /// SAC settings as a TOML file of `SacConfig` fields (absent ones keep
+    /// Table 1's values), e.g. configs/hopper-expert-sac.toml.
+    #[arg(long)]
+    sac: Option<PathBuf>,
+    /// Discount γ (default: the paper's 0.995, or the --sac file's).
     #[arg(long)]
     gamma: Option<f64>,
     /// Continue the run in --out from its last checkpoint, exactly.
@@ -123,6 +127,36 @@ fn read_metrics(out: &Path, up_to_steps: usize) -> anyhow::Result<Vec<MetricsRow
     Ok(rows)
 }
 
+/// Writes the deterministic policy as plain numbers (`policy.json`, loadable
+/// by [`onedemo_core::mlp_policy::MlpPolicy`] without burn), and again as
+/// `best_policy.json` when this evaluation is the run's best so far.
+fn export_policies(
+    out: &Path,
+    run: &RunFile,
+    trainer: &RlTrainer,
+    rows: &[MetricsRow],
+    score: f64,
+) -> anyhow::Result<()> {
+    let source = format!(
+        "onedemo rl --env {} --seed {} (SAC {}×{}, batch {}, γ {}); {} env steps; \
+         deterministic evaluation on seeds 500..{}: mean {score:.3}",
+        run.env,
+        run.seed,
+        run.sac.layers,
+        run.sac.hidden,
+        run.sac.batch_size,
+        run.sac.gamma,
+        trainer.env_steps(),
+        500 + run.eval_episodes,
+    );
+    let json = serde_json::to_string(&trainer.sac.export_policy(source))?;
+    write_atomic(&out.join("policy.json"), json.as_bytes())?;
+    if rows.iter().all(|r| r.eval_score < score) {
+        write_atomic(&out.join("best_policy.json"), json.as_bytes())?;
+    }
+    Ok(())
+}
+
 /// Runs or resumes SAC training.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let ckpt = args.out.join("checkpoint");
@@ -148,7 +182,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.eval_every > 0 && args.eval_episodes > 0,
             "--eval-every and --eval-episodes must be at least 1"
         );
-        let mut sac = SacConfig::default();
+        let mut sac = match &args.sac {
+            None => SacConfig::default(),
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                toml::from_str(&text).with_context(|| format!("{}", path.display()))?
+            }
+        };
         if let Some(g) = args.gamma {
             anyhow::ensure!((0.0..1.0).contains(&g), "--gamma must be in [0, 1)");
             sac.gamma = g;
@@ -213,6 +254,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             super::say(&bar, &line);
             // Checkpoint first: metrics never get ahead of a resumable state.
             trainer.save(&ckpt)?;
+            export_policies(&args.out, &run, &trainer, &rows, score)?;
             rows.push(row);
             write_metrics(&args.out, &rows)?;
         }

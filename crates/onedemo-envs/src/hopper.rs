@@ -1,0 +1,218 @@
+//! Hopper: a planar one-legged robot learns to hop forward (Gymnasium
+//! Hopper-v3 semantics, on MuJoCo; feature `mujoco`).
+
+use crate::mujoco::{ObjKind, Sim};
+use onedemo_core::env::{
+    Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
+};
+use onedemo_core::seed::{Rng, uniform};
+use onedemo_core::task::Task;
+use rand::SeedableRng;
+
+/// The model, compiled into the binary.
+pub const HOPPER_MJCF: &str = include_str!("../../../assets/mjcf/hopper/hopper.xml");
+/// MuJoCo steps per action (Gymnasium's frame_skip): dt = 4 × 0.002 s.
+const FRAME_SKIP: usize = 4;
+/// Gymnasium's `reset_noise_scale`: every qpos and qvel + U(±0.005).
+const RESET_NOISE: f64 = 5e-3;
+/// Gymnasium's `ctrl_cost_weight`.
+const CTRL_COST: f32 = 1e-3;
+/// Observed velocities are clipped to ±10 (Gymnasium).
+const VEL_CLIP: f64 = 10.0;
+/// Healthy while the torso is above this height (m)...
+const MIN_Z: f64 = 0.7;
+/// ...its pitch within ± this (rad)...
+const MAX_ANGLE: f64 = 0.2;
+/// ...and every state entry after x and z within ± this.
+const STATE_RANGE: f64 = 100.0;
+
+/// **Hopper** (`hopper`, version 1, MuJoCo backend).
+///
+/// | obs | meaning | | action | meaning |
+/// |---|---|---|---|---|
+/// | 0 | torso height z (m) | | 0 | thigh torque 200·a N·m |
+/// | 1 | torso pitch (rad) | | 1 | leg torque 200·a N·m |
+/// | 2, 3, 4 | thigh, leg, foot angles (rad) | | 2 | foot torque 200·a N·m |
+/// | 5, 6 | ẋ, ż of the torso (m/s), clipped to ±10 | | | |
+/// | 7 | pitch rate (rad/s), clipped to ±10 | | | |
+/// | 8, 9, 10 | thigh, leg, foot rates (rad/s), clipped to ±10 | | | |
+///
+/// Gymnasium Hopper-v3, exactly (fact):
+/// * Reset: qpos = [0, 1.25, 0, 0, 0, 0] + U(±0.005), qvel = U(±0.005), then a
+///   forward pass (Gymnasium's `set_state`).
+/// * Step: 4 × 0.002 s RK4 with the action held. Reward: forward velocity
+///   (Δx / 0.008 s, part `forward`) + 1 (part `healthy`) − 1e-3·‖a‖² (part
+///   `control`), all after the step.
+/// * Terminates when unhealthy after the step: z ≤ 0.7, |pitch| ≥ 0.2, or
+///   any of qpos[2:], qvel outside (−100, 100). Truncated at T = 1000.
+/// * Metric: the return. Expert: a SAC policy trained by the project
+///   (`assets/experts/hopper/`).
+pub struct Hopper {
+    spec: EnvSpec,
+    clock: EpisodeClock,
+    sim: Sim,
+    /// qpos indices of rootx, rootz, rooty, thigh, leg, foot.
+    q: [usize; 6],
+    /// qvel indices, same order.
+    v: [usize; 6],
+}
+
+impl Hopper {
+    /// The env's spec.
+    pub fn spec_for() -> EnvSpec {
+        use std::f32::consts::PI;
+        // Heights and angles at a terminal step may pass the healthy ranges;
+        // the bounds are what the model allows (the thigh and leg are limited
+        // to [-150°, 0] and the foot to ±45°, softly, so a little more).
+        let mut obs_low = vec![0.0, -PI, -2.8, -2.8, -1.0];
+        let mut obs_high = vec![STATE_RANGE as f32, PI, 0.2, 0.2, 1.0];
+        obs_low.extend([-VEL_CLIP as f32; 6]);
+        obs_high.extend([VEL_CLIP as f32; 6]);
+        EnvSpec {
+            id: "hopper".into(),
+            version: 1,
+            backend: Backend::Mujoco,
+            obs_dim: 11,
+            act_dim: 3,
+            horizon: 1000,
+            dt: 0.008,
+            metric: Metric::Return,
+            num_tasks: 1,
+            obs_low,
+            obs_high,
+        }
+    }
+
+    /// Compiles the committed model and resolves its names.
+    pub fn new() -> Result<Self, String> {
+        Self::from_mjcf(HOPPER_MJCF, "assets/mjcf/hopper/hopper.xml")
+    }
+
+    /// The env on another hopper model with the same joint names (e.g.
+    /// Gymnasium's own `hopper.xml`, to check that ours matches it).
+    pub fn from_mjcf(xml: &str, name: &str) -> Result<Self, String> {
+        let sim = Sim::from_xml_str(xml, name).map_err(|e| e.to_string())?;
+        let mut joints = [0; 6];
+        for (j, n) in joints.iter_mut().zip([
+            "rootx",
+            "rootz",
+            "rooty",
+            "thigh_joint",
+            "leg_joint",
+            "foot_joint",
+        ]) {
+            *j = sim.id(ObjKind::Joint, n).map_err(|e| e.to_string())?;
+        }
+        if sim.nq() != 6 || sim.nv() != 6 || sim.nu() != 3 {
+            return Err(format!(
+                "{name}: a hopper has 6 qpos, 6 qvel and 3 actuators; this model has {}, {} and {}",
+                sim.nq(),
+                sim.nv(),
+                sim.nu()
+            ));
+        }
+        Ok(Self {
+            spec: Self::spec_for(),
+            clock: EpisodeClock::default(),
+            q: joints.map(|j| sim.joint_qpos(j)),
+            v: joints.map(|j| sim.joint_dof(j)),
+            sim,
+        })
+    }
+
+    fn observe(&self) -> Vec<f32> {
+        let (q, v) = (self.sim.qpos(), self.sim.qvel());
+        let pos = self.q[1..].iter().map(|&i| q[i]);
+        let vel = self.v.iter().map(|&i| v[i].clamp(-VEL_CLIP, VEL_CLIP));
+        pos.chain(vel).map(|x| x as f32).collect()
+    }
+
+    /// Gymnasium's `is_healthy`: state_vector()[2:], z and pitch in range.
+    fn healthy(&self) -> bool {
+        let (q, v) = (self.sim.qpos(), self.sim.qvel());
+        let (z, angle) = (q[self.q[1]], q[self.q[2]]);
+        let state_ok = self.q[2..]
+            .iter()
+            .map(|&i| q[i])
+            .chain(self.v.iter().map(|&i| v[i]))
+            .all(|x| -STATE_RANGE < x && x < STATE_RANGE);
+        state_ok && z > MIN_Z && -MAX_ANGLE < angle && angle < MAX_ANGLE
+    }
+
+    fn diverged(&self, what: String) -> EnvError {
+        EnvError::Diverged {
+            env: self.spec.id.clone(),
+            step: self.clock.steps(),
+            what,
+        }
+    }
+}
+
+impl Env for Hopper {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
+        self.spec.require_empty_task(task)?;
+        let mut rng = Rng::seed_from_u64(seed);
+        self.sim.reset();
+        // qpos0 is [0, 1.25, 0, 0, 0, 0] (rootz's ref is 1.25), qvel0 is 0.
+        for x in self.sim.qpos_mut() {
+            *x += uniform(&mut rng, -RESET_NOISE, RESET_NOISE);
+        }
+        for x in self.sim.qvel_mut() {
+            *x += uniform(&mut rng, -RESET_NOISE, RESET_NOISE);
+        }
+        self.sim
+            .forward()
+            .map_err(|e| self.diverged(e.to_string()))?;
+        self.clock.start();
+        Ok(self.observe())
+    }
+
+    fn task(&self) -> Task {
+        Task::Empty
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        let a = self.clock.begin_step(&self.spec, action)?;
+        let ctrl: Vec<f64> = a.iter().map(|x| f64::from(*x)).collect();
+        let x_before = self.sim.qpos()[self.q[0]];
+        self.sim
+            .set_ctrl(&ctrl)
+            .map_err(|e| self.diverged(e.to_string()))?;
+        for _ in 0..FRAME_SKIP {
+            self.sim.step().map_err(|e| self.diverged(e.to_string()))?;
+        }
+        let x_after = self.sim.qpos()[self.q[0]];
+        // Gymnasium's dt is timestep × frame_skip in f64 (0.008 exactly).
+        let dt = self.sim.timestep() * FRAME_SKIP as f64;
+        let forward = ((x_after - x_before) / dt) as f32;
+        let control = CTRL_COST * a.iter().map(|x| x * x).sum::<f32>();
+        let terminated = !self.healthy();
+        let truncated = self.clock.tick(&self.spec, terminated);
+        Ok(StepOutcome {
+            obs: self.observe(),
+            // With termination on, Gymnasium pays the healthy bonus on every
+            // step, the terminal one included.
+            reward: forward + 1.0 - control,
+            terminated,
+            truncated,
+            parts: vec![
+                RewardPart {
+                    name: "forward",
+                    value: forward,
+                },
+                RewardPart {
+                    name: "healthy",
+                    value: 1.0,
+                },
+                RewardPart {
+                    name: "control",
+                    value: -control,
+                },
+            ],
+        })
+    }
+}
