@@ -76,6 +76,13 @@ fn observations_are_finite_and_within_declared_bounds() {
     }
 }
 
+/// Observation dimensions that record an event neither random actions nor
+/// the expert cause, per env: Sawyer Reach's finger-contact flags (7, 8)
+/// exist for its shared layout with Pick, but its block is only a
+/// distractor. Each such dimension is shown to move in its own test
+/// (`sawyer_reach_contact_flags_can_fire` in tests/sawyer.rs).
+const EVENT_DIMS: [(&str, &[usize]); 1] = [("sawyer-reach", &[7, 8])];
+
 #[test]
 fn resets_are_randomised_and_no_observation_dimension_is_constant() {
     for (id, b) in all_envs() {
@@ -88,12 +95,26 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
             starts.windows(2).any(|w| w[0] != w[1]),
             "{id}: different seeds must give different initial states"
         );
-        let all: Vec<Vec<f32>> = (0..5)
+        let mut all: Vec<Vec<f32>> = (0..5)
             .flat_map(|s| random_run(env.as_mut(), s, spec.horizon, s))
             .collect();
+        // The expert's episodes too: some dimensions only move when the task
+        // is done (Sawyer Pick's finger contacts).
+        let mut expert = onedemo_envs::expert(&id).expect("expert");
+        for seed in 0..2 {
+            let ep = rollout(env.as_mut(), &mut expert, seed, None).expect("expert");
+            all.extend(ep.trajectory.observations().chunks(spec.obs_dim).map(<[f32]>::to_vec));
+        }
         // Dimensions the spec declares constant (low == high, e.g. Reacher's
-        // fingertip − target z, as in Gymnasium) are exempt.
-        for k in (0..spec.obs_dim).filter(|k| spec.obs_low[*k] < spec.obs_high[*k]) {
+        // fingertip − target z, as in Gymnasium) are exempt, and so are those
+        // listed in EVENT_DIMS.
+        let events = EVENT_DIMS
+            .iter()
+            .find(|(e, _)| *e == id)
+            .map_or(&[][..], |(_, d)| *d);
+        for k in (0..spec.obs_dim)
+            .filter(|k| spec.obs_low[*k] < spec.obs_high[*k] && !events.contains(k))
+        {
             let lo = all.iter().map(|o| o[k]).fold(f32::INFINITY, f32::min);
             let hi = all.iter().map(|o| o[k]).fold(f32::NEG_INFINITY, f32::max);
             assert!(
@@ -104,6 +125,10 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
     }
 }
 
+/// Envs with a true terminal state (environments.md: Hopper terminates when
+/// unhealthy); every other task runs to its horizon.
+const TERMINATING: [&str; 1] = ["hopper"];
+
 #[test]
 fn episodes_truncate_at_the_horizon_and_then_refuse_to_step() {
     for (id, b) in all_envs() {
@@ -112,9 +137,19 @@ fn episodes_truncate_at_the_horizon_and_then_refuse_to_step() {
         let mut policy = RandomPolicy::new(Seeds::new(3).rng("t"));
         let ep = rollout(env.as_mut(), &mut policy, 5, None).expect("rollout");
         let tr = &ep.trajectory;
-        // None of these tasks has a terminal state: every episode runs to T.
-        assert_eq!(tr.len(), spec.horizon, "{id}");
-        assert!(tr.truncated() && !tr.terminated(), "{id}");
+        if TERMINATING.contains(&id.as_str()) {
+            // Random actions make the hopper fall: a terminal state, before T
+            // and not a truncation; the expert runs the full horizon.
+            assert!(tr.terminated() && !tr.truncated(), "{id}");
+            assert!(tr.len() < spec.horizon, "{id}");
+            let mut expert = onedemo_envs::expert(&id).expect("expert");
+            let ep = rollout(env.as_mut(), &mut expert, 5, None).expect("expert");
+            assert_eq!(ep.trajectory.len(), spec.horizon, "{id}: expert falls");
+            assert!(ep.trajectory.truncated() && !ep.trajectory.terminated());
+        } else {
+            assert_eq!(tr.len(), spec.horizon, "{id}");
+            assert!(tr.truncated() && !tr.terminated(), "{id}");
+        }
         let err = env
             .step(&vec![0.0; spec.act_dim])
             .expect_err("step after the end");
@@ -157,6 +192,10 @@ fn bad_actions_are_rejected_without_changing_the_state() {
             let x = clean.step(&a).expect("step");
             let y = poked.step(&a).expect("step");
             assert_eq!(x, y, "{id}: a rejected action changed the state (step {k})");
+            if x.terminated {
+                assert!(k > 10, "{id}: terminated before the bad actions");
+                break;
+            }
         }
     }
 }
@@ -173,6 +212,9 @@ fn out_of_range_actions_are_clipped() {
             let x = big.step(&vec![7.0; spec.act_dim]).expect("step");
             let y = unit.step(&vec![1.0; spec.act_dim]).expect("step");
             assert_eq!(x, y, "{id}: action 7 must act as 1");
+            if x.terminated {
+                break;
+            }
         }
     }
 }

@@ -151,3 +151,30 @@ fn reacher_expert_reaches_within_a_centimetre() {
         mean(&rn)
     );
 }
+
+/// Sawyer Reach: the expert ends within 1 cm of the goal on every seed.
+#[cfg(feature = "mujoco")]
+#[test]
+fn sawyer_reach_expert_reaches_within_a_centimetre() {
+    let (ex, rn) = scores("sawyer-reach");
+    assert!(worst(&ex) > -0.01, "worst final distance {}", -worst(&ex));
+    assert!(
+        mean(&ex) > mean(&rn) + 0.1,
+        "expert {} vs random {}",
+        mean(&ex),
+        mean(&rn)
+    );
+}
+
+/// Sawyer Pick: the expert ends with both fingers closed on the block
+/// (grasp bonus 1, grip point within 1 cm of the block's centre) on every seed.
+#[cfg(feature = "mujoco")]
+#[test]
+fn sawyer_pick_expert_closes_its_gripper_around_the_block() {
+    let (ex, rn) = scores("sawyer-pick");
+    assert!(worst(&ex) > 0.99, "worst final reward {}", worst(&ex));
+    assert!(
+        rn.iter().all(|r| *r < 0.0),
+        "a random policy grasped the block: {rn:?}"
+    );
+}

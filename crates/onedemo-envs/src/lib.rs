@@ -41,5 +41,9 @@ mod rapier;
 #[cfg(feature = "mujoco")]
 pub mod reacher;
 pub mod registry;
+#[cfg(feature = "mujoco")]
+pub mod sawyer;
+#[cfg(feature = "mujoco")]
+pub mod sawyer_expert;
 
 pub use registry::{EnvEntry, MakeError, entry, expert, list, make, mujoco_version};

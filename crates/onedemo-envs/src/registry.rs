@@ -28,6 +28,14 @@ pub enum MakeError {
         /// What failed.
         message: String,
     },
+    /// The task has no expert in this build.
+    #[error("env `{id}` has no expert: {why}")]
+    NoExpert {
+        /// The id.
+        id: String,
+        /// Why.
+        why: &'static str,
+    },
     /// The task exists, but not on this backend in this build.
     #[error("env `{id}` has no `{backend}` backend in this build (available: {available}){hint}")]
     UnavailableBackend {
@@ -88,6 +96,18 @@ pub fn list() -> Vec<EnvEntry> {
             backends: vec![Backend::Mujoco],
             expert: "sac",
         },
+        #[cfg(feature = "mujoco")]
+        EnvEntry {
+            spec: crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Reach),
+            backends: vec![Backend::Mujoco],
+            expert: "straight-to-goal",
+        },
+        #[cfg(feature = "mujoco")]
+        EnvEntry {
+            spec: crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Pick),
+            backends: vec![Backend::Mujoco],
+            expert: "hover-descend-close",
+        },
     ]
 }
 
@@ -127,11 +147,7 @@ pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
                 id: id.into(),
                 backend: Backend::Mujoco.name(),
                 available: "none".into(),
-                hint: if id.starts_with("sawyer") {
-                    "; the Sawyer tasks are not implemented yet (issue 6)"
-                } else {
-                    MUJOCO_HINT
-                },
+                hint: MUJOCO_HINT,
             }
         } else {
             MakeError::UnknownEnv {
@@ -183,7 +199,18 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
         "reacher" => Box::new(crate::reacher::Reacher::new().map_err(failed)?),
         #[cfg(feature = "mujoco")]
         "hopper" => Box::new(crate::hopper::Hopper::new().map_err(failed)?),
-        _ => Box::new(Pendulum::new()),
+        #[cfg(feature = "mujoco")]
+        "sawyer-reach" => Box::new(
+            crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Reach).map_err(failed)?,
+        ),
+        #[cfg(feature = "mujoco")]
+        "sawyer-pick" => Box::new(
+            crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Pick).map_err(failed)?,
+        ),
+        "pendulum" => Box::new(Pendulum::new()),
+        // A registered id without a constructor is a bug in this file; say
+        // so rather than building some other env.
+        _ => return Err(failed("registered but not constructible".into())),
     })
 }
 
@@ -196,6 +223,16 @@ pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
         "cylinder" => Box::new(CylinderExpert::default()),
         #[cfg(feature = "mujoco")]
         "reacher" => Box::new(crate::reacher::ReacherExpert),
-        _ => Box::new(PendulumExpert),
+        #[cfg(feature = "mujoco")]
+        "sawyer-reach" => Box::new(crate::sawyer_expert::ReachExpert),
+        #[cfg(feature = "mujoco")]
+        "sawyer-pick" => Box::new(crate::sawyer_expert::PickExpert),
+        "pendulum" => Box::new(PendulumExpert),
+        _ => {
+            return Err(MakeError::NoExpert {
+                id: id.into(),
+                why: "no expert is committed for it yet",
+            });
+        }
     })
 }

@@ -304,6 +304,40 @@ impl Sim {
         [p[0], p[1], p[2]]
     }
 
+    /// World position of site `id` (after a step or [`Sim::forward`]).
+    pub fn site_pos(&self, id: usize) -> [f64; 3] {
+        assert!(id < self.m().nsite as usize, "site id out of range");
+        // SAFETY: site_xpos holds 3·nsite values; id checked above.
+        let p = unsafe { std::slice::from_raw_parts(self.d().site_xpos.add(3 * id), 3) };
+        [p[0], p[1], p[2]]
+    }
+
+    /// The geom pairs in contact now (after a step or [`Sim::forward`]).
+    pub fn contacts(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let n = self.d().ncon.max(0) as usize;
+        // SAFETY: contact holds ncon active entries after a step/forward.
+        let c = unsafe { std::slice::from_raw_parts(self.d().contact, n) };
+        c.iter().map(|c| (c.geom1 as usize, c.geom2 as usize))
+    }
+
+    /// Moves mocap body `body` (a body id from [`Sim::id`]) to `pos`; the
+    /// mocap has no dynamics, constraints welded to it follow.
+    pub fn set_mocap_pos(&mut self, body: usize, pos: [f64; 3]) -> Result<(), MjError> {
+        assert!(body < self.m().nbody as usize, "body id out of range");
+        // SAFETY: body_mocapid holds nbody values; id checked above.
+        let mocap = unsafe { *self.m().body_mocapid.add(body) };
+        let Ok(mocap) = usize::try_from(mocap) else {
+            return Err(MjError::Control(format!("body {body} is not a mocap body")));
+        };
+        if !pos.iter().all(|x| x.is_finite()) {
+            return Err(MjError::Control("mocap position is not finite".into()));
+        }
+        // SAFETY: mocap_pos holds 3·nmocap values; mocap < nmocap by construction.
+        unsafe { std::slice::from_raw_parts_mut(self.d_mut().mocap_pos.add(3 * mocap), 3) }
+            .copy_from_slice(&pos);
+        Ok(())
+    }
+
     /// Sets the controls (nu values, finite).
     pub fn set_ctrl(&mut self, ctrl: &[f64]) -> Result<(), MjError> {
         if ctrl.len() != self.nu() {
