@@ -103,7 +103,12 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
         let mut expert = onedemo_envs::expert(&id).expect("expert");
         for seed in 0..2 {
             let ep = rollout(env.as_mut(), &mut expert, seed, None).expect("expert");
-            all.extend(ep.trajectory.observations().chunks(spec.obs_dim).map(<[f32]>::to_vec));
+            all.extend(
+                ep.trajectory
+                    .observations()
+                    .chunks(spec.obs_dim)
+                    .map(<[f32]>::to_vec),
+            );
         }
         // Dimensions the spec declares constant (low == high, e.g. Reacher's
         // fingertip − target z, as in Gymnasium) are exempt, and so are those

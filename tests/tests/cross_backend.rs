@@ -69,3 +69,49 @@ fn random_actions_stay_close_for_half_a_second() {
         assert!(gap < 2e-3, "seed {seed}: positions differ by {gap} m");
     }
 }
+
+/// Cylinder: under the rapier expert's actions, the pusher's path agrees
+/// within 2 mm on both backends until the first contact moves the cylinder;
+/// after that the contact models differ (rapier's rigid contact vs MuJoCo's
+/// soft one), and so do the pushes — how much is printed, not asserted.
+#[test]
+fn cylinder_paths_agree_until_the_first_contact() {
+    for seed in 0..5u64 {
+        let mut rapier = make("cylinder", Backend::Rapier);
+        let mut expert = onedemo_envs::expert("cylinder").expect("expert");
+        let ep = rollout(rapier.as_mut(), &mut expert, seed, None).expect("rollout");
+        let t = &ep.trajectory;
+        let actions: Vec<Vec<f32>> = (0..t.len()).map(|k| t.action(k).to_vec()).collect();
+        let a = replay(
+            make("cylinder", Backend::Rapier).as_mut(),
+            seed,
+            None,
+            &actions,
+        );
+        let b = replay(
+            make("cylinder", Backend::Mujoco).as_mut(),
+            seed,
+            None,
+            &actions,
+        );
+        let moving = |o: &Vec<f32>| o[6].abs() + o[7].abs() > 1e-6;
+        let contact = a
+            .iter()
+            .zip(&b)
+            .position(|(x, y)| moving(x) || moving(y))
+            .expect("the expert pushes the cylinder");
+        assert!(contact > 10, "seed {seed}: contact at step {contact}");
+        let gap = max_position_gap(&a[..contact], &b[..contact]);
+        assert!(
+            gap < 2e-3,
+            "seed {seed}: pusher paths differ by {gap} m before contact"
+        );
+        let c = |o: &Vec<f32>| [o[4], o[5]];
+        let (ca, cb) = (c(&a[a.len() - 1]), c(&b[b.len() - 1]));
+        let end_gap = ((ca[0] - cb[0]).powi(2) + (ca[1] - cb[1]).powi(2)).sqrt();
+        eprintln!(
+            "seed {seed}: first contact at step {contact}; pusher gap before it {gap:.2e} m; \
+             cylinder end positions {end_gap:.3} m apart (open loop)"
+        );
+    }
+}

@@ -4,41 +4,57 @@ use onedemo_core::demo::{DemoErrorKind, Demonstration, load_demo_dir};
 use onedemo_core::prelude::*;
 use onedemo_tests::{assets_dir, mean};
 
+/// Every committed demo set: each env's own (recorded on its default
+/// backend) under `assets/demos/<id>/`, and for the point tasks that also
+/// run on MuJoCo, the MuJoCo-recorded set under `assets/demos/mujoco/<id>/`.
+fn demo_sets() -> Vec<(EnvSpec, std::path::PathBuf)> {
+    let mut sets = vec![];
+    for e in onedemo_envs::list() {
+        sets.push((e.spec.clone(), assets_dir().join("demos").join(&e.spec.id)));
+        if e.backends[0] != Backend::Mujoco && e.backends.contains(&Backend::Mujoco) {
+            let mut spec = e.spec.clone();
+            spec.backend = Backend::Mujoco;
+            let dir = assets_dir().join("demos/mujoco").join(&spec.id);
+            sets.push((spec, dir));
+        }
+    }
+    sets
+}
+
 #[test]
 fn every_env_has_ten_valid_expert_demos() {
-    for e in onedemo_envs::list() {
-        let dir = assets_dir().join("demos").join(&e.spec.id);
-        let demos = load_demo_dir(&dir, Some(&e.spec)).unwrap_or_else(|err| panic!("{err}"));
-        assert_eq!(demos.len(), 10, "{}", e.spec.id);
+    for (spec, dir) in demo_sets() {
+        let demos = load_demo_dir(&dir, Some(&spec)).unwrap_or_else(|err| panic!("{err}"));
+        assert!(
+            demos.iter().all(|d| d.meta.backend == spec.backend),
+            "{}: recorded on another backend",
+            dir.display()
+        );
+        assert_eq!(demos.len(), 10, "{}", spec.id);
         let mut seeds: Vec<u64> = demos.iter().map(|d| d.meta.seed).collect();
         seeds.dedup();
-        assert_eq!(
-            seeds.len(),
-            10,
-            "{}: demo seeds must be distinct",
-            e.spec.id
-        );
+        assert_eq!(seeds.len(), 10, "{}: demo seeds must be distinct", spec.id);
         // Demo seeds stay clear of the seeds tests and evaluation use (0..1000).
-        assert!(seeds.iter().all(|s| *s >= 1000), "{}", e.spec.id);
+        assert!(seeds.iter().all(|s| *s >= 1000), "{}", spec.id);
         let scores: Vec<f64> = demos.iter().map(|d| d.meta.score).collect();
-        let random = match e.spec.metric {
+        let random = match spec.metric {
             Metric::FinalReward => -0.4,
             Metric::Return => -900.0,
         };
         assert!(
             mean(&scores) > random,
             "{}: demo scores {scores:?}",
-            e.spec.id
+            spec.id
         );
-        if e.spec.num_tasks > 1 {
+        if spec.num_tasks > 1 {
             let mut tasks: Vec<Task> = demos.iter().map(|d| d.trajectory.task()).collect();
             tasks.sort_by_key(|t| format!("{t:?}"));
             tasks.dedup();
             assert_eq!(
                 tasks.len(),
-                e.spec.num_tasks,
+                spec.num_tasks,
                 "{}: every task is demonstrated",
-                e.spec.id
+                spec.id
             );
         }
     }
@@ -46,21 +62,20 @@ fn every_env_has_ten_valid_expert_demos() {
 
 #[test]
 fn demos_replay_bit_for_bit_from_their_seed_and_task() {
-    for e in onedemo_envs::list() {
-        let dir = assets_dir().join("demos").join(&e.spec.id);
-        let demos = load_demo_dir(&dir, Some(&e.spec)).expect("load");
-        let mut env = onedemo_envs::make(&e.spec.id, Some(e.spec.backend)).expect("make");
+    for (spec, dir) in demo_sets() {
+        let demos = load_demo_dir(&dir, Some(&spec)).expect("load");
+        let mut env = onedemo_envs::make(&spec.id, Some(spec.backend)).expect("make");
         for d in demos.iter().take(3) {
             let tr = &d.trajectory;
             let first = env.reset(d.meta.seed, Some(tr.task())).expect("reset");
-            assert_eq!(first, tr.obs(0), "{}", e.spec.id);
+            assert_eq!(first, tr.obs(0), "{}", spec.id);
             for k in 0..tr.len() {
                 let s = env.step(tr.action(k)).expect("step");
                 assert_eq!(
                     s.obs,
                     tr.obs(k + 1),
                     "{} seed {} step {k}",
-                    e.spec.id,
+                    spec.id,
                     d.meta.seed
                 );
                 assert_eq!(s.reward, tr.rewards()[k]);

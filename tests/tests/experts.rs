@@ -178,3 +178,25 @@ fn sawyer_pick_expert_closes_its_gripper_around_the_block() {
         "a random policy grasped the block: {rn:?}"
     );
 }
+
+/// Cylinder on MuJoCo: the same scripted expert (tuned on rapier) pushes the
+/// cylinder onto the goal on MuJoCo's soft contacts too; one long push of
+/// the 20 (seed 18: 0.88 m, which takes nearly the whole episode on rapier
+/// as well) ends 0.2 m short, so this asserts the mean and 18 of 20 seeds.
+#[cfg(feature = "mujoco")]
+#[test]
+fn cylinder_expert_pushes_the_cylinder_onto_the_goal_on_mujoco() {
+    let mut env = onedemo_envs::make("cylinder", Some(Backend::Mujoco)).expect("make");
+    let mut expert = onedemo_envs::expert("cylinder").expect("expert");
+    let ex: Vec<f64> = (0..20)
+        .map(|seed| {
+            rollout(env.as_mut(), &mut expert, seed, None)
+                .expect("rollout")
+                .trajectory
+                .score(Metric::FinalReward)
+        })
+        .collect();
+    assert!(mean(&ex) >= -0.05, "expert mean distance {}", -mean(&ex));
+    let close = ex.iter().filter(|s| **s >= -0.1).count();
+    assert!(close >= 18, "only {close} of 20 within 0.1 m: {ex:?}");
+}

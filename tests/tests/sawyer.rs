@@ -10,7 +10,14 @@ use onedemo_envs::sawyer_expert::PickExpert;
 #[test]
 fn the_hand_target_is_clipped_to_the_workspace() {
     let mut env = Sawyer::new(SawyerTask::Reach).expect("env");
-    for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0)] {
+    for (axis, sign) in [
+        (0, 1.0),
+        (0, -1.0),
+        (1, 1.0),
+        (1, -1.0),
+        (2, 1.0),
+        (2, -1.0),
+    ] {
         env.reset(3, None).expect("reset");
         let mut a = [0.0f32; 4];
         a[axis] = sign;
@@ -18,7 +25,11 @@ fn the_hand_target_is_clipped_to_the_workspace() {
         for _ in 0..100 {
             last = env.step(&a).expect("step").obs;
         }
-        let bound = if sign > 0.0 { WORKSPACE[axis][1] } else { WORKSPACE[axis][0] };
+        let bound = if sign > 0.0 {
+            WORKSPACE[axis][1]
+        } else {
+            WORKSPACE[axis][0]
+        };
         let reached = f64::from(last[axis]);
         assert!(
             (reached - bound).abs() < 0.01,
@@ -39,23 +50,40 @@ fn the_grasp_bonus_needs_contact_and_closing() {
     for _ in 0..60 {
         expert.act(&obs, &mut a);
         let s = env.step(&a).expect("step");
-        let bonus = s.parts.iter().find(|p| p.name == "grasp").expect("part").value;
+        let bonus = s
+            .parts
+            .iter()
+            .find(|p| p.name == "grasp")
+            .expect("part")
+            .value;
         let both = s.obs[7] > 0.5 && s.obs[8] > 0.5;
-        assert_eq!(bonus > 0.5, both && a[3] > 0.0, "bonus without its conditions");
+        assert_eq!(
+            bonus > 0.5,
+            both && a[3] > 0.0,
+            "bonus without its conditions"
+        );
         grasped |= bonus > 0.5;
         obs = s.obs;
     }
     assert!(grasped, "the expert never grasped");
     // Contact is still there for a step with the gripper commanded open…
     let s = env.step(&[0.0, 0.0, 0.0, -0.5]).expect("step");
-    let bonus = s.parts.iter().find(|p| p.name == "grasp").expect("part").value;
+    let bonus = s
+        .parts
+        .iter()
+        .find(|p| p.name == "grasp")
+        .expect("part")
+        .value;
     assert_eq!(bonus, 0.0, "opening earns no bonus");
     // …and after a while open, the fingers have let go.
     let mut s = s;
     for _ in 0..20 {
         s = env.step(&[0.0, 0.0, 0.0, -1.0]).expect("step");
     }
-    assert!(s.obs[7] < 0.5 && s.obs[8] < 0.5, "fingers still on the block");
+    assert!(
+        s.obs[7] < 0.5 && s.obs[8] < 0.5,
+        "fingers still on the block"
+    );
     assert!(s.obs[6] > 0.08, "gripper opening {}", s.obs[6]);
 }
 

@@ -1,24 +1,46 @@
-//! The physics under the single-agent point tasks (point-chase,
-//! point-multi-goal), on either backend with the same specs: a 1 kg point
-//! mass pushed by 10·a N per axis in the walled arena [-1, 1]².
+//! The physics under the point tasks (point-chase, point-multi-goal,
+//! cylinder), on either backend with the same specs: a 1 kg point mass
+//! pushed by 10·a N per axis in the walled arena [-1, 1]², and for Cylinder
+//! a 0.5 kg cylinder it can push.
 
+use crate::cylinder::{CYLINDER_DAMPING, CYLINDER_MASS, CYLINDER_RADIUS};
 use crate::point_mass::arena_with_agent;
-use crate::rapier::PlanarWorld;
+use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
 use onedemo_core::env::{Backend, EnvError, EnvSpec};
 use rapier3d::prelude::RigidBodyHandle;
 
-/// The agent's physics: reset to a start, push, step, observe.
+/// What is in the arena besides the agent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Scene {
+    /// The agent alone (point-chase, point-multi-goal).
+    Point,
+    /// The agent (the pusher) and a cylinder (body 1).
+    Cylinder,
+}
+
+impl Scene {
+    /// Bodies in the scene, the agent first.
+    pub(crate) fn bodies(self) -> usize {
+        match self {
+            Scene::Point => 1,
+            Scene::Cylinder => 2,
+        }
+    }
+}
+
+/// The arena's physics: reset the bodies, push the agent (body 0), step,
+/// observe any body.
 pub(crate) trait AgentPhysics: Send {
-    /// Puts the agent at rest at `start`.
-    fn reset(&mut self, start: [f32; 2]) -> Result<(), String>;
-    /// The force (N) for the coming step.
+    /// Puts body k at rest at `starts[k]` (one start per body of the scene).
+    fn reset(&mut self, starts: &[[f32; 2]]) -> Result<(), String>;
+    /// The force (N) on the agent for the coming step.
     fn set_force(&mut self, force: [f32; 2]);
     /// One control period (0.01 s).
     fn step(&mut self) -> Result<(), String>;
-    /// Agent position (m).
-    fn position(&self) -> [f32; 2];
-    /// Agent velocity (m/s).
-    fn velocity(&self) -> [f32; 2];
+    /// Position of body `k` (m).
+    fn position(&self, k: usize) -> [f32; 2];
+    /// Velocity of body `k` (m/s).
+    fn velocity(&self, k: usize) -> [f32; 2];
 }
 
 /// A physics failure at `step` as the env's typed error.
@@ -30,30 +52,53 @@ pub(crate) fn physics_error(spec: &EnvSpec, step: usize) -> impl FnOnce(String) 
     }
 }
 
-/// The physics for `backend`; `Err` names what is missing.
-pub(crate) fn agent_physics(backend: Backend) -> Result<Box<dyn AgentPhysics>, String> {
+/// The physics of `scene` on `backend`; `Err` names what is missing.
+pub(crate) fn agent_physics(
+    backend: Backend,
+    scene: Scene,
+) -> Result<Box<dyn AgentPhysics>, String> {
     match backend {
-        Backend::Rapier => Ok(Box::new(RapierAgent { world: None })),
+        Backend::Rapier => Ok(Box::new(RapierAgent { scene, world: None })),
         #[cfg(feature = "mujoco")]
-        Backend::Mujoco => Ok(Box::new(crate::mujoco::point::MujocoAgent::new()?)),
+        Backend::Mujoco => Ok(Box::new(crate::mujoco::point::PlanarSim::new(scene)?)),
         other => Err(format!("no point-mass physics on `{}`", other.name())),
     }
 }
 
 /// rapier: the world is rebuilt at every reset (ADR 0001).
 struct RapierAgent {
-    world: Option<(PlanarWorld, RigidBodyHandle)>,
+    scene: Scene,
+    world: Option<(PlanarWorld, Vec<RigidBodyHandle>)>,
 }
 
 impl AgentPhysics for RapierAgent {
-    fn reset(&mut self, start: [f32; 2]) -> Result<(), String> {
-        self.world = Some(arena_with_agent(start));
+    fn reset(&mut self, starts: &[[f32; 2]]) -> Result<(), String> {
+        if starts.len() != self.scene.bodies() {
+            return Err(format!(
+                "{} starts for {} bodies",
+                starts.len(),
+                self.scene.bodies()
+            ));
+        }
+        let (mut world, agent) = arena_with_agent(starts[0]);
+        let mut bodies = vec![agent];
+        if self.scene == Scene::Cylinder {
+            bodies.push(world.add(DiscSpec {
+                shape: DiscShape::Cylinder {
+                    radius: CYLINDER_RADIUS,
+                },
+                position: starts[1],
+                mass: CYLINDER_MASS,
+                damping: CYLINDER_DAMPING,
+            }));
+        }
+        self.world = Some((world, bodies));
         Ok(())
     }
 
     fn set_force(&mut self, force: [f32; 2]) {
-        if let Some((w, a)) = &mut self.world {
-            w.set_force(*a, force);
+        if let Some((w, b)) = &mut self.world {
+            w.set_force(b[0], force);
         }
     }
 
@@ -67,15 +112,17 @@ impl AgentPhysics for RapierAgent {
         }
     }
 
-    fn position(&self) -> [f32; 2] {
+    fn position(&self, k: usize) -> [f32; 2] {
         self.world
             .as_ref()
-            .map_or([f32::NAN; 2], |(w, a)| w.position(*a))
+            .and_then(|(w, b)| b.get(k).map(|h| w.position(*h)))
+            .unwrap_or([f32::NAN; 2])
     }
 
-    fn velocity(&self) -> [f32; 2] {
+    fn velocity(&self, k: usize) -> [f32; 2] {
         self.world
             .as_ref()
-            .map_or([f32::NAN; 2], |(w, a)| w.velocity(*a))
+            .and_then(|(w, b)| b.get(k).map(|h| w.velocity(*h)))
+            .unwrap_or([f32::NAN; 2])
     }
 }

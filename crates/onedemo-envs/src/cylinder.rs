@@ -1,17 +1,15 @@
 //! Cylinder: push a cylinder onto a goal (beyond the paper: the task it
 //! could not solve).
 
+use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
 use crate::point_mass::{
-    Dim, arena_with_agent, check_finite, dist, distance_outcome, force, pd_action, point_spec,
-    uniform_point,
+    Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
-use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
-use onedemo_core::env::{Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
+use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::Rng;
 use onedemo_core::task::Task;
 use rand::SeedableRng;
-use rapier3d::prelude::RigidBodyHandle;
 
 /// Cylinder radius, m (environments.md).
 pub const CYLINDER_RADIUS: f32 = 0.05;
@@ -23,7 +21,7 @@ pub const CYLINDER_DAMPING: f32 = 5.0;
 /// The pusher's radius, m.
 pub const PUSHER_RADIUS: f32 = crate::point_mass::AGENT_RADIUS;
 
-/// **Cylinder** (`cylinder`, version 1, rapier backend).
+/// **Cylinder** (`cylinder`, version 1, rapier and MuJoCo backends).
 ///
 /// The point mass of the other point tasks (here the pusher) must push a
 /// cylinder (radius 0.05 m, 0.5 kg, floor friction modelled as damping
@@ -45,26 +43,19 @@ pub const PUSHER_RADIUS: f32 = crate::point_mass::AGENT_RADIUS;
 ///   pusher-to-cylinder by mistake). Metric: final-step reward.
 /// * Episode end: truncated at T = 300; never terminates.
 /// * Expert: [`CylinderExpert`].
+/// * Backends: rapier (default) and MuJoCo (`assets/mjcf/cylinder/cylinder.xml`).
 pub struct Cylinder {
     spec: EnvSpec,
     clock: EpisodeClock,
-    state: Option<State>,
+    physics: Box<dyn AgentPhysics>,
+    /// The goal, once reset.
+    goal: Option<[f32; 2]>,
 }
 
-struct State {
-    world: PlanarWorld,
-    pusher: RigidBodyHandle,
-    cylinder: RigidBodyHandle,
-    goal: [f32; 2],
-}
-
-impl State {
-    fn observe(&self) -> Vec<f32> {
-        let p = self.world.position(self.pusher);
-        let v = self.world.velocity(self.pusher);
-        let c = self.world.position(self.cylinder);
-        let w = self.world.velocity(self.cylinder);
-        let g = self.goal;
+impl Cylinder {
+    fn observe(&self, g: [f32; 2]) -> Vec<f32> {
+        let (p, v) = (self.physics.position(0), self.physics.velocity(0));
+        let (c, w) = (self.physics.position(1), self.physics.velocity(1));
         vec![
             p[0],
             p[1],
@@ -103,13 +94,22 @@ impl Cylinder {
         )
     }
 
-    /// A new env.
+    /// A new env on rapier.
     pub fn new() -> Self {
-        Self {
-            spec: Self::spec_for(),
+        // The rapier physics cannot fail to build.
+        Self::with_backend(Backend::Rapier).unwrap_or_else(|e| unreachable!("{e}"))
+    }
+
+    /// A new env on `backend`; `Err` says why it is unavailable.
+    pub fn with_backend(backend: Backend) -> Result<Self, String> {
+        let mut spec = Self::spec_for();
+        spec.backend = backend;
+        Ok(Self {
+            spec,
             clock: EpisodeClock::default(),
-            state: None,
-        }
+            physics: agent_physics(backend, Scene::Cylinder)?,
+            goal: None,
+        })
     }
 }
 
@@ -130,25 +130,12 @@ impl Env for Cylinder {
         let c = uniform_point(&mut rng, 0.4);
         let goal = draw_away(&mut rng, 0.6, c, 0.3);
         let p = draw_away(&mut rng, 0.6, c, 0.15);
-        let (mut world, pusher) = arena_with_agent(p);
-        let cylinder = world.add(DiscSpec {
-            shape: DiscShape::Cylinder {
-                radius: CYLINDER_RADIUS,
-            },
-            position: c,
-            mass: CYLINDER_MASS,
-            damping: CYLINDER_DAMPING,
-        });
-        let state = State {
-            world,
-            pusher,
-            cylinder,
-            goal,
-        };
-        let obs = state.observe();
-        self.state = Some(state);
+        self.physics
+            .reset(&[p, c])
+            .map_err(physics_error(&self.spec, 0))?;
+        self.goal = Some(goal);
         self.clock.start();
-        Ok(obs)
+        Ok(self.observe(goal))
     }
 
     fn task(&self) -> Task {
@@ -157,12 +144,14 @@ impl Env for Cylinder {
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
         let action = self.clock.begin_step(&self.spec, action)?;
-        let s = self.state.as_mut().ok_or_else(|| self.spec.not_reset())?;
-        s.world.set_force(s.pusher, force(&action));
-        s.world.step();
-        let obs = s.observe();
+        let goal = self.goal.ok_or_else(|| self.spec.not_reset())?;
+        self.physics.set_force(force(&action));
+        self.physics
+            .step()
+            .map_err(physics_error(&self.spec, self.clock.steps()))?;
+        let obs = self.observe(goal);
         check_finite(&self.spec, self.clock.steps(), &obs)?;
-        let distance = dist([obs[4], obs[5]], s.goal);
+        let distance = dist([obs[4], obs[5]], goal);
         let truncated = self.clock.tick(&self.spec, false);
         Ok(distance_outcome(obs, distance, truncated))
     }

@@ -1,6 +1,6 @@
 //! Point Chase: a point mass chases a moving target.
 
-use crate::agent_physics::{AgentPhysics, agent_physics, physics_error};
+use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
 use crate::point_mass::{
     ARENA_HALF, DT, Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec,
     uniform_point,
@@ -67,8 +67,8 @@ impl State {
     }
 
     fn observe(&self, physics: &dyn AgentPhysics) -> Vec<f32> {
-        let p = physics.position();
-        let v = physics.velocity();
+        let p = physics.position(0);
+        let v = physics.velocity(0);
         vec![p[0], p[1], v[0], v[1], self.target[0], self.target[1]]
     }
 }
@@ -93,7 +93,7 @@ impl PointChase {
         Ok(Self {
             spec,
             clock: EpisodeClock::default(),
-            physics: agent_physics(backend)?,
+            physics: agent_physics(backend, Scene::Point)?,
             state: None,
         })
     }
@@ -117,7 +117,7 @@ impl Env for PointChase {
         let target = uniform_point(&mut rng, 0.8);
         let heading = uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI);
         self.physics
-            .reset(start)
+            .reset(&[start])
             .map_err(physics_error(&self.spec, 0))?;
         let state = State {
             target,

@@ -1,6 +1,6 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
-use crate::agent_physics::{AgentPhysics, agent_physics, physics_error};
+use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
@@ -83,7 +83,7 @@ impl PointMultiGoal {
             layout,
             clock: EpisodeClock::default(),
             task: Task::Empty,
-            physics: agent_physics(backend)?,
+            physics: agent_physics(backend, Scene::Point)?,
             state: None,
         })
     }
@@ -109,8 +109,8 @@ impl PointMultiGoal {
     }
 
     fn observe(physics: &dyn AgentPhysics, s: &State) -> Vec<f32> {
-        let p = physics.position();
-        let v = physics.velocity();
+        let p = physics.position(0);
+        let v = physics.velocity(0);
         let mut obs = vec![p[0], p[1], v[0], v[1]];
         obs.extend(s.goals.iter().flatten());
         obs
@@ -145,7 +145,7 @@ impl Env for PointMultiGoal {
         let goal = goal.unwrap_or(drawn);
         let start = uniform_point(&mut rng, 0.3);
         self.physics
-            .reset(start)
+            .reset(&[start])
             .map_err(physics_error(&self.spec, 0))?;
         let state = State { goals, goal };
         let obs = Self::observe(self.physics.as_ref(), &state);

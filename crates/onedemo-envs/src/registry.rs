@@ -76,7 +76,7 @@ pub fn list() -> Vec<EnvEntry> {
         },
         EnvEntry {
             spec: Cylinder::spec_for(),
-            backends: vec![Backend::Rapier],
+            backends: point_backends(),
             expert: "stage-and-push",
         },
         EnvEntry {
@@ -120,7 +120,7 @@ pub fn mujoco_version() -> Option<String> {
     None
 }
 
-/// The backends of the single-agent point tasks in this build.
+/// The backends of the point tasks (point-chase, point-multi-goal, cylinder) in this build.
 fn point_backends() -> Vec<Backend> {
     let mut b = vec![Backend::Rapier];
     if cfg!(feature = "mujoco") {
@@ -194,19 +194,19 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
             PointMultiGoal::with_backend(crate::point_multi_goal::GoalLayout::Nominal, backend)
                 .map_err(failed)?,
         ),
-        "cylinder" => Box::new(Cylinder::new()),
+        "cylinder" => Box::new(Cylinder::with_backend(backend).map_err(failed)?),
         #[cfg(feature = "mujoco")]
         "reacher" => Box::new(crate::reacher::Reacher::new().map_err(failed)?),
         #[cfg(feature = "mujoco")]
         "hopper" => Box::new(crate::hopper::Hopper::new().map_err(failed)?),
         #[cfg(feature = "mujoco")]
-        "sawyer-reach" => Box::new(
-            crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Reach).map_err(failed)?,
-        ),
+        "sawyer-reach" => {
+            Box::new(crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Reach).map_err(failed)?)
+        }
         #[cfg(feature = "mujoco")]
-        "sawyer-pick" => Box::new(
-            crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Pick).map_err(failed)?,
-        ),
+        "sawyer-pick" => {
+            Box::new(crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Pick).map_err(failed)?)
+        }
         "pendulum" => Box::new(Pendulum::new()),
         // A registered id without a constructor is a bug in this file; say
         // so rather than building some other env.

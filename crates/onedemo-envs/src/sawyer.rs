@@ -116,7 +116,10 @@ impl Sawyer {
         low.extend([-0.6, 0.2, -0.8, -10.0, -10.0, -10.0]);
         high.extend([0.6, 1.0, 0.6, 10.0, 10.0, 10.0]);
         let (goal_low, goal_high) = match task {
-            SawyerTask::Reach => ([ws[0][0], ws[1][0], ws[2][0]], [ws[0][1], ws[1][1], ws[2][1]]),
+            SawyerTask::Reach => (
+                [ws[0][0], ws[1][0], ws[2][0]],
+                [ws[0][1], ws[1][1], ws[2][1]],
+            ),
             SawyerTask::Pick => (
                 [BLOCK_RANGE[0][0], BLOCK_RANGE[1][0], BLOCK_HALF],
                 [BLOCK_RANGE[0][1], BLOCK_RANGE[1][1], BLOCK_HALF],
@@ -271,7 +274,8 @@ impl Env for Sawyer {
         self.sim.reset();
         self.sim.qpos_mut().copy_from_slice(&self.home);
         let b = self.block_q;
-        self.sim.qpos_mut()[b..b + 7].copy_from_slice(&[block[0], block[1], BLOCK_HALF, 1.0, 0.0, 0.0, 0.0]);
+        self.sim.qpos_mut()[b..b + 7]
+            .copy_from_slice(&[block[0], block[1], BLOCK_HALF, 1.0, 0.0, 0.0, 0.0]);
         self.target = HAND_START;
         self.move_mocap()?;
         self.sim
@@ -309,7 +313,13 @@ impl Env for Sawyer {
         let (reward, parts) = match self.task {
             SawyerTask::Reach => {
                 let d = -norm([0, 1, 2].map(|k| hand[k] - self.goal[k])) as f32;
-                (d, vec![RewardPart { name: "distance", value: d }])
+                (
+                    d,
+                    vec![RewardPart {
+                        name: "distance",
+                        value: d,
+                    }],
+                )
             }
             SawyerTask::Pick => {
                 let block = self.block();
@@ -322,8 +332,14 @@ impl Env for Sawyer {
                 (
                     d + grasp,
                     vec![
-                        RewardPart { name: "distance", value: d },
-                        RewardPart { name: "grasp", value: grasp },
+                        RewardPart {
+                            name: "distance",
+                            value: d,
+                        },
+                        RewardPart {
+                            name: "grasp",
+                            value: grasp,
+                        },
                     ],
                 )
             }

@@ -60,7 +60,12 @@ impl Policy for PickExpert {
             }
         } else {
             let close = (hand[2] - grasp_z).abs() < CLOSE_AT;
-            toward(obs, [block[0], block[1], grasp_z], if close { 1.0 } else { -1.0 }, action);
+            toward(
+                obs,
+                [block[0], block[1], grasp_z],
+                if close { 1.0 } else { -1.0 },
+                action,
+            );
         }
     }
 }

@@ -1,43 +1,70 @@
-//! The point-mass arena on MuJoCo (`assets/mjcf/point/point.xml`).
+//! The point-mass arenas on MuJoCo (`assets/mjcf/point/point.xml`, and
+//! `assets/mjcf/cylinder/cylinder.xml` with the cylinder added).
 
 use super::sim::{ObjKind, Sim};
-use crate::agent_physics::AgentPhysics;
+use crate::agent_physics::{AgentPhysics, Scene};
 use crate::point_mass::FORCE_GAIN;
 
-/// The arena's MJCF, compiled into the binary.
+/// The point arena's MJCF, compiled into the binary.
 pub const POINT_MJCF: &str = include_str!("../../../../assets/mjcf/point/point.xml");
+/// The cylinder arena's MJCF (the point arena plus a cylinder).
+pub const CYLINDER_MJCF: &str = include_str!("../../../../assets/mjcf/cylinder/cylinder.xml");
 
 /// MuJoCo steps per control period (0.01 s = 4 × 0.0025 s, as rapier's substeps).
 const SUBSTEPS: usize = 4;
 
-/// The agent on two slide joints; [`SUBSTEPS`] `mj_step`s per control period.
-pub(crate) struct MujocoAgent {
+/// Bodies on two slide joints each (`<name>_x`, `<name>_y`), the agent
+/// first and actuated; [`SUBSTEPS`] `mj_step`s per control period.
+pub(crate) struct PlanarSim {
     sim: Sim,
-    x: usize,
-    y: usize,
+    /// (qpos, qvel) index of each body's x joint; y follows it.
+    bodies: Vec<(usize, usize)>,
 }
 
-impl MujocoAgent {
-    /// Compiles the arena; joint indices are resolved once, here.
-    pub(crate) fn new() -> Result<Self, String> {
-        let sim = Sim::from_xml_str(POINT_MJCF, "assets/mjcf/point/point.xml")
-            .map_err(|e| e.to_string())?;
-        let x = sim
-            .id(ObjKind::Joint, "agent_x")
-            .map_err(|e| e.to_string())?;
-        let y = sim
-            .id(ObjKind::Joint, "agent_y")
-            .map_err(|e| e.to_string())?;
-        Ok(Self { sim, x, y })
+impl PlanarSim {
+    /// Compiles the scene's arena; joint indices are resolved once, here.
+    pub(crate) fn new(scene: Scene) -> Result<Self, String> {
+        let (xml, origin, names): (&str, &str, &[&str]) = match scene {
+            Scene::Point => (POINT_MJCF, "assets/mjcf/point/point.xml", &["agent"]),
+            Scene::Cylinder => (
+                CYLINDER_MJCF,
+                "assets/mjcf/cylinder/cylinder.xml",
+                &["agent", "cylinder"],
+            ),
+        };
+        let sim = Sim::from_xml_str(xml, origin).map_err(|e| e.to_string())?;
+        let mut bodies = vec![];
+        for n in names {
+            let x = sim
+                .id(ObjKind::Joint, &format!("{n}_x"))
+                .map_err(|e| e.to_string())?;
+            let y = sim
+                .id(ObjKind::Joint, &format!("{n}_y"))
+                .map_err(|e| e.to_string())?;
+            let (qx, vx) = (sim.joint_qpos(x), sim.joint_dof(x));
+            if (sim.joint_qpos(y), sim.joint_dof(y)) != (qx + 1, vx + 1) {
+                return Err(format!("{origin}: {n}_y must follow {n}_x"));
+            }
+            bodies.push((qx, vx));
+        }
+        Ok(Self { sim, bodies })
     }
 }
 
-impl AgentPhysics for MujocoAgent {
-    fn reset(&mut self, start: [f32; 2]) -> Result<(), String> {
+impl AgentPhysics for PlanarSim {
+    fn reset(&mut self, starts: &[[f32; 2]]) -> Result<(), String> {
+        if starts.len() != self.bodies.len() {
+            return Err(format!(
+                "{} starts for {} bodies",
+                starts.len(),
+                self.bodies.len()
+            ));
+        }
         self.sim.reset();
-        // Slide joints: qpos index = joint index here (one dof each).
-        self.sim.qpos_mut()[self.x] = f64::from(start[0]);
-        self.sim.qpos_mut()[self.y] = f64::from(start[1]);
+        for (&(q, _), s) in self.bodies.iter().zip(starts) {
+            self.sim.qpos_mut()[q] = f64::from(s[0]);
+            self.sim.qpos_mut()[q + 1] = f64::from(s[1]);
+        }
         self.sim.forward().map_err(|e| e.to_string())
     }
 
@@ -57,13 +84,17 @@ impl AgentPhysics for MujocoAgent {
         Ok(())
     }
 
-    fn position(&self) -> [f32; 2] {
+    fn position(&self, k: usize) -> [f32; 2] {
         let q = self.sim.qpos();
-        [q[self.x] as f32, q[self.y] as f32]
+        self.bodies
+            .get(k)
+            .map_or([f32::NAN; 2], |&(i, _)| [q[i] as f32, q[i + 1] as f32])
     }
 
-    fn velocity(&self) -> [f32; 2] {
+    fn velocity(&self, k: usize) -> [f32; 2] {
         let v = self.sim.qvel();
-        [v[self.x] as f32, v[self.y] as f32]
+        self.bodies
+            .get(k)
+            .map_or([f32::NAN; 2], |&(_, i)| [v[i] as f32, v[i + 1] as f32])
     }
 }
