@@ -9,8 +9,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use onedemo_core::prelude::*;
-use onedemo_envs::mujoco::Sim;
 use onedemo_envs::hopper::HOPPER_MJCF;
+use onedemo_envs::mujoco::Sim;
 use onedemo_envs::mujoco::point::POINT_MJCF;
 use std::hint::black_box;
 

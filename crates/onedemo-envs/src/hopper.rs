@@ -5,12 +5,16 @@ use crate::mujoco::{ObjKind, Sim};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
+use onedemo_core::mlp_policy::MlpPolicy;
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
 use rand::SeedableRng;
 
 /// The model, compiled into the binary.
 pub const HOPPER_MJCF: &str = include_str!("../../../assets/mjcf/hopper/hopper.xml");
+/// The expert: SAC's deterministic policy, trained by the project (see
+/// `assets/experts/hopper/README.md` for the command, seed and score).
+pub const HOPPER_EXPERT_JSON: &str = include_str!("../../../assets/experts/hopper/policy.json");
 /// MuJoCo steps per action (Gymnasium's frame_skip): dt = 4 × 0.002 s.
 const FRAME_SKIP: usize = 4;
 /// Gymnasium's `reset_noise_scale`: every qpos and qvel + U(±0.005).
@@ -214,5 +218,68 @@ impl Env for Hopper {
                 },
             ],
         })
+    }
+}
+
+/// The committed expert policy, validated (sizes 11 → 3, finite weights).
+pub fn hopper_expert() -> Result<MlpPolicy, String> {
+    let p = MlpPolicy::from_json(HOPPER_EXPERT_JSON)
+        .map_err(|e| format!("assets/experts/hopper/policy.json: {e}"))?;
+    if (p.input(), p.output()) != (11, 3) {
+        return Err(format!(
+            "assets/experts/hopper/policy.json maps {} → {}, hopper needs 11 → 3",
+            p.input(),
+            p.output()
+        ));
+    }
+    Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn healthy_obs(o: &[f32]) -> bool {
+        let state_ok = o[1..].iter().all(|x| x.abs() < 100.0);
+        state_ok && o[0] > 0.7 && o[1].abs() < 0.2
+    }
+
+    /// Gymnasium's termination rule, read off the observations: every step
+    /// before the end is healthy, the terminal one is not.
+    #[test]
+    fn terminates_exactly_when_unhealthy() {
+        let mut env = Hopper::new().expect("model");
+        for (seed, push) in [(0, 0.0f32), (1, 0.5), (2, -0.8), (3, 1.0)] {
+            let obs = env.reset(seed, None).expect("reset");
+            assert!(healthy_obs(&obs), "reset must be healthy");
+            assert!((obs[0] - 1.25).abs() <= 0.005 + 1e-6, "z {}", obs[0]);
+            let mut steps = 0;
+            loop {
+                let s = env.step(&[push, -push, push]).expect("step");
+                steps += 1;
+                let parts: f32 = s.parts.iter().map(|p| p.value).sum();
+                assert!((parts - s.reward).abs() < 1e-5);
+                if s.terminated {
+                    assert!(
+                        !healthy_obs(&s.obs),
+                        "seed {seed}: terminated while healthy"
+                    );
+                    break;
+                }
+                assert!(healthy_obs(&s.obs), "seed {seed}: unhealthy but running");
+                assert!(!s.truncated, "a constant action should make it fall");
+            }
+            assert!(steps < 1000, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn the_committed_expert_loads_and_a_wrong_model_is_an_error() {
+        let p = hopper_expert().expect("expert");
+        assert_eq!((p.input(), p.output()), (11, 3));
+        let err = Hopper::from_mjcf(crate::reacher::REACHER_MJCF, "reacher.xml")
+            .err()
+            .expect("reacher is no hopper");
+        assert!(err.contains("rootx"), "{err}");
     }
 }

@@ -214,7 +214,7 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
     })
 }
 
-/// The scripted expert of task `id`.
+/// The expert of task `id`: scripted, or for Hopper the committed SAC policy.
 pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
     entry(id)?;
     Ok(match id {
@@ -228,6 +228,16 @@ pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
         #[cfg(feature = "mujoco")]
         "sawyer-pick" => Box::new(crate::sawyer_expert::PickExpert),
         "pendulum" => Box::new(PendulumExpert),
+        #[cfg(feature = "mujoco")]
+        "hopper" => {
+            Box::new(
+                crate::hopper::hopper_expert().map_err(|message| MakeError::Backend {
+                    id: id.into(),
+                    backend: Backend::Mujoco.name(),
+                    message,
+                })?,
+            )
+        }
         _ => {
             return Err(MakeError::NoExpert {
                 id: id.into(),

@@ -216,7 +216,7 @@ impl Sawyer {
     fn observe(&self) -> Vec<f32> {
         let hand = self.hand();
         let block = self.block();
-        let dt = f64::from(self.spec.dt);
+        let dt = self.spec.dt;
         let vel: Vec<f64> = (0..3).map(|k| (hand[k] - self.last_hand[k]) / dt).collect();
         let q = self.sim.qpos();
         let opening = OPEN_WIDTH - q[self.finger_q[0]] - q[self.finger_q[1]];
