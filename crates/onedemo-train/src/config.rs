@@ -4,6 +4,7 @@
 //! silently run the defaults).
 
 use onedemo_core::algorithm::LoopConfig;
+use onedemo_core::env::Backend;
 use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
 use serde::{Deserialize, Serialize};
@@ -15,6 +16,9 @@ use std::path::{Path, PathBuf};
 pub struct TrainConfig {
     /// Env id (`onedemo envs`).
     pub env: String,
+    /// The simulator (`rapier`, `mujoco`, …); absent: the env's default
+    /// (rapier for the point tasks, MuJoCo for the paper's MuJoCo tasks).
+    pub backend: Option<Backend>,
     /// The master seed: every random stream of the run derives from it.
     pub seed: u64,
     /// Outer iterations of Algorithm 1.
@@ -48,6 +52,7 @@ impl Default for TrainConfig {
     fn default() -> Self {
         Self {
             env: "point-multi-goal".into(),
+            backend: None,
             seed: 0,
             iterations: 40,
             eval_every: 5,
@@ -356,11 +361,20 @@ impl TrainConfig {
         Ok(())
     }
 
-    /// The demo directory this run evaluates on.
+    /// The demo directory this run evaluates on: `demos`, else the set
+    /// recorded on the run's backend — `assets/demos/<env>` for the env's
+    /// default backend, `assets/demos/<backend>/<env>` for another.
     pub fn demo_dir(&self) -> PathBuf {
-        self.demos
-            .clone()
-            .unwrap_or_else(|| default_demo_dir(&self.env))
+        if let Some(d) = &self.demos {
+            return d.clone();
+        }
+        let default = onedemo_envs::entry(&self.env)
+            .ok()
+            .and_then(|e| e.backends.first().copied());
+        match self.backend {
+            Some(b) if Some(b) != default => default_demo_dir(b.name()).join(&self.env),
+            _ => default_demo_dir(&self.env),
+        }
     }
 }
 
@@ -469,11 +483,51 @@ mod tests {
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).expect("configs/") {
             let path = entry.expect("entry").path();
+            if path.is_dir() {
+                continue;
+            }
             let c = TrainConfig::load(&path).expect("config parses");
             assert!(onedemo_envs::entry(&c.env).is_ok(), "{}", path.display());
             assert!(c.demo_dir().is_dir(), "{}", path.display());
             n += 1;
         }
         assert!(n >= 2);
+    }
+
+    /// `configs/sac/*.toml` are `onedemo rl --sac` files: SAC settings only.
+    #[test]
+    fn the_committed_sac_configs_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/sac");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).expect("configs/sac/") {
+            let path = entry.expect("entry").path();
+            let text = std::fs::read_to_string(&path).expect("read");
+            let c: SacConfig =
+                toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_ne!(c, SacConfig::default(), "{}", path.display());
+            n += 1;
+        }
+        assert!(n >= 1);
+    }
+
+    #[test]
+    fn the_backend_picks_the_env_and_its_demo_set() {
+        let c = TrainConfig::default();
+        assert_eq!(c.backend, None);
+        assert!(c.demo_dir().ends_with("demos/point-multi-goal"));
+        let mj = c
+            .with_overrides(&["backend=\"mujoco\"".into()])
+            .expect("override");
+        assert_eq!(mj.backend, Some(Backend::Mujoco));
+        assert!(mj.demo_dir().ends_with("demos/mujoco/point-multi-goal"));
+        assert!(mj.demo_dir().is_dir(), "{}", mj.demo_dir().display());
+        let rapier = c
+            .with_overrides(&["backend=\"rapier\"".into()])
+            .expect("override");
+        assert!(rapier.demo_dir().ends_with("demos/point-multi-goal"));
+        assert!(
+            c.with_overrides(&["backend=\"bullet\"".into()]).is_err(),
+            "an unknown backend is an error"
+        );
     }
 }

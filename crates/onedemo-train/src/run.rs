@@ -203,7 +203,7 @@ impl Run {
     pub fn new(config: TrainConfig) -> Result<Self, RunError> {
         config.validate()?;
         check_schedule(&config)?;
-        let env = onedemo_envs::make(&config.env, None)?;
+        let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
         let seeds = Seeds::new(config.seed);
@@ -491,7 +491,7 @@ impl Run {
         let dir = &existing_checkpoint(dir);
         let state: RunState = read_json(&dir.join("state.json"))?;
         let config = state.config;
-        let env = onedemo_envs::make(&config.env, None)?;
+        let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
         let sac = match (&config.explorer, state.scripted_explorer) {

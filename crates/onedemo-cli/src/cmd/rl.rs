@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long)]
     task: Option<usize>,
     /// SAC settings as a TOML file of `SacConfig` fields (absent ones keep
-    /// Table 1's values), e.g. configs/hopper-expert-sac.toml.
+    /// Table 1's values), e.g. configs/sac/hopper-expert.toml.
     #[arg(long)]
     sac: Option<PathBuf>,
     /// Discount γ (default: the paper's 0.995, or the --sac file's).
