@@ -5,15 +5,22 @@
 //!
 //! | id | backend | obs | act | T | metric |
 //! |---|---|---|---|---|---|
-//! | `point-chase` | rapier | 6 | 2 | 200 | final reward |
-//! | `point-multi-goal` | rapier | 12 | 2 | 200 | final reward |
-//! | `cylinder` | rapier | 12 | 2 | 300 | final reward |
+//! | `point-chase` | rapier, mujoco | 6 | 2 | 200 | final reward |
+//! | `point-multi-goal` | rapier, mujoco | 12 | 2 | 200 | final reward |
+//! | `cylinder` | rapier, mujoco | 12 | 2 | 300 | final reward |
 //! | `pendulum` | analytic | 3 | 1 | 200 | return |
+//! | `reacher` | mujoco | 11 | 2 | 50 | final reward |
+//! | `hopper` | mujoco | 11 | 3 | 1000 | return |
+//! | `sawyer-reach` | mujoco | 24 | 4 | 100 | final reward |
+//! | `sawyer-pick` | mujoco | 24 | 4 | 150 | final reward |
 //!
 //! The point tasks run on rapier3d with its `enhanced-determinism` feature,
 //! and rebuild their physics world at every reset, so a seed fixes an
 //! episode bit for bit. The MuJoCo backend (the paper's Hopper, Reacher and
-//! Sawyer tasks) comes with the `mujoco` feature (issue 6).
+//! Sawyer tasks, and the point tasks again) comes with the `mujoco` feature:
+//! [`mujoco::Sim`] is the safe wrapper, the MJCF models are the project's own
+//! (`assets/mjcf/`), and Hopper's expert is a committed SAC policy
+//! ([`onedemo_core::mlp_policy::MlpPolicy`]).
 //!
 //! ```
 //! use onedemo_core::prelude::*;
