@@ -18,7 +18,7 @@
 //! and rebuild their physics world at every reset, so a seed fixes an
 //! episode bit for bit. The MuJoCo backend (the paper's Hopper, Reacher and
 //! Sawyer tasks, and the point tasks again) comes with the `mujoco` feature:
-//! [`mujoco::Sim`] is the safe wrapper, the MJCF models are the project's own
+//! `mujoco::Sim` is the safe wrapper, the MJCF models are the project's own
 //! (`assets/mjcf/`), and Hopper's expert is a committed SAC policy
 //! ([`onedemo_core::mlp_policy::MlpPolicy`]).
 //!
