@@ -200,3 +200,20 @@ fn cylinder_expert_pushes_the_cylinder_onto_the_goal_on_mujoco() {
     let close = ex.iter().filter(|s| **s >= -0.1).count();
     assert!(close >= 18, "only {close} of 20 within 0.1 m: {ex:?}");
 }
+
+/// Hopper: the committed SAC expert (assets/experts/hopper/) hops: a mean
+/// return of at least 2 500 (issue 6's target; the paper's RL baseline is
+/// about 3 000) over seeds 0..5, each episode the full 1 000 steps.
+#[cfg(feature = "mujoco")]
+#[test]
+fn hopper_expert_returns_at_least_2500() {
+    let mut env = onedemo_envs::make("hopper", None).expect("make");
+    let mut expert = onedemo_envs::expert("hopper").expect("expert");
+    let mut returns = vec![];
+    for seed in 0..5 {
+        let ep = rollout(env.as_mut(), &mut expert, seed, None).expect("rollout");
+        assert_eq!(ep.trajectory.len(), 1000, "seed {seed}: the expert fell");
+        returns.push(ep.trajectory.score(Metric::Return));
+    }
+    assert!(mean(&returns) >= 2500.0, "returns {returns:?}");
+}

@@ -64,7 +64,7 @@ impl SawyerTask {
 /// |---|---|---|---|---|
 /// | 0..3 | hand (grip point) x, y, z (m) | | 0..3 | hand target += 0.01·a (m), clipped to the workspace |
 /// | 3..6 | hand velocity (m/s) | | 3 | gripper: −1 open … +1 closed |
-/// | 6 | gripper opening (m, 0.09 open) | | | |
+/// | 6 | gripper opening (m: 0.09 open, 0.01 closed on nothing) | | | |
 /// | 7, 8 | right, left finger touching the block (0/1) | | | |
 /// | 9..12 | block x, y, z (m) | | | |
 /// | 12..15 | block velocity (m/s) | | | |
@@ -111,8 +111,12 @@ impl Sawyer {
         // block stays on the table or falls to the floor at z = −0.8.
         let mut low = vec![ws[0][0] - 0.05, ws[1][0] - 0.05, ws[2][0] - 0.05];
         let mut high = vec![ws[0][1] + 0.05, ws[1][1] + 0.05, ws[2][1] + 0.05];
-        low.extend([-2.0, -2.0, -2.0, -0.01, 0.0, 0.0]);
-        high.extend([2.0, 2.0, 2.0, OPEN_WIDTH + 0.01, 1.0, 1.0]);
+        // The opening is 0.01..0.09 m within the finger joints' limits, but
+        // the weld can drive a finger into the block hard enough to bend it
+        // past a limit (measured: 0.102 m under random actions); declared
+        // with a margin of 5 cm either way.
+        low.extend([-2.0, -2.0, -2.0, -0.05, 0.0, 0.0]);
+        high.extend([2.0, 2.0, 2.0, OPEN_WIDTH + 0.05, 1.0, 1.0]);
         low.extend([-0.6, 0.2, -0.8, -10.0, -10.0, -10.0]);
         high.extend([0.6, 1.0, 0.6, 10.0, 10.0, 10.0]);
         let (goal_low, goal_high) = match task {
