@@ -38,6 +38,15 @@ fn the_hand_target_is_clipped_to_the_workspace() {
     }
 }
 
+/// The step's `grasp` reward part.
+fn grasp(s: &StepOutcome) -> f32 {
+    s.parts
+        .iter()
+        .find(|p| p.name == "grasp")
+        .expect("part")
+        .value
+}
+
 /// The Pick expert's grasp, then the gripper opened: the bonus needs both
 /// fingers on the block *and* a closing command.
 #[test]
@@ -50,12 +59,7 @@ fn the_grasp_bonus_needs_contact_and_closing() {
     for _ in 0..60 {
         expert.act(&obs, &mut a);
         let s = env.step(&a).expect("step");
-        let bonus = s
-            .parts
-            .iter()
-            .find(|p| p.name == "grasp")
-            .expect("part")
-            .value;
+        let bonus = grasp(&s);
         let both = s.obs[7] > 0.5 && s.obs[8] > 0.5;
         assert_eq!(
             bonus > 0.5,
@@ -68,12 +72,7 @@ fn the_grasp_bonus_needs_contact_and_closing() {
     assert!(grasped, "the expert never grasped");
     // Contact is still there for a step with the gripper commanded open…
     let s = env.step(&[0.0, 0.0, 0.0, -0.5]).expect("step");
-    let bonus = s
-        .parts
-        .iter()
-        .find(|p| p.name == "grasp")
-        .expect("part")
-        .value;
+    let bonus = grasp(&s);
     assert_eq!(bonus, 0.0, "opening earns no bonus");
     // …and after a while open, the fingers have let go.
     let mut s = s;

@@ -1,7 +1,7 @@
 //! Hopper: a planar one-legged robot learns to hop forward (Gymnasium
 //! Hopper-v3 semantics, on MuJoCo; feature `mujoco`).
 
-use crate::mujoco::{ObjKind, Sim};
+use crate::mujoco::{ObjKind, Sim, env_error};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
@@ -142,14 +142,6 @@ impl Hopper {
             .all(|x| -STATE_RANGE < x && x < STATE_RANGE);
         state_ok && z > MIN_Z && -MAX_ANGLE < angle && angle < MAX_ANGLE
     }
-
-    fn diverged(&self, what: String) -> EnvError {
-        EnvError::Diverged {
-            env: self.spec.id.clone(),
-            step: self.clock.steps(),
-            what,
-        }
-    }
 }
 
 impl Env for Hopper {
@@ -170,7 +162,7 @@ impl Env for Hopper {
         }
         self.sim
             .forward()
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         self.clock.start();
         Ok(self.observe())
     }
@@ -185,9 +177,11 @@ impl Env for Hopper {
         let x_before = self.sim.qpos()[self.q[0]];
         self.sim
             .set_ctrl(&ctrl)
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         for _ in 0..FRAME_SKIP {
-            self.sim.step().map_err(|e| self.diverged(e.to_string()))?;
+            self.sim
+                .step()
+                .map_err(env_error(&self.spec, self.clock.steps()))?;
         }
         let x_after = self.sim.qpos()[self.q[0]];
         // Gymnasium's dt is timestep × frame_skip in f64 (0.008 exactly).

@@ -1,7 +1,7 @@
 //! Reacher: a two-link arm reaches a target (Gymnasium Reacher-v2 semantics,
 //! on MuJoCo; feature `mujoco`).
 
-use crate::mujoco::{ObjKind, Sim};
+use crate::mujoco::{ObjKind, Sim, env_error};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
@@ -124,14 +124,6 @@ impl Reacher {
         .map(|x| x as f32)
         .to_vec()
     }
-
-    fn diverged(&self, what: String) -> EnvError {
-        EnvError::Diverged {
-            env: self.spec.id.clone(),
-            step: self.clock.steps(),
-            what,
-        }
-    }
 }
 
 impl Env for Reacher {
@@ -162,7 +154,7 @@ impl Env for Reacher {
         qvel[v[1]] = vel[1];
         self.sim
             .forward()
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         self.clock.start();
         Ok(self.observe())
     }
@@ -176,13 +168,15 @@ impl Env for Reacher {
         let ctrl: Vec<f64> = a.iter().map(|x| f64::from(*x)).collect();
         self.sim
             .set_ctrl(&ctrl)
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         for _ in 0..FRAME_SKIP {
-            self.sim.step().map_err(|e| self.diverged(e.to_string()))?;
+            self.sim
+                .step()
+                .map_err(env_error(&self.spec, self.clock.steps()))?;
         }
         self.sim
             .forward()
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         let obs = self.observe();
         let distance = (obs[8] * obs[8] + obs[9] * obs[9] + obs[10] * obs[10]).sqrt();
         let control: f32 = a.iter().map(|x| x * x).sum();

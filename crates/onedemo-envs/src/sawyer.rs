@@ -1,7 +1,7 @@
 //! Sawyer Reach and Sawyer Pick: a Sawyer-like arm whose hand follows a
 //! mocap target, over a table with a 4 cm block (on MuJoCo; feature `mujoco`).
 
-use crate::mujoco::{ObjKind, Sim};
+use crate::mujoco::{ObjKind, Sim, env_error};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
@@ -239,19 +239,11 @@ impl Sawyer {
         o.into_iter().map(|x| x as f32).collect()
     }
 
-    fn diverged(&self, what: String) -> EnvError {
-        EnvError::Diverged {
-            env: self.spec.id.clone(),
-            step: self.clock.steps(),
-            what,
-        }
-    }
-
     fn move_mocap(&mut self) -> Result<(), EnvError> {
         let t = self.target;
         self.sim
             .set_mocap_pos(self.mocap, [t[0], t[1], t[2] + GRIP_OFFSET])
-            .map_err(|e| self.diverged(e.to_string()))
+            .map_err(env_error(&self.spec, self.clock.steps()))
     }
 }
 
@@ -284,10 +276,10 @@ impl Env for Sawyer {
         self.move_mocap()?;
         self.sim
             .set_ctrl(&[0.0, 0.0])
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         self.sim
             .forward()
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         self.last_hand = self.hand();
         self.clock.start();
         Ok(self.observe())
@@ -307,10 +299,12 @@ impl Env for Sawyer {
         let close = (f64::from(a[3]) + 1.0) / 2.0 * FINGER_TRAVEL;
         self.sim
             .set_ctrl(&[close, close])
-            .map_err(|e| self.diverged(e.to_string()))?;
+            .map_err(env_error(&self.spec, self.clock.steps()))?;
         self.last_hand = self.hand();
         for _ in 0..FRAME_SKIP {
-            self.sim.step().map_err(|e| self.diverged(e.to_string()))?;
+            self.sim
+                .step()
+                .map_err(env_error(&self.spec, self.clock.steps()))?;
         }
         let obs = self.observe();
         let hand = self.hand();

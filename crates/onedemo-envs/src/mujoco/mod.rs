@@ -15,3 +15,15 @@ pub mod point;
 mod sim;
 
 pub use sim::{MjError, ObjKind, Sim, check_version, version};
+
+use onedemo_core::env::{EnvError, EnvSpec};
+
+/// A MuJoCo failure during step `step` of `spec`'s env, as the env's typed
+/// error (for `map_err` on every `Sim` call of a MuJoCo task).
+pub(crate) fn env_error(spec: &EnvSpec, step: usize) -> impl Fn(MjError) -> EnvError + '_ {
+    move |e| EnvError::Diverged {
+        env: spec.id.clone(),
+        step,
+        what: e.to_string(),
+    }
+}
