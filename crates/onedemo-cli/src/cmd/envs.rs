@@ -18,14 +18,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{:<18} {:<10} {:>4} {:>4} {:>6} {:>6} {:<13} {:>5}  expert",
+        "{:<18} {:<13} {:>4} {:>4} {:>6} {:>6} {:<13} {:>5}  expert",
         "id", "backends", "obs", "act", "T", "dt", "metric", "tasks"
     );
     for e in entries {
         let s = &e.spec;
         let backends: Vec<_> = e.backends.iter().map(|b| b.name()).collect();
         println!(
-            "{:<18} {:<10} {:>4} {:>4} {:>6} {:>6} {:<13} {:>5}  {}",
+            "{:<18} {:<13} {:>4} {:>4} {:>6} {:>6} {:<13} {:>5}  {}",
             s.id,
             backends.join(","),
             s.obs_dim,
