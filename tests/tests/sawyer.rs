@@ -103,3 +103,31 @@ fn sawyer_reach_contact_flags_can_fire() {
     }
     assert_eq!(fired, [true, true]);
 }
+
+/// Every MuJoCo task builds, resets and steps on a thread with half of
+/// Rust's default 2 MiB stack (rayon's workers in `onedemo experiment` have
+/// 2 MiB, and callers' frames take their share): MuJoCo 2.2.2's 2 MB
+/// virtual file system must never be built on the stack.
+#[test]
+fn mujoco_tasks_run_on_a_one_mib_stack() {
+    for id in [
+        "reacher",
+        "hopper",
+        "sawyer-reach",
+        "sawyer-pick",
+        "cylinder",
+    ] {
+        let handle = std::thread::Builder::new()
+            .stack_size(1 << 20)
+            .spawn(move || {
+                let mut env = onedemo_envs::make(id, Some(Backend::Mujoco)).expect("make");
+                env.reset(0, None).expect("reset");
+                let a = vec![0.1; env.spec().act_dim];
+                env.step(&a).expect("step");
+            })
+            .expect("spawn");
+        handle
+            .join()
+            .unwrap_or_else(|_| panic!("{id} failed on a 1 MiB stack"));
+    }
+}

@@ -148,8 +148,12 @@ impl Sim {
         if bytes.contains(&0) {
             return Err(MjError::Nul);
         }
-        // The 2.2.2 mjVFS is ~2 MB: on the heap, never the stack.
-        let mut vfs: Box<sys::mjVFS> = Box::default();
+        // The 2.2.2 mjVFS is ~2 MB: allocated zeroed on the heap, never built
+        // on the stack (`Box::default()` would build it there first and
+        // overflow a 2 MiB thread stack, e.g. a rayon worker's).
+        // SAFETY: mjVFS is plain C data (ints, chars, pointers), for which all
+        // zero bytes are a valid value; mj_defaultVFS initialises it below.
+        let mut vfs: Box<sys::mjVFS> = unsafe { Box::<sys::mjVFS>::new_zeroed().assume_init() };
         // SAFETY: vfs points to a valid, writable mjVFS for the calls below;
         // the file is created with exactly bytes.len() bytes before copying.
         let model = unsafe {
