@@ -487,7 +487,12 @@ mod tests {
                 continue;
             }
             let c = TrainConfig::load(&path).expect("config parses");
-            assert!(onedemo_envs::entry(&c.env).is_ok(), "{}", path.display());
+            match onedemo_envs::entry(&c.env) {
+                Ok(_) => {}
+                // A MuJoCo task in a build without the `mujoco` feature.
+                Err(onedemo_envs::MakeError::UnavailableBackend { .. }) => {}
+                Err(e) => panic!("{}: {e}", path.display()),
+            }
             assert!(c.demo_dir().is_dir(), "{}", path.display());
             n += 1;
         }
