@@ -22,7 +22,7 @@ pub struct Args {
     /// Master seed of the run (network init, exploration, replay sampling, episode resets).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Run directory: run.json, metrics.jsonl, metrics.csv, checkpoint/.
+    /// Run directory: run.json, metrics.jsonl, metrics.csv, curve.svg/png, policy.json, best_policy.json, checkpoint/.
     #[arg(long)]
     out: PathBuf,
     /// Evaluate (deterministic policy) and checkpoint every this many env steps.
@@ -89,6 +89,26 @@ fn csv_line(r: &MetricsRow) -> String {
         r.alpha,
         r.entropy
     )
+}
+
+/// The learning curve: deterministic evaluation and the last training
+/// episode's return against env steps, as curve.svg and curve.png.
+fn write_curve(out: &Path, env: &str, metric: &str, rows: &[MetricsRow]) -> anyhow::Result<()> {
+    use onedemo_train::plot::{Chart, Series};
+    let pts = |f: fn(&MetricsRow) -> f64| rows.iter().map(|r| (r.env_steps as f64, f(r))).collect();
+    let chart = Chart {
+        title: format!("{env}: SAC on the true reward"),
+        x_label: "env steps".into(),
+        y_label: metric.into(),
+        series: vec![
+            Series::line("evaluation", pts(|r| r.eval_score)),
+            Series::line("training episode", pts(|r| r.last_episode_return)),
+        ],
+        references: vec![],
+    };
+    write_atomic(&out.join("curve.svg"), chart.to_svg().as_bytes())?;
+    write_atomic(&out.join("curve.png"), &chart.to_png())?;
+    Ok(())
 }
 
 /// Rewrites both metrics files with `rows` (atomic: a crash keeps the old ones).
@@ -257,9 +277,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             export_policies(&args.out, &run, &trainer, &rows, score)?;
             rows.push(row);
             write_metrics(&args.out, &rows)?;
+            write_curve(&args.out, &run.env, env.spec().metric.name(), &rows)?;
         }
     }
     bar.finish_and_clear();
+    // Also after a resume that had nothing left to train (redraws the curve).
+    if !rows.is_empty() {
+        write_curve(&args.out, &run.env, env.spec().metric.name(), &rows)?;
+    }
     let final_score = rows.last().map_or(f64::NAN, |r| r.eval_score);
     println!(
         "{} SAC, seed {}: {} env steps; final evaluation {} {final_score:.3}; run directory {}",
