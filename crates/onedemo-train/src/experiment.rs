@@ -236,7 +236,8 @@ mean ± 95% CI over seeds (Student t). Wall time of this invocation {:.0} s \
     );
     let _ = writeln!(
         s,
-        "| agent | score (final-step reward) | normalised |\n| --- | ---: | ---: |"
+        "| agent | {} | normalised |\n| --- | ---: | ---: |",
+        crate::run_dir::score_label(&r.config.env)
     );
     for row in &r.rows {
         let _ = writeln!(
@@ -384,7 +385,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
     Chart {
         title: format!("{}: One-Demo over {} seeds", r.config.env, r.seeds.len()),
         x_label: "environment steps".into(),
-        y_label: "score (final-step reward)".into(),
+        y_label: crate::run_dir::score_label(&r.config.env),
         series,
         references: vec![
             ("expert".into(), row("expert")),

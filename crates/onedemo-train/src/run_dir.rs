@@ -232,6 +232,14 @@ loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,t_c
     s
 }
 
+/// How an env's score reads in tables and plots: its metric (evaluation.md).
+pub(crate) fn score_label(env: &str) -> String {
+    match onedemo_envs::entry(env).map(|e| e.spec.metric) {
+        Ok(onedemo_core::env::Metric::Return) => "score (return)".into(),
+        _ => "score (final-step reward)".into(),
+    }
+}
+
 /// One-Demo and no-encoder against env steps, the references as lines.
 pub fn learning_curve(config: &TrainConfig, refs: &References, records: &[EvalRecord]) -> Chart {
     let xs: Vec<f64> = records.iter().map(|r| r.env_steps as f64).collect();
@@ -241,7 +249,7 @@ pub fn learning_curve(config: &TrainConfig, refs: &References, records: &[EvalRe
             config.env, config.seed
         ),
         x_label: "environment steps".into(),
-        y_label: "score (final-step reward)".into(),
+        y_label: score_label(&config.env),
         series: vec![
             Series::line(
                 "one-demo",
