@@ -1,7 +1,7 @@
 //! Hopper: a planar one-legged robot learns to hop forward (Gymnasium
 //! Hopper-v3 semantics, on MuJoCo; feature `mujoco`).
 
-use crate::mujoco::{ObjKind, Sim, env_error};
+use crate::mujoco::{Sim, env_error};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
@@ -96,16 +96,19 @@ impl Hopper {
     /// Gymnasium's own `hopper.xml`, to check that ours matches it).
     pub fn from_mjcf(xml: &str, name: &str) -> Result<Self, String> {
         let sim = Sim::from_xml_str(xml, name).map_err(|e| e.to_string())?;
-        let mut joints = [0; 6];
-        for (j, n) in joints.iter_mut().zip([
+        let (mut q, mut v) = ([0; 6], [0; 6]);
+        for (k, n) in [
             "rootx",
             "rootz",
             "rooty",
             "thigh_joint",
             "leg_joint",
             "foot_joint",
-        ]) {
-            *j = sim.id(ObjKind::Joint, n).map_err(|e| e.to_string())?;
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            (q[k], v[k]) = sim.joint_address(n).map_err(|e| e.to_string())?;
         }
         if sim.nq() != 6 || sim.nv() != 6 || sim.nu() != 3 {
             return Err(format!(
@@ -118,8 +121,8 @@ impl Hopper {
         Ok(Self {
             spec: Self::spec_for(),
             clock: EpisodeClock::default(),
-            q: joints.map(|j| sim.joint_qpos(j)),
-            v: joints.map(|j| sim.joint_dof(j)),
+            q,
+            v,
             sim,
         })
     }

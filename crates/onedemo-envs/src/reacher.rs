@@ -84,19 +84,19 @@ impl Reacher {
     pub fn new() -> Result<Self, String> {
         let sim = Sim::from_xml_str(REACHER_MJCF, "assets/mjcf/reacher/reacher.xml")
             .map_err(|e| e.to_string())?;
-        let joint = |n: &str| sim.id(ObjKind::Joint, n).map_err(|e| e.to_string());
-        let joints = [
-            joint("joint0")?,
-            joint("joint1")?,
-            joint("target_x")?,
-            joint("target_y")?,
-        ];
+        let (mut q, mut v) = ([0; 4], [0; 4]);
+        for (k, n) in ["joint0", "joint1", "target_x", "target_y"]
+            .into_iter()
+            .enumerate()
+        {
+            (q[k], v[k]) = sim.joint_address(n).map_err(|e| e.to_string())?;
+        }
         let body = |n: &str| sim.id(ObjKind::Body, n).map_err(|e| e.to_string());
         Ok(Self {
             spec: Self::spec_for(),
             clock: EpisodeClock::default(),
-            q: joints.map(|j| sim.joint_qpos(j)),
-            v: joints.map(|j| sim.joint_dof(j)),
+            q,
+            v,
             fingertip: body("fingertip")?,
             target: body("target")?,
             sim,

@@ -157,11 +157,9 @@ impl Sawyer {
         let mut sim = Sim::from_xml_str(SAWYER_MJCF, "assets/mjcf/sawyer/sawyer.xml")
             .map_err(|e| e.to_string())?;
         let id = |sim: &Sim, kind, n: &str| sim.id(kind, n).map_err(|e| e.to_string());
-        let block_joint = id(&sim, ObjKind::Joint, "block")?;
-        let finger_joints = [
-            id(&sim, ObjKind::Joint, "r_close")?,
-            id(&sim, ObjKind::Joint, "l_close")?,
-        ];
+        let joint = |sim: &Sim, n: &str| sim.joint_address(n).map_err(|e| e.to_string());
+        let (block_q, block_v) = joint(&sim, "block")?;
+        let finger_q = [joint(&sim, "r_close")?.0, joint(&sim, "l_close")?.0];
         let mocap = id(&sim, ObjKind::Body, "mocap")?;
         // Settle: hold the mocap at the start for SETTLE_S with the fingers
         // open, so every episode starts from the same resting arm pose.
@@ -177,14 +175,14 @@ impl Sawyer {
             clock: EpisodeClock::default(),
             mocap,
             grip: id(&sim, ObjKind::Site, "grip")?,
-            block_q: sim.joint_qpos(block_joint),
-            block_v: sim.joint_dof(block_joint),
+            block_q,
+            block_v,
             block_geom: id(&sim, ObjKind::Geom, "block")?,
             fingers: [
                 id(&sim, ObjKind::Geom, "rightfinger")?,
                 id(&sim, ObjKind::Geom, "leftfinger")?,
             ],
-            finger_q: finger_joints.map(|j| sim.joint_qpos(j)),
+            finger_q,
             home,
             target: HAND_START,
             goal: HAND_START,
@@ -322,7 +320,8 @@ impl Env for Sawyer {
             SawyerTask::Pick => {
                 let block = self.block();
                 let d = -norm([0, 1, 2].map(|k| hand[k] - block[k])) as f32;
-                let grasp = if self.touching() == [true, true] && a[3] > 0.0 {
+                // obs[7], obs[8]: the finger-contact flags observe() just read.
+                let grasp = if obs[7] > 0.5 && obs[8] > 0.5 && a[3] > 0.0 {
                     1.0
                 } else {
                     0.0

@@ -1,7 +1,7 @@
 //! The point-mass arenas on MuJoCo (`assets/mjcf/point/point.xml`, and
 //! `assets/mjcf/cylinder/cylinder.xml` with the cylinder added).
 
-use super::sim::{ObjKind, Sim};
+use super::sim::Sim;
 use crate::agent_physics::{AgentPhysics, Scene};
 use crate::point_mass::FORCE_GAIN;
 
@@ -35,14 +35,12 @@ impl PlanarSim {
         let sim = Sim::from_xml_str(xml, origin).map_err(|e| e.to_string())?;
         let mut bodies = vec![];
         for n in names {
-            let x = sim
-                .id(ObjKind::Joint, &format!("{n}_x"))
-                .map_err(|e| e.to_string())?;
-            let y = sim
-                .id(ObjKind::Joint, &format!("{n}_y"))
-                .map_err(|e| e.to_string())?;
-            let (qx, vx) = (sim.joint_qpos(x), sim.joint_dof(x));
-            if (sim.joint_qpos(y), sim.joint_dof(y)) != (qx + 1, vx + 1) {
+            let address = |axis: &str| {
+                sim.joint_address(&format!("{n}_{axis}"))
+                    .map_err(|e| e.to_string())
+            };
+            let (qx, vx) = address("x")?;
+            if address("y")? != (qx + 1, vx + 1) {
                 return Err(format!("{origin}: {n}_y must follow {n}_x"));
             }
             bodies.push((qx, vx));

@@ -244,6 +244,13 @@ impl Sim {
         unsafe { *self.m().jnt_dofadr.add(joint) as usize }
     }
 
+    /// Where joint `name`'s coordinates live: (its first qpos index, its
+    /// first qvel index), resolved once at load like every name.
+    pub fn joint_address(&self, name: &str) -> Result<(usize, usize), MjError> {
+        let j = self.id(ObjKind::Joint, name)?;
+        Ok((self.joint_qpos(j), self.joint_dof(j)))
+    }
+
     /// Number of generalised coordinates.
     pub fn nq(&self) -> usize {
         self.m().nq as usize
