@@ -43,6 +43,24 @@ fn every_env_is_deterministic_across_resets() {
 }
 
 #[test]
+fn goal_spaces_name_distinct_bounded_observation_entries() {
+    for (id, b) in all_envs() {
+        let spec = make(&id, b).spec().clone();
+        let mut seen = spec.goal_space.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), spec.goal_space.len(), "{id}: repeated entry");
+        for &k in &spec.goal_space {
+            assert!(k < spec.obs_dim, "{id}: goal entry {k} ≥ obs_dim");
+            assert!(
+                spec.obs_low[k] < spec.obs_high[k],
+                "{id}: goal entry {k} is constant"
+            );
+        }
+    }
+}
+
+#[test]
 fn observations_are_finite_and_within_declared_bounds() {
     for (id, b) in all_envs() {
         let mut env = make(&id, b);

@@ -10,12 +10,22 @@
 //!   for each τ_i in the comparison set: R_i = Σ_j KL(N_i ‖ N_j); write R_i at τ_i's terminal step
 //!   for n_exploration_steps: SAC update on transitions of B with the relabelled rewards
 //! ```
+//!
+//! The reward line is Eq. 6 by default; `LoopConfig::reward` selects the
+//! rest of the family (kNN diversity, the per-step prefix reward of
+//! Eqs. 7–8, `crate::reward`). Explorers with an objective of their own
+//! (goal- or latent-conditioned) see each new trajectory through
+//! [`Explorer::collected`] and draw their own batches in
+//! [`Explorer::explore_step`].
 
 use crate::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
 use crate::diversity::{RewardNormalisation, kl_diversity, normalise_rewards};
 use crate::env::Env;
 use crate::gaussian::{GaussianBatch, GaussianError};
+use crate::knn::{KnnError, knn_diversity};
 use crate::policy::{Policy, RandomPolicy};
+use crate::prefix::prefix_kl_diversity;
+use crate::reward::{DiversityReward, RewardConfigError, prefix_signal, spread_terminal};
 use crate::rollout::{RolloutError, rollout};
 use crate::seed::{Rng, Seeds};
 use crate::trajectory::Trajectory;
@@ -26,6 +36,27 @@ pub trait Explorer {
     fn policy(&mut self) -> &mut dyn Policy;
     /// One gradient step on a replay batch.
     fn update(&mut self, batch: &TransitionBatch);
+
+    /// Told of each trajectory as it enters B, with its id (a conditioned
+    /// explorer records the goal or latent it pursued). Default: nothing.
+    fn collected(&mut self, id: TrajectoryId, trajectory: &Trajectory) {
+        let _ = (id, trajectory);
+    }
+
+    /// One exploration update (Alg. 1's SAC step). The default samples
+    /// `batch` transitions of B with the relabelled diversity rewards and
+    /// calls [`Explorer::update`]; explorers with their own objective
+    /// override it to build their own batch from B.
+    fn explore_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        rng: &mut Rng,
+        batch: usize,
+    ) -> Result<(), BufferError> {
+        let b = buffer.sample_transitions(batch, rng)?;
+        self.update(&b);
+        Ok(())
+    }
 }
 
 /// An error from a behaviour implementation (the networks live in other crates).
@@ -46,6 +77,16 @@ pub trait Imitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError>;
+
+    /// Every prefix posterior of each trajectory (row j: steps 0..=j), for
+    /// the per-step reward of Eqs. 7–8. Default: unsupported (an error).
+    fn encode_prefixes(
+        &mut self,
+        trajectories: &[&Trajectory],
+    ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
+        let _ = trajectories;
+        Err("this imitator has no prefix encodings (loop.reward.kind = \"prefix_kl\")".into())
+    }
 }
 
 /// Which trajectories R_i is summed over (algorithm.md).
@@ -82,6 +123,24 @@ pub struct LoopConfig {
     pub normalisation: RewardNormalisation,
     /// Per-environment reward scale (paper App. B).
     pub reward_scale: f64,
+    /// Which diversity reward (Eq. 6 by default).
+    pub reward: DiversityReward,
+    /// A terminal reward is spread evenly over each trajectory's last this
+    /// many steps (1: the terminal step only, as the paper).
+    pub reward_steps: usize,
+}
+
+impl LoopConfig {
+    /// Checks the reward settings; `buffer_trajectories` is the most
+    /// trajectories B can hold (its capacity over the horizon).
+    pub fn validate(&self, buffer_trajectories: usize) -> Result<(), RewardConfigError> {
+        let comparison_size = match self.comparison {
+            ComparisonSet::Buffer => buffer_trajectories,
+            ComparisonSet::NewTrajectories => self.trajectories_per_iteration,
+        };
+        self.reward
+            .validate(comparison_size, self.normalisation, self.reward_steps)
+    }
 }
 
 impl Default for LoopConfig {
@@ -96,6 +155,8 @@ impl Default for LoopConfig {
             comparison: ComparisonSet::Buffer,
             normalisation: RewardNormalisation::None,
             reward_scale: 1.0,
+            reward: DiversityReward::KlSum,
+            reward_steps: 1,
         }
     }
 }
@@ -115,6 +176,12 @@ pub enum LoopError {
     /// The imitator failed.
     #[error("imitator: {0}")]
     Imitator(ComponentError),
+    /// The kNN reward could not be computed.
+    #[error("kNN reward: {0}")]
+    Knn(#[from] KnnError),
+    /// The reward settings are inconsistent.
+    #[error(transparent)]
+    RewardConfig(#[from] RewardConfigError),
     /// The imitator returned a number of encodings other than requested.
     #[error("encoder returned {found} posteriors for {expected} trajectories")]
     EncodingCount {
@@ -298,7 +365,11 @@ fn collect(
         streams.random_actions = policy.random.rng().clone();
         streams.env_steps += episode.trajectory.len() as u64;
         steps += episode.trajectory.len();
-        ids.push(buffer.push(episode.trajectory)?);
+        let id = buffer.push(episode.trajectory)?;
+        if let Some(t) = buffer.get(id) {
+            explorer.collected(id, t);
+        }
+        ids.push(id);
     }
     Ok((ids, steps))
 }
@@ -320,9 +391,11 @@ fn imitate(
     Ok(total / config.imitation_steps.max(1) as f64)
 }
 
-/// Eq. 6: R_i = Σ_j KL(N_i ‖ N_j) over the comparison set, recomputed with
-/// the current encoder for every trajectory of B (relabelling), written at
-/// each trajectory's terminal transition. Returns the rewards written.
+/// Eq. 6: R_i = Σ_j KL(N_i ‖ N_j) over the comparison set (or the kNN or
+/// prefix form, `config.reward`), recomputed with the current encoder for
+/// every trajectory of B (relabelling), normalised, scaled and written at
+/// each trajectory's terminal transition (or its last `reward_steps`, or
+/// every step for the prefix form). Returns each trajectory's total.
 fn relabel(
     imitator: &mut dyn Imitator,
     buffer: &mut TrajectoryBuffer,
@@ -331,31 +404,81 @@ fn relabel(
 ) -> Result<Vec<f64>, LoopError> {
     let ids: Vec<TrajectoryId> = buffer.iter().map(|(id, _)| id).collect();
     let all: Vec<&Trajectory> = buffer.iter().map(|(_, t)| t).collect();
-    let encodings = imitator.encode(&all).map_err(LoopError::Imitator)?;
-    if encodings.len() != all.len() {
-        return Err(LoopError::EncodingCount {
-            expected: all.len(),
-            found: encodings.len(),
-        });
-    }
-    let reference = match config.comparison {
-        ComparisonSet::Buffer => encodings.clone(),
-        ComparisonSet::NewTrajectories => {
-            let rows: Vec<_> = ids
+    let lens: Vec<usize> = all.iter().map(|t| t.len()).collect();
+    // The comparison set, as indices into B's order.
+    let comparison: Vec<usize> = match config.comparison {
+        ComparisonSet::Buffer => (0..ids.len()).collect(),
+        ComparisonSet::NewTrajectories => (0..ids.len())
+            .filter(|i| new_ids.contains(&ids[*i]))
+            .collect(),
+    };
+    let (totals, per_step) = match config.reward {
+        DiversityReward::PrefixKl { signal } => {
+            let prefixes = imitator
+                .encode_prefixes(&all)
+                .map_err(LoopError::Imitator)?;
+            if prefixes.len() != all.len() {
+                return Err(LoopError::EncodingCount {
+                    expected: all.len(),
+                    found: prefixes.len(),
+                });
+            }
+            let levels = prefix_kl_diversity(&prefixes, &comparison)?;
+            let finals: Vec<f64> = levels
                 .iter()
-                .enumerate()
-                .filter(|(_, id)| new_ids.contains(id))
-                .map(|(i, _)| encodings.get(i))
+                .map(|l| l.last().copied().unwrap_or(0.0))
                 .collect();
-            GaussianBatch::from_gaussians(&rows)?
+            let (a, b) = config.normalisation.affine(&finals).ok_or_else(|| {
+                config
+                    .reward
+                    .validate(usize::MAX, config.normalisation, config.reward_steps)
+                    .expect_err("rank is rejected for prefix rewards")
+            })?;
+            let (a, b) = (a * config.reward_scale, b * config.reward_scale);
+            let steps: Vec<Vec<f32>> = levels
+                .iter()
+                .map(|l| prefix_signal(l, signal, a, b))
+                .collect();
+            (finals.iter().map(|r| a * r + b).collect::<Vec<_>>(), steps)
+        }
+        DiversityReward::KlSum | DiversityReward::Knn { .. } => {
+            let encodings = imitator.encode(&all).map_err(LoopError::Imitator)?;
+            if encodings.len() != all.len() {
+                return Err(LoopError::EncodingCount {
+                    expected: all.len(),
+                    found: encodings.len(),
+                });
+            }
+            let rows: Vec<_> = comparison.iter().map(|&i| encodings.get(i)).collect();
+            let reference = GaussianBatch::from_gaussians(&rows)?;
+            let mut totals = match config.reward {
+                DiversityReward::Knn { k, distance } => {
+                    let self_index: Vec<Option<usize>> = (0..all.len())
+                        .map(|i| comparison.iter().position(|c| *c == i))
+                        .collect();
+                    // While the comparison set is small (first iterations), every other member.
+                    let k = k.min(reference.len().saturating_sub(1));
+                    if k == 0 {
+                        vec![0.0; all.len()]
+                    } else {
+                        knn_diversity(&encodings, &reference, &self_index, k, distance)?
+                    }
+                }
+                _ => kl_diversity(&encodings, &reference)?,
+            };
+            normalise_rewards(&mut totals, config.normalisation, config.reward_scale);
+            let steps: Vec<Vec<f32>> = totals
+                .iter()
+                .zip(&lens)
+                .map(|(r, len)| spread_terminal(*r, *len, config.reward_steps))
+                .collect();
+            (totals, steps)
         }
     };
-    let mut rewards = kl_diversity(&encodings, &reference)?;
-    normalise_rewards(&mut rewards, config.normalisation, config.reward_scale);
-    for (id, r) in ids.iter().zip(&rewards) {
-        buffer.set_terminal_reward(*id, *r as f32)?;
+    for (id, rewards) in ids.iter().zip(per_step) {
+        buffer.set_rewards(*id, rewards)?;
     }
-    Ok(rewards)
+    Ok(totals)
 }
 
 /// Alg. 1: SAC updates on B with the relabelled rewards, one per env step.
@@ -367,8 +490,7 @@ fn explore(
     env_steps: usize,
 ) -> Result<(), LoopError> {
     for _ in 0..env_steps * config.updates_per_step {
-        let batch = buffer.sample_transitions(config.sac_batch, &mut streams.replay)?;
-        explorer.update(&batch);
+        explorer.explore_step(buffer, &mut streams.replay, config.sac_batch)?;
     }
     Ok(())
 }
@@ -406,6 +528,7 @@ mod tests {
                     num_tasks: 1,
                     obs_low: vec![-10.0],
                     obs_high: vec![10.0],
+                    goal_space: vec![0],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,
@@ -502,6 +625,21 @@ mod tests {
                 .map(|t| f64::from(t.obs(t.len())[0]))
                 .collect();
             Ok(GaussianBatch::new(1, mean, vec![0.1; trajectories.len()])?)
+        }
+        fn encode_prefixes(
+            &mut self,
+            trajectories: &[&Trajectory],
+        ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
+            self.log.borrow_mut().push("encode");
+            // Prefix j's mean = the position after step j.
+            trajectories
+                .iter()
+                .map(|t| {
+                    let mean: Vec<f64> = (1..=t.len()).map(|k| f64::from(t.obs(k)[0])).collect();
+                    let var = vec![0.1; mean.len()];
+                    Ok(GaussianBatch::new(1, mean, var)?)
+                })
+                .collect()
         }
     }
 
@@ -611,6 +749,61 @@ mod tests {
         // On the first iteration every trajectory is new: same rewards.
         let (_, _, _, c) = run(&new_only);
         assert!((c.reward_mean - a.reward_mean).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_reward_family_writes_where_it_says() {
+        let base = LoopConfig {
+            trajectories_per_iteration: 6,
+            random_steps: 0,
+            ..LoopConfig::default()
+        };
+        // Spread over the last 2 steps: equal halves, the total unchanged.
+        let spread = LoopConfig {
+            reward_steps: 2,
+            ..base.clone()
+        };
+        let (_, _, b1, r1) = run(&base);
+        let (_, _, b2, r2) = run(&spread);
+        assert_eq!(r1.reward_mean, r2.reward_mean);
+        for ((_, t1), (_, t2)) in b1.iter().zip(b2.iter()) {
+            let (x, y) = (t1.rewards(), t2.rewards());
+            assert_eq!(y[3], y[4]);
+            assert!((y[3] + y[4] - x[4]).abs() < 1e-5 * x[4].abs().max(1.0));
+            assert!(y[..3].iter().all(|r| *r == 0.0));
+        }
+        // Prefix KL: rewards before the terminal step, increments summing
+        // to each trajectory's total.
+        let prefix = LoopConfig {
+            reward: DiversityReward::PrefixKl {
+                signal: crate::reward::PrefixSignal::Increment,
+            },
+            ..base.clone()
+        };
+        let (_, _, b3, r3) = run(&prefix);
+        let mut early = 0;
+        let mut totals = vec![];
+        for (_, t) in b3.iter() {
+            early += t.rewards()[..4].iter().filter(|r| **r != 0.0).count();
+            totals.push(t.rewards().iter().map(|r| f64::from(*r)).sum::<f64>());
+        }
+        assert!(early > 0, "prefix rewards only at the end");
+        let mean = totals.iter().sum::<f64>() / totals.len() as f64;
+        assert!((mean - r3.reward_mean).abs() < 1e-4 * mean.abs().max(1.0));
+        // kNN: finite, non-negative, at the terminal step (k clipped to 5
+        // while B holds 6 trajectories).
+        let knn = LoopConfig {
+            reward: DiversityReward::Knn {
+                k: 12,
+                distance: crate::knn::KnnDistance::Euclidean,
+            },
+            ..base
+        };
+        let (_, _, b4, r4) = run(&knn);
+        assert!(r4.reward_max > 0.0 && r4.reward_max.is_finite());
+        for (_, t) in b4.iter() {
+            assert!(t.rewards()[..4].iter().all(|r| *r == 0.0));
+        }
     }
 
     #[test]

@@ -244,14 +244,14 @@ impl TrajectoryBuffer {
         Ok(b)
     }
 
-    /// `n` transitions drawn uniformly over all stored transitions, terminal
-    /// ones included (the authors' code dropped them: reference-code.md 1).
-    pub fn sample_transitions(
+    /// `n` transition locations (trajectory, step k: the transition
+    /// s_k → s_{k+1}) drawn uniformly over all stored transitions, in B's
+    /// order: for explorers that build their own batch (goal relabelling).
+    pub fn sample_locations(
         &self,
         n: usize,
         rng: &mut Rng,
-    ) -> Result<TransitionBatch, BufferError> {
-        let (od, ad) = self.dims.ok_or(BufferError::Empty)?;
+    ) -> Result<Vec<(TrajectoryId, usize)>, BufferError> {
         if self.transitions == 0 {
             return Err(BufferError::Empty);
         }
@@ -259,13 +259,7 @@ impl TrajectoryBuffer {
             .map(|_| rng.random_range(0..self.transitions))
             .collect();
         flat.sort_unstable();
-        let mut b = TransitionBatch {
-            obs: Vec::with_capacity(n * od),
-            actions: Vec::with_capacity(n * ad),
-            rewards: Vec::with_capacity(n),
-            next_obs: Vec::with_capacity(n * od),
-            terminated: Vec::with_capacity(n),
-        };
+        let mut out = Vec::with_capacity(n);
         // One sweep over the trajectories, since the indices are sorted.
         let mut it = self.items.iter();
         let mut cur = it.next();
@@ -278,15 +272,36 @@ impl TrajectoryBuffer {
                 start += tr.len();
                 cur = it.next();
             }
-            let Some((_, tr)) = cur else { break };
-            let k = idx - start;
+            let Some((id, _)) = cur else { break };
+            out.push((*id, idx - start));
+        }
+        Ok(out)
+    }
+
+    /// `n` transitions drawn uniformly over all stored transitions, terminal
+    /// ones included (the authors' code dropped them: reference-code.md 1).
+    pub fn sample_transitions(
+        &self,
+        n: usize,
+        rng: &mut Rng,
+    ) -> Result<TransitionBatch, BufferError> {
+        let (od, ad) = self.dims.ok_or(BufferError::Empty)?;
+        let locations = self.sample_locations(n, rng)?;
+        let mut b = TransitionBatch {
+            obs: Vec::with_capacity(n * od),
+            actions: Vec::with_capacity(n * ad),
+            rewards: Vec::with_capacity(n),
+            next_obs: Vec::with_capacity(n * od),
+            terminated: Vec::with_capacity(n),
+        };
+        for (id, k) in locations {
+            let tr = self.get(id).ok_or(BufferError::UnknownId(id))?;
             b.obs.extend_from_slice(tr.obs(k));
             b.actions.extend_from_slice(tr.action(k));
             b.rewards.push(tr.rewards()[k]);
             b.next_obs.extend_from_slice(tr.obs(k + 1));
-            let last = k + 1 == tr.len();
             b.terminated
-                .push(if last && tr.terminated() { 1.0 } else { 0.0 });
+                .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
         }
         Ok(b)
     }

@@ -219,29 +219,73 @@ pub enum RewardNormalisation {
     DivideByMean,
     /// (R_i − mean) / std over this batch.
     Standardise,
+    /// The rank of R_i in this batch mapped to [0, 1] (ties share their
+    /// mean rank): invariant to any monotone change of the reward's scale,
+    /// e.g. the ~1/T shrinkage of the posterior variance.
+    Rank,
 }
 
-/// Applies `mode` then multiplies by `scale`, in place. Batches too small or
-/// too uniform to normalise (mean or std ≤ 1e-12) are only scaled, never
-/// divided by ~0.
-pub fn normalise_rewards(rewards: &mut [f64], mode: RewardNormalisation, scale: f64) {
-    let n = rewards.len();
-    if n > 0 {
+impl RewardNormalisation {
+    /// The affine map R ↦ a·R + b this mode applies to `rewards`, or `None`
+    /// for [`RewardNormalisation::Rank`], which is not affine. Batches too
+    /// small or too uniform to normalise (mean or std ≤ 1e-12) are left
+    /// unscaled (or centred), never divided by ~0.
+    pub fn affine(self, rewards: &[f64]) -> Option<(f64, f64)> {
+        let n = rewards.len();
+        if n == 0 {
+            return Some((1.0, 0.0));
+        }
         let mean = rewards.iter().sum::<f64>() / n as f64;
-        match mode {
-            RewardNormalisation::None => {}
-            RewardNormalisation::DivideByMean => {
-                if mean.abs() > 1e-12 {
-                    rewards.iter_mut().for_each(|r| *r /= mean);
-                }
-            }
+        match self {
+            RewardNormalisation::None => Some((1.0, 0.0)),
+            RewardNormalisation::DivideByMean if mean.abs() > 1e-12 => Some((1.0 / mean, 0.0)),
+            RewardNormalisation::DivideByMean => Some((1.0, 0.0)),
             RewardNormalisation::Standardise => {
                 let var = rewards.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n as f64;
                 let std = var.sqrt();
-                rewards
-                    .iter_mut()
-                    .for_each(|r| *r = if std > 1e-12 { (*r - mean) / std } else { 0.0 });
+                Some(if std > 1e-12 {
+                    (1.0 / std, -mean / std)
+                } else {
+                    (0.0, 0.0)
+                })
             }
+            RewardNormalisation::Rank => None,
+        }
+    }
+}
+
+/// Ranks of `values` scaled to [0, 1] (0 the smallest, 1 the largest; ties
+/// share their mean rank; a single value gets 0.5).
+pub fn ranks01(values: &[f64]) -> Vec<f64> {
+    let n = values.len();
+    if n == 1 {
+        return vec![0.5];
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|a, b| values[*a].total_cmp(&values[*b]));
+    let mut out = vec![0.0; n];
+    let mut i = 0;
+    while i < n {
+        let mut j = i;
+        while j + 1 < n && values[order[j + 1]] == values[order[i]] {
+            j += 1;
+        }
+        let mean_rank = (i + j) as f64 / 2.0;
+        for &o in &order[i..=j] {
+            out[o] = mean_rank / (n - 1) as f64;
+        }
+        i = j + 1;
+    }
+    out
+}
+
+/// Applies `mode` then multiplies by `scale`, in place.
+pub fn normalise_rewards(rewards: &mut [f64], mode: RewardNormalisation, scale: f64) {
+    match mode.affine(rewards) {
+        Some((a, b)) => rewards.iter_mut().for_each(|r| *r = a * *r + b),
+        None => {
+            let ranks = ranks01(rewards);
+            rewards.copy_from_slice(&ranks);
         }
     }
     rewards.iter_mut().for_each(|r| *r *= scale);
@@ -350,5 +394,19 @@ mod tests {
         let mut z = vec![0.0, 0.0];
         normalise_rewards(&mut z, RewardNormalisation::DivideByMean, 5.0);
         assert_eq!(z, vec![0.0, 0.0]);
+    }
+
+    #[test]
+    fn rank_normalisation_maps_to_unit_interval_with_shared_ties() {
+        let mut r = vec![10.0, -3.0, 10.0, 1e9, 0.5];
+        normalise_rewards(&mut r, RewardNormalisation::Rank, 2.0);
+        // Sorted: −3 (0), 0.5 (1), 10, 10 (2.5 each), 1e9 (4); / 4, × 2.
+        assert_eq!(r, vec![1.25, 0.0, 1.25, 2.0, 0.5]);
+        assert_eq!(ranks01(&[7.0]), vec![0.5]);
+        assert!(RewardNormalisation::Rank.affine(&r).is_none());
+        // Monotone transforms do not change ranks.
+        let a = ranks01(&[1.0, 4.0, 2.0]);
+        let b = ranks01(&[1.0f64.exp(), 4.0f64.exp(), 2.0f64.exp()]);
+        assert_eq!(a, b);
     }
 }

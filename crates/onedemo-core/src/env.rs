@@ -89,6 +89,13 @@ pub struct EnvSpec {
     pub obs_low: Vec<f32>,
     /// Per-dimension upper bound every observation respects.
     pub obs_high: Vec<f32>,
+    /// The observation entries that say "where the agent ends up" (a
+    /// position, an arm configuration, an object's place): the space the
+    /// goal-conditioned explorer draws its goals in and the coverage
+    /// diagnostics plot. Empty when the env declares none. It carries no
+    /// task information: it is a fixed selection of entries.
+    #[serde(default)]
+    pub goal_space: Vec<usize>,
 }
 
 impl EnvSpec {
@@ -102,6 +109,16 @@ impl EnvSpec {
                 task,
             }),
         }
+    }
+
+    /// The goal-space entries of `obs` (empty when none is declared).
+    pub fn goal_of(&self, obs: &[f32]) -> Vec<f32> {
+        self.goal_space.iter().map(|&i| obs[i]).collect()
+    }
+
+    /// The goal space's box, from the observation bounds: (low, high).
+    pub fn goal_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        (self.goal_of(&self.obs_low), self.goal_of(&self.obs_high))
     }
 
     /// The error for stepping an env that was never reset.

@@ -257,6 +257,7 @@ mod tests {
                     num_tasks: 2,
                     obs_low: vec![-5.0],
                     obs_high: vec![5.0],
+                    goal_space: vec![],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,

@@ -204,6 +204,12 @@ impl Trajectory {
         Ok(())
     }
 
+    /// Whether transition k (s_k → s_{k+1}) reached a true terminal state:
+    /// the last one of a terminated episode (SAC does not bootstrap there).
+    pub fn ends_terminally_at(&self, k: usize) -> bool {
+        k + 1 == self.len() && self.terminated
+    }
+
     /// A true terminal state ended the episode.
     pub fn terminated(&self) -> bool {
         self.terminated

@@ -86,12 +86,15 @@ impl Cylinder {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
         use Dim::{Diff, Pos, Vel};
-        point_spec(
+        let mut spec = point_spec(
             "cylinder",
             &[Pos, Pos, Vel, Vel, Pos, Pos, Vel, Vel, Pos, Pos, Diff, Diff],
             300,
             1,
-        )
+        );
+        // Where the pushed cylinder ends up (obs 4, 5), not the pusher.
+        spec.goal_space = vec![4, 5];
+        spec
     }
 
     /// A new env on rapier.

@@ -84,6 +84,9 @@ impl Hopper {
             num_tasks: 1,
             obs_low,
             obs_high,
+            // Where a hopper "ends up" is its x position, which the
+            // observation omits: no goal space.
+            goal_space: vec![],
         }
     }
 

@@ -61,6 +61,8 @@ impl Pendulum {
             num_tasks: 1,
             obs_low: vec![-1.0, -1.0, -MAX_SPEED as f32],
             obs_high: vec![1.0, 1.0, MAX_SPEED as f32],
+            // The pole's angle (cos, sin).
+            goal_space: vec![0, 1],
         }
     }
 

@@ -121,6 +121,9 @@ pub(crate) fn point_spec(id: &str, layout: &[Dim], horizon: usize, num_tasks: us
         num_tasks,
         obs_low,
         obs_high,
+        // The agent's position (every point task's obs 0, 1); tasks with
+        // an object override it.
+        goal_space: vec![0, 1],
     }
 }
 

@@ -77,6 +77,9 @@ impl Reacher {
             num_tasks: 1,
             obs_low,
             obs_high,
+            // The arm's configuration (cos θ, sin θ of both joints): the
+            // fingertip's place without the target.
+            goal_space: vec![0, 1, 2, 3],
         }
     }
 

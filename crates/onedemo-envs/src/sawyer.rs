@@ -148,6 +148,11 @@ impl Sawyer {
             num_tasks: 1,
             obs_low: low.into_iter().map(|x: f64| x as f32).collect(),
             obs_high: high.into_iter().map(|x: f64| x as f32).collect(),
+            // Where the hand ends up; for Pick also where the block does.
+            goal_space: match task {
+                SawyerTask::Reach => vec![0, 1, 2],
+                SawyerTask::Pick => vec![0, 1, 2, 9, 10, 11],
+            },
         }
     }
 

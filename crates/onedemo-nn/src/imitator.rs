@@ -36,6 +36,13 @@ impl Imitator for GaussianImitator {
     ) -> Result<GaussianBatch<f64>, ComponentError> {
         Self::posteriors(&self.learner.encoder.valid(), trajectories)
     }
+
+    fn encode_prefixes(
+        &mut self,
+        trajectories: &[&Trajectory],
+    ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
+        Self::prefix_posteriors(&self.learner.encoder.valid(), trajectories)
+    }
 }
 
 impl GaussianImitator {
@@ -51,6 +58,33 @@ impl GaussianImitator {
         let steps = buffer.sample_steps(ids, rng)?;
         let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
         Ok((f64::from(self.learner.step(&batch)), batch))
+    }
+
+    /// Every prefix posterior of each trajectory (row j: steps 0..=j; Eqs.
+    /// 7–8) under an inference `encoder`, one core batch per trajectory.
+    pub fn prefix_posteriors(
+        encoder: &GaussianEncoder,
+        trajectories: &[&Trajectory],
+    ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
+        if trajectories.is_empty() {
+            return Ok(vec![]);
+        }
+        let d = encoder.latent();
+        let padded = crate::convert::pad_trajectories(trajectories, None, &Device::flex());
+        let t_max = padded.steps.dims()[1];
+        let (mean, var) = encoder.prefix_encodings(padded.steps, padded.mask);
+        let (mean, var) = (values(mean), values(var));
+        trajectories
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                // Row i holds t_max prefixes; the first len are real.
+                let rows = i * t_max * d..(i * t_max + t.len()) * d;
+                let m = mean[rows.clone()].iter().map(|x| f64::from(*x)).collect();
+                let v = var[rows].iter().map(|x| f64::from(*x)).collect();
+                Ok(GaussianBatch::new(d, m, v)?)
+            })
+            .collect()
     }
 
     /// The posteriors N(μ_τ, σ²_τ) of `trajectories` under an inference

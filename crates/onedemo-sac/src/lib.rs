@@ -6,6 +6,7 @@
 //! baseline. Defaults are the paper's Table 1 ([`SacConfig`]).
 
 pub mod checkpoint;
+pub mod conditioned;
 pub mod config;
 pub mod explorer;
 pub mod networks;

@@ -113,6 +113,16 @@ impl Sac {
         &self.config
     }
 
+    /// Input size of actor and critics.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action size.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
     /// Number of updates so far.
     pub fn updates(&self) -> u64 {
         self.updates

@@ -7,6 +7,7 @@ use onedemo_core::algorithm::LoopConfig;
 use onedemo_core::env::Backend;
 use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
+use onedemo_sac::conditioned::GoalConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -31,6 +32,11 @@ pub struct TrainConfig {
     pub demos: Option<PathBuf>,
     /// Who collects the trajectories of B.
     pub explorer: ExplorerKind,
+    /// Append the time fraction t/T to the explorer's input (π and E never
+    /// see it): makes a whole-trajectory reward Markov (docs/algorithm.md).
+    pub time_fraction: bool,
+    /// The goal-conditioned explorer's settings (`explorer = "goal_sac"`).
+    pub goal: GoalConfig,
     /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
     #[serde(rename = "loop")]
     pub algorithm: LoopConfig,
@@ -59,6 +65,8 @@ impl Default for TrainConfig {
             checkpoint_every: 5,
             demos: None,
             explorer: ExplorerKind::Sac,
+            time_fraction: false,
+            goal: GoalConfig::default(),
             algorithm: LoopConfig::default(),
             sac: SacConfig::default(),
             encoder: EncoderConfig::default(),
@@ -77,6 +85,10 @@ pub enum ExplorerKind {
     /// SAC on the diversity reward (the paper).
     #[default]
     Sac,
+    /// SAC conditioned on a goal in the env's goal space, drawn from B's
+    /// rarely reached endings and rewarded for reaching it, with hindsight
+    /// relabelling (`onedemo_sac::conditioned`): learned coverage.
+    GoalSac,
     /// Diagnostic, point tasks only: PD to a uniformly random target per
     /// episode, no learning (`onedemo_envs::point_mass::RandomTargetExplorer`).
     /// Tests the encoder and π on a buffer that covers the arena evenly.
@@ -357,6 +369,21 @@ impl TrainConfig {
         }
         if self.eval.demos == 0 {
             return bad("eval.demos must be ≥ 1");
+        }
+        if self.explorer == ExplorerKind::GoalSac {
+            self.goal.validate().map_err(ConfigError::Invalid)?;
+        }
+        if let Ok(entry) = onedemo_envs::entry(&self.env) {
+            let spec = &entry.spec;
+            let trajectories = self.sac.buffer_capacity / spec.horizon.max(1);
+            l.validate(trajectories)
+                .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            if self.explorer == ExplorerKind::GoalSac && spec.goal_space.is_empty() {
+                return bad(&format!(
+                    "explorer = \"goal_sac\" needs a goal space, and env `{}` declares none",
+                    self.env
+                ));
+            }
         }
         Ok(())
     }

@@ -40,6 +40,13 @@ impl Imitator for RunImitator {
     ) -> Result<GaussianBatch<f64>, ComponentError> {
         encode_with(&self.main.learner.encoder, trajectories)
     }
+
+    fn encode_prefixes(
+        &mut self,
+        trajectories: &[&Trajectory],
+    ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
+        GaussianImitator::prefix_posteriors(&self.main.learner.encoder.valid(), trajectories)
+    }
 }
 
 /// The posteriors of `trajectories` under `encoder` (evaluated without autodiff).

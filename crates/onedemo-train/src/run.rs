@@ -11,14 +11,14 @@ use burn::prelude::*;
 use onedemo_core::algorithm::{
     Explorer, IterationReport, LoopError, LoopStreams, PhaseTimes, iteration,
 };
-use onedemo_core::buffer::TrajectoryBuffer;
-use onedemo_core::buffer::TransitionBatch;
+use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{Env, EnvSpec};
 use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
 use onedemo_core::policy::Policy;
 use onedemo_core::policy::RandomPolicy;
 use onedemo_core::seed::{Rng, Seeds};
+use onedemo_core::trajectory::Trajectory;
 use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
@@ -28,6 +28,7 @@ use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
 use onedemo_sac::Sac;
 use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
+use onedemo_sac::conditioned::{ConditionedInputs, ConditionedSac, ConditionedState};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -133,23 +134,59 @@ pub struct EvalRecord {
     pub phase_times: PhaseTimes,
 }
 
-/// ρ: SAC (the paper) or the scripted diagnostic explorer.
+/// ρ: SAC (the paper), SAC with extra inputs (time fraction, goal), or the
+/// scripted diagnostic explorer.
 enum RunExplorer {
     Sac(Box<Sac>),
+    Conditioned(Box<ConditionedSac>),
     RandomTargets(Box<RandomTargetExplorer>),
+}
+
+impl RunExplorer {
+    /// The SAC agent inside, if any.
+    fn sac(&self) -> Option<&Sac> {
+        match self {
+            RunExplorer::Sac(s) => Some(s),
+            RunExplorer::Conditioned(c) => Some(&c.sac),
+            RunExplorer::RandomTargets(_) => None,
+        }
+    }
 }
 
 impl Explorer for RunExplorer {
     fn policy(&mut self) -> &mut dyn Policy {
         match self {
             RunExplorer::Sac(s) => s.as_mut(),
+            RunExplorer::Conditioned(c) => c.as_mut(),
             RunExplorer::RandomTargets(p) => p.as_mut(),
         }
     }
 
     fn update(&mut self, batch: &TransitionBatch) {
-        if let RunExplorer::Sac(s) = self {
-            Explorer::update(s.as_mut(), batch);
+        match self {
+            RunExplorer::Sac(s) => Explorer::update(s.as_mut(), batch),
+            RunExplorer::Conditioned(c) => Explorer::update(c.as_mut(), batch),
+            RunExplorer::RandomTargets(_) => {}
+        }
+    }
+
+    fn collected(&mut self, id: TrajectoryId, trajectory: &Trajectory) {
+        if let RunExplorer::Conditioned(c) = self {
+            c.collected(id, trajectory);
+        }
+    }
+
+    fn explore_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        rng: &mut Rng,
+        batch: usize,
+    ) -> Result<(), BufferError> {
+        match self {
+            RunExplorer::Conditioned(c) => c.explore_step(buffer, rng, batch),
+            RunExplorer::Sac(s) => s.explore_step(buffer, rng, batch),
+            // The scripted explorer learns nothing: skip the batches.
+            RunExplorer::RandomTargets(_) => Ok(()),
         }
     }
 }
@@ -175,6 +212,8 @@ struct RunState {
     last_report: Option<(f64, f64)>,
     #[serde(default)]
     scripted_explorer: Option<Rng>,
+    #[serde(default)]
+    conditioned_explorer: Option<ConditionedState>,
 }
 
 /// A run in memory.
@@ -208,12 +247,27 @@ impl Run {
         let demos = load_demos(&config, &spec)?;
         let seeds = Seeds::new(config.seed);
         let sac = match config.explorer {
-            ExplorerKind::Sac => RunExplorer::Sac(Box::new(Sac::new(
-                spec.obs_dim,
-                spec.act_dim,
-                config.sac.clone(),
-                &seeds.child("sac"),
-            ))),
+            ExplorerKind::Sac | ExplorerKind::GoalSac => {
+                let goal = (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
+                let inputs = ConditionedInputs::new(&spec, config.time_fraction, goal)
+                    .map_err(crate::config::ConfigError::Invalid)?;
+                let sac = Sac::new(
+                    inputs.input_dim(),
+                    spec.act_dim,
+                    config.sac.clone(),
+                    &seeds.child("sac"),
+                );
+                if inputs.time_fraction || inputs.goal.is_some() {
+                    RunExplorer::Conditioned(Box::new(ConditionedSac::new(
+                        sac,
+                        inputs,
+                        seeds.rng("conditioned-explorer"),
+                    )))
+                } else {
+                    // The paper's explorer: SAC on s alone.
+                    RunExplorer::Sac(Box::new(sac))
+                }
+            }
             ExplorerKind::RandomTargets => {
                 if !config.env.starts_with("point-") {
                     return Err(crate::config::ConfigError::Invalid(format!(
@@ -428,10 +482,7 @@ impl Run {
             imitation_loss: losses.iter().sum::<f64>() / losses.len().max(1) as f64,
             reward_mean,
             reward_max,
-            alpha: match &self.sac {
-                RunExplorer::Sac(s) => s.alpha(),
-                RunExplorer::RandomTargets(_) => f64::NAN,
-            },
+            alpha: self.sac.sac().map_or(f64::NAN, Sac::alpha),
             diagnostics,
             phase_times: self.phase_times,
         });
@@ -442,7 +493,7 @@ impl Run {
     /// only once the new one is complete).
     pub fn save(&self, dir: &Path) -> Result<(), RunError> {
         write_dir_atomically(dir, |tmp| {
-            if let RunExplorer::Sac(sac) = &self.sac {
+            if let Some(sac) = self.sac.sac() {
                 sac.save(&tmp.join("sac"))?;
             }
             let l = &self.imitator.main.learner;
@@ -476,7 +527,11 @@ impl Run {
                     last_report: self.last_report,
                     scripted_explorer: match &self.sac {
                         RunExplorer::RandomTargets(p) => Some(p.rng.clone()),
-                        RunExplorer::Sac(_) => None,
+                        _ => None,
+                    },
+                    conditioned_explorer: match &self.sac {
+                        RunExplorer::Conditioned(c) => Some(c.state()),
+                        _ => None,
                     },
                 },
             )
@@ -498,7 +553,22 @@ impl Run {
             (ExplorerKind::RandomTargets, Some(rng)) => {
                 RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(rng)))
             }
-            _ => RunExplorer::Sac(Box::new(Sac::load(&dir.join("sac"))?)),
+            _ => {
+                let sac = Sac::load(&dir.join("sac"))?;
+                match state.conditioned_explorer {
+                    Some(saved) => {
+                        let goal =
+                            (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
+                        let inputs = ConditionedInputs::new(&spec, config.time_fraction, goal)
+                            .map_err(crate::config::ConfigError::Invalid)?;
+                        // The stream is overwritten by the saved one.
+                        let mut c = ConditionedSac::new(sac, inputs, Seeds::new(0).rng("unused"));
+                        c.restore(saved);
+                        RunExplorer::Conditioned(Box::new(c))
+                    }
+                    None => RunExplorer::Sac(Box::new(sac)),
+                }
+            }
         };
         let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
         let l = &mut imitator.main.learner;

@@ -1,0 +1,618 @@
+//! Explorers built on SAC whose input is more than the observation:
+//!
+//! * **time fraction** — t/T appended to the explorer's input only (π and E
+//!   never see it). The paper's reward is given once, at the end of the
+//!   whole trajectory, so it is not Markov in s alone; with t/T it is
+//!   Markov in (s, t/T).
+//! * **goal-conditioned coverage** (`explorer = "goal_sac"`) — the learned
+//!   counterpart of the scripted random-target control of docs/results.md.
+//!   Each episode pursues a goal g in the env's declared goal space
+//!   ([`EnvSpec::goal_space`]), drawn from the final states B's
+//!   trajectories reached, skewed toward rarely reached ones; SAC is rewarded
+//!   for being near g, with hindsight relabelling. No task or demonstration
+//!   enters: only which observation entries say where the agent is.
+//!
+//! ## The goal explorer's formulas (docs/algorithm.md § goal_sac)
+//! * Goal space: φ(s) = s[goal_space]; D = ‖high − low‖ the diagonal of its
+//!   declared box (so distances are dimensionless).
+//! * Goal proposal (Skew-Fit, Pong et al. 2020; MEGA, Pitis et al. 2020):
+//!   candidates are the final achieved goals φ(s_T) of B's trajectories;
+//!   each gets weight p_i ∝ (ρ̂(g_i) + ε)^α with the Gaussian kernel density
+//!   ρ̂(g_i) = mean_j exp(−‖g_i − g_j‖² / 2h²), h = `bandwidth`·D,
+//!   ε = 1e-6, α = `skew` (−1 by default: MEGA-like, toward the frontier;
+//!   0: uniform over B's endings). B empty (the first episode): g = φ(s_0).
+//! * Reward of transition s_k → s_{k+1} for goal g:
+//!   r = 1 − ‖φ(s_{k+1}) − g‖ / D, at every step. Its return is largest for
+//!   reaching g early and staying there — "go somewhere and stop", the
+//!   behaviour a demonstration of a reaching task shows. It is positive
+//!   inside the box, so a terminating env never rewards falling.
+//! * Hindsight (HER "future", Andrychowicz et al. 2017): with probability
+//!   `relabel_probability` a replayed transition's goal is replaced by
+//!   φ(s_k') for k' uniform in k+1..=T of the same trajectory.
+//! * Input: [s, g] (and t/T when `time_fraction`).
+
+use crate::Sac;
+use onedemo_core::algorithm::Explorer;
+use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
+use onedemo_core::env::EnvSpec;
+use onedemo_core::policy::Policy;
+use onedemo_core::seed::Rng;
+use onedemo_core::task::Task;
+use onedemo_core::trajectory::Trajectory;
+use rand::Rng as _;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The goal explorer's settings (`[goal]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoalConfig {
+    /// Probability that a replayed transition's goal is relabelled to a later
+    /// achieved state of its trajectory (HER "future"; 0.8 = their k = 4).
+    pub relabel_probability: f64,
+    /// Skew exponent α of the goal proposal p ∝ (density + ε)^α: −1 toward
+    /// the rarest endings, 0 uniform over B's endings.
+    pub skew: f64,
+    /// Kernel bandwidth of the density, as a fraction of the goal box's diagonal.
+    pub bandwidth: f64,
+}
+
+impl Default for GoalConfig {
+    fn default() -> Self {
+        Self {
+            relabel_probability: 0.8,
+            skew: -1.0,
+            bandwidth: 0.05,
+        }
+    }
+}
+
+impl GoalConfig {
+    /// One-line errors naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.relabel_probability) {
+            return Err(format!(
+                "goal.relabel_probability = {} must be in [0, 1]",
+                self.relabel_probability
+            ));
+        }
+        if !self.skew.is_finite() || self.skew > 0.0 {
+            return Err(format!(
+                "goal.skew = {} must be finite and ≤ 0 (0 = uniform over B's endings)",
+                self.skew
+            ));
+        }
+        if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
+            return Err(format!("goal.bandwidth = {} must be > 0", self.bandwidth));
+        }
+        Ok(())
+    }
+}
+
+/// What the explorer's input holds beyond s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConditionedInputs {
+    /// Observation size of the env.
+    pub obs_dim: usize,
+    /// Horizon T (for t/T).
+    pub horizon: usize,
+    /// Append t/T.
+    pub time_fraction: bool,
+    /// The goal space, when goal-conditioned.
+    pub goal: Option<GoalSpace>,
+}
+
+/// The env's goal space as the explorer uses it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GoalSpace {
+    /// Observation entries.
+    pub entries: Vec<usize>,
+    /// The box's diagonal D.
+    pub diameter: f64,
+    /// Proposal and relabelling settings.
+    pub config: GoalConfig,
+}
+
+impl ConditionedInputs {
+    /// The inputs for `spec`; `goal` asks for goal conditioning, which needs
+    /// a declared goal space (else a one-line error naming the key).
+    pub fn new(
+        spec: &EnvSpec,
+        time_fraction: bool,
+        goal: Option<GoalConfig>,
+    ) -> Result<Self, String> {
+        let goal = match goal {
+            None => None,
+            Some(config) => {
+                config.validate()?;
+                if spec.goal_space.is_empty() {
+                    return Err(format!(
+                        "explorer = \"goal_sac\" needs a goal space, and env `{}` declares none",
+                        spec.id
+                    ));
+                }
+                let (low, high) = spec.goal_bounds();
+                let diameter = low
+                    .iter()
+                    .zip(&high)
+                    .map(|(l, h)| f64::from(h - l).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                Some(GoalSpace {
+                    entries: spec.goal_space.clone(),
+                    diameter,
+                    config,
+                })
+            }
+        };
+        Ok(Self {
+            obs_dim: spec.obs_dim,
+            horizon: spec.horizon,
+            time_fraction,
+            goal,
+        })
+    }
+
+    /// SAC's input size.
+    pub fn input_dim(&self) -> usize {
+        self.obs_dim
+            + usize::from(self.time_fraction)
+            + self.goal.as_ref().map_or(0, |g| g.entries.len())
+    }
+
+    /// Writes [s, g, t/T] into `out`.
+    fn write(&self, obs: &[f32], goal: &[f32], t: usize, out: &mut Vec<f32>) {
+        out.extend_from_slice(obs);
+        if self.goal.is_some() {
+            out.extend_from_slice(goal);
+        }
+        if self.time_fraction {
+            out.push(t as f32 / self.horizon.max(1) as f32);
+        }
+    }
+}
+
+impl GoalSpace {
+    fn phi(&self, obs: &[f32]) -> Vec<f32> {
+        self.entries.iter().map(|&i| obs[i]).collect()
+    }
+
+    fn distance(&self, a: &[f32], b: &[f32]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| f64::from(x - y).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// r = 1 − ‖φ(s') − g‖ / D.
+    pub fn reward(&self, next_obs: &[f32], goal: &[f32]) -> f32 {
+        (1.0 - self.distance(&self.phi(next_obs), goal) / self.diameter) as f32
+    }
+
+    /// Skewed proposal weights over `candidates` (normalised to sum 1).
+    pub fn proposal_weights(&self, candidates: &[Vec<f32>]) -> Vec<f64> {
+        let h = self.config.bandwidth * self.diameter;
+        let n = candidates.len();
+        let mut w: Vec<f64> = candidates
+            .iter()
+            .map(|gi| {
+                let density = candidates
+                    .iter()
+                    .map(|gj| (-self.distance(gi, gj).powi(2) / (2.0 * h * h)).exp())
+                    .sum::<f64>()
+                    / n as f64;
+                (density + 1e-6).powf(self.config.skew)
+            })
+            .collect();
+        let total: f64 = w.iter().sum();
+        w.iter_mut().for_each(|x| *x /= total);
+        w
+    }
+}
+
+/// The explorer's per-trajectory records and random stream (checkpointed).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct ConditionedState {
+    /// The goal each trajectory of B pursued.
+    goals: BTreeMap<u64, Vec<f32>>,
+    /// The final achieved goal φ(s_T) of each trajectory of B.
+    endings: BTreeMap<u64, Vec<f32>>,
+    /// The goal of the episode being collected.
+    pending: Option<Vec<f32>>,
+    /// Steps of the current episode so far.
+    t: usize,
+    /// Goal proposals and hindsight relabelling.
+    rng: Option<Rng>,
+}
+
+/// SAC with [s, g, t/T] inputs: the time-fraction and goal explorers.
+pub struct ConditionedSac {
+    /// The agent (input size [`ConditionedInputs::input_dim`]).
+    pub sac: Sac,
+    inputs: ConditionedInputs,
+    state: ConditionedState,
+    rng: Rng,
+    scratch: Vec<f32>,
+}
+
+impl ConditionedSac {
+    /// A fresh explorer over `sac` (whose input size must match).
+    pub fn new(sac: Sac, inputs: ConditionedInputs, rng: Rng) -> Self {
+        Self {
+            sac,
+            inputs,
+            state: ConditionedState::default(),
+            rng,
+            scratch: vec![],
+        }
+    }
+
+    /// The inputs it was built with.
+    pub fn inputs(&self) -> &ConditionedInputs {
+        &self.inputs
+    }
+
+    /// The records and stream to checkpoint.
+    pub fn state(&self) -> ConditionedState {
+        ConditionedState {
+            rng: Some(self.rng.clone()),
+            ..self.state.clone()
+        }
+    }
+
+    /// Restores what [`ConditionedSac::state`] returned.
+    pub fn restore(&mut self, mut state: ConditionedState) {
+        if let Some(rng) = state.rng.take() {
+            self.rng = rng;
+        }
+        self.state = state;
+    }
+
+    /// The goal each trajectory in B pursued (goal explorer), by id.
+    pub fn goal_of(&self, id: TrajectoryId) -> Option<&[f32]> {
+        self.state.goals.get(&id.0).map(Vec::as_slice)
+    }
+
+    /// Draws the next episode's goal from B's endings (None: B is empty).
+    fn propose(&mut self) -> Option<Vec<f32>> {
+        let goal = self.inputs.goal.as_ref()?;
+        let candidates: Vec<Vec<f32>> = self.state.endings.values().cloned().collect();
+        if candidates.is_empty() {
+            return None;
+        }
+        let weights = goal.proposal_weights(&candidates);
+        let u: f64 = self.rng.random_range(0.0..1.0);
+        let mut acc = 0.0;
+        for (c, w) in candidates.iter().zip(&weights) {
+            acc += w;
+            if u < acc {
+                return Some(c.clone());
+            }
+        }
+        candidates.last().cloned()
+    }
+
+    /// A goal-relabelled batch at `locations` of B (HER "future").
+    fn goal_batch(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        locations: &[(TrajectoryId, usize)],
+    ) -> Result<TransitionBatch, BufferError> {
+        let goal = self.inputs.goal.clone().ok_or(BufferError::Empty)?;
+        let dim = self.inputs.input_dim();
+        let n = locations.len();
+        let mut b = TransitionBatch {
+            obs: Vec::with_capacity(n * dim),
+            actions: Vec::with_capacity(n * self.sac_act_dim()),
+            rewards: Vec::with_capacity(n),
+            next_obs: Vec::with_capacity(n * dim),
+            terminated: Vec::with_capacity(n),
+        };
+        for &(id, k) in locations {
+            let tr = buffer.get(id).ok_or(BufferError::UnknownId(id))?;
+            let relabel = self.rng.random_range(0.0..1.0) < goal.config.relabel_probability;
+            let g = match self.state.goals.get(&id.0) {
+                Some(g) if !relabel => g.clone(),
+                _ => {
+                    let future = self.rng.random_range(k + 1..=tr.len());
+                    goal.phi(tr.obs(future))
+                }
+            };
+            self.inputs.write(tr.obs(k), &g, k, &mut b.obs);
+            self.inputs.write(tr.obs(k + 1), &g, k + 1, &mut b.next_obs);
+            b.actions.extend_from_slice(tr.action(k));
+            b.rewards.push(goal.reward(tr.obs(k + 1), &g));
+            b.terminated
+                .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
+        }
+        Ok(b)
+    }
+
+    /// The diversity-reward batch at `locations`, with t/T appended.
+    fn timed_batch(
+        &self,
+        buffer: &TrajectoryBuffer,
+        locations: &[(TrajectoryId, usize)],
+    ) -> Result<TransitionBatch, BufferError> {
+        let mut b = TransitionBatch {
+            obs: vec![],
+            actions: vec![],
+            rewards: vec![],
+            next_obs: vec![],
+            terminated: vec![],
+        };
+        for &(id, k) in locations {
+            let tr = buffer.get(id).ok_or(BufferError::UnknownId(id))?;
+            self.inputs.write(tr.obs(k), &[], k, &mut b.obs);
+            self.inputs
+                .write(tr.obs(k + 1), &[], k + 1, &mut b.next_obs);
+            b.actions.extend_from_slice(tr.action(k));
+            b.rewards.push(tr.rewards()[k]);
+            b.terminated
+                .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
+        }
+        Ok(b)
+    }
+
+    fn sac_act_dim(&self) -> usize {
+        self.sac.act_dim()
+    }
+
+    /// Forgets the records of trajectories B has evicted.
+    fn prune(&mut self, buffer: &TrajectoryBuffer) {
+        if let Some((oldest, _)) = buffer.iter().next() {
+            self.state.goals.retain(|id, _| *id >= oldest.0);
+            self.state.endings.retain(|id, _| *id >= oldest.0);
+        }
+    }
+}
+
+impl Policy for ConditionedSac {
+    fn reset(&mut self, _task: Task) {
+        self.state.t = 0;
+        self.state.pending = self.propose();
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        if let (Some(goal), None) = (&self.inputs.goal, &self.state.pending) {
+            // No ending in B yet: pursue the start.
+            self.state.pending = Some(goal.phi(obs));
+        }
+        let mut input = std::mem::take(&mut self.scratch);
+        input.clear();
+        let g = self.state.pending.clone().unwrap_or_default();
+        self.inputs.write(obs, &g, self.state.t, &mut input);
+        action.copy_from_slice(&self.sac.act(&input, false));
+        self.scratch = input;
+        self.state.t += 1;
+    }
+}
+
+impl Explorer for ConditionedSac {
+    fn policy(&mut self) -> &mut dyn Policy {
+        self
+    }
+
+    fn update(&mut self, batch: &TransitionBatch) {
+        self.sac.update(batch);
+    }
+
+    fn collected(&mut self, id: TrajectoryId, trajectory: &Trajectory) {
+        self.state.t = 0;
+        if let Some(goal) = &self.inputs.goal {
+            let ending = goal.phi(trajectory.obs(trajectory.len()));
+            // An episode ρ never acted in (Table 1's random steps) pursued
+            // what it reached.
+            let pursued = self.state.pending.take().unwrap_or_else(|| ending.clone());
+            self.state.goals.insert(id.0, pursued);
+            self.state.endings.insert(id.0, ending);
+        }
+    }
+
+    fn explore_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        rng: &mut Rng,
+        batch: usize,
+    ) -> Result<(), BufferError> {
+        self.prune(buffer);
+        let locations = buffer.sample_locations(batch, rng)?;
+        let b = if self.inputs.goal.is_some() {
+            self.goal_batch(buffer, &locations)?
+        } else {
+            self.timed_batch(buffer, &locations)?
+        };
+        self.sac.update(&b);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::SacConfig;
+    use onedemo_core::env::{Backend, Metric};
+    use onedemo_core::seed::Seeds;
+    use onedemo_core::trajectory::TrajectoryParts;
+
+    fn spec(goal_space: Vec<usize>) -> EnvSpec {
+        EnvSpec {
+            id: "plane".into(),
+            version: 1,
+            backend: Backend::Analytic,
+            obs_dim: 3,
+            act_dim: 1,
+            horizon: 4,
+            dt: 0.1,
+            metric: Metric::FinalReward,
+            num_tasks: 1,
+            obs_low: vec![-1.0, -1.0, -5.0],
+            obs_high: vec![1.0, 1.0, 5.0],
+            goal_space,
+        }
+    }
+
+    /// A 4-step trajectory whose obs k is (0.1k + x0, −0.1k, 9k).
+    fn trajectory(x0: f32) -> Trajectory {
+        let observations = (0..=4)
+            .flat_map(|k| [x0 + 0.1 * k as f32, -0.1 * k as f32, 9.0 * k as f32])
+            .collect();
+        Trajectory::new(TrajectoryParts {
+            obs_dim: 3,
+            act_dim: 1,
+            observations,
+            actions: vec![0.5; 4],
+            rewards: vec![0.0; 4],
+            terminated: false,
+            truncated: true,
+            task: Task::Empty,
+        })
+        .expect("trajectory")
+    }
+
+    fn explorer(goal: Option<GoalConfig>, time: bool) -> ConditionedSac {
+        let inputs = ConditionedInputs::new(&spec(vec![0, 1]), time, goal).expect("inputs");
+        let config = SacConfig {
+            hidden: 8,
+            layers: 1,
+            batch_size: 8,
+            ..SacConfig::default()
+        };
+        let seeds = Seeds::new(3);
+        let sac = Sac::new(inputs.input_dim(), 1, config, &seeds);
+        ConditionedSac::new(sac, inputs, seeds.rng("goals"))
+    }
+
+    #[test]
+    fn the_proposal_favours_rare_endings_and_is_uniform_without_skew() {
+        let space = ConditionedInputs::new(&spec(vec![0, 1]), false, Some(GoalConfig::default()))
+            .expect("inputs")
+            .goal
+            .expect("goal space");
+        let mut candidates: Vec<Vec<f32>> = (0..9).map(|i| vec![0.001 * i as f32, 0.0]).collect();
+        candidates.push(vec![0.9, 0.9]);
+        let w = space.proposal_weights(&candidates);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(w[9] > 5.0 * w[0], "{w:?}");
+        let flat = GoalSpace {
+            config: GoalConfig {
+                skew: 0.0,
+                ..GoalConfig::default()
+            },
+            ..space.clone()
+        };
+        let u = flat.proposal_weights(&candidates);
+        assert!(u.iter().all(|x| (x - 0.1).abs() < 1e-12));
+        // The reward: 1 at the goal, 0 a whole diagonal away (D = √8).
+        assert_eq!(space.reward(&[0.5, 0.5, 3.0], &[0.5, 0.5]), 1.0);
+        assert!(space.reward(&[1.0, 1.0, 0.0], &[-1.0, -1.0]).abs() < 1e-6);
+    }
+
+    #[test]
+    fn hindsight_goals_are_later_states_of_the_same_trajectory() {
+        let mut buffer = TrajectoryBuffer::new(100);
+        let mut ex = explorer(
+            Some(GoalConfig {
+                relabel_probability: 1.0,
+                ..GoalConfig::default()
+            }),
+            true,
+        );
+        for x0 in [0.0, 0.5] {
+            Policy::reset(&mut ex, Task::Empty);
+            let id = buffer.push(trajectory(x0)).expect("push");
+            ex.collected(id, buffer.get(id).expect("stored"));
+        }
+        let mut rng = Seeds::new(1).rng("replay");
+        let locations = buffer.sample_locations(64, &mut rng).expect("locations");
+        let b = ex.goal_batch(&buffer, &locations).expect("batch");
+        // Input [s (3), g (2), t/T (1)].
+        assert_eq!(b.obs.len(), 64 * 6);
+        for (row, (id, k)) in locations.iter().enumerate() {
+            let tr = buffer.get(*id).expect("stored");
+            let x = &b.obs[row * 6..row * 6 + 6];
+            assert_eq!(&x[..3], tr.obs(*k));
+            let g = &x[3..5];
+            let future = (k + 1..=tr.len()).any(|f| tr.obs(f)[..2] == *g);
+            assert!(future, "goal {g:?} is not a later state of row {row}");
+            assert!((x[5] - *k as f32 / 4.0).abs() < 1e-6);
+            let dist =
+                ((tr.obs(k + 1)[0] - g[0]).powi(2) + (tr.obs(k + 1)[1] - g[1]).powi(2)).sqrt();
+            assert!((b.rewards[row] - (1.0 - dist / 8f32.sqrt())).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn without_relabelling_the_pursued_goal_is_replayed() {
+        let mut buffer = TrajectoryBuffer::new(100);
+        let mut ex = explorer(
+            Some(GoalConfig {
+                relabel_probability: 0.0,
+                ..GoalConfig::default()
+            }),
+            false,
+        );
+        // First episode: B empty, so ρ pursues its start state.
+        Policy::reset(&mut ex, Task::Empty);
+        let mut a = [0.0f32];
+        ex.act(&[0.2, 0.3, 0.0], &mut a);
+        let id = buffer.push(trajectory(0.0)).expect("push");
+        ex.collected(id, buffer.get(id).expect("stored"));
+        assert_eq!(ex.goal_of(id), Some(&[0.2f32, 0.3][..]));
+        // Second: proposed from B's one ending, (0.4, −0.4).
+        Policy::reset(&mut ex, Task::Empty);
+        let id2 = buffer.push(trajectory(0.5)).expect("push");
+        ex.collected(id2, buffer.get(id2).expect("stored"));
+        let g2 = ex.goal_of(id2).expect("goal").to_vec();
+        assert!(
+            (g2[0] - 0.4).abs() < 1e-6 && (g2[1] + 0.4).abs() < 1e-6,
+            "{g2:?}"
+        );
+        let mut rng = Seeds::new(2).rng("replay");
+        let locations = buffer.sample_locations(32, &mut rng).expect("locations");
+        let b = ex.goal_batch(&buffer, &locations).expect("batch");
+        for (row, (lid, _)) in locations.iter().enumerate() {
+            assert_eq!(
+                &b.obs[row * 5 + 3..row * 5 + 5],
+                ex.goal_of(*lid).expect("goal")
+            );
+        }
+    }
+
+    #[test]
+    fn the_state_round_trips_and_bad_settings_name_their_key() {
+        let mut ex = explorer(Some(GoalConfig::default()), false);
+        let mut buffer = TrajectoryBuffer::new(100);
+        for x0 in [0.0, 0.3, -0.4] {
+            Policy::reset(&mut ex, Task::Empty);
+            let id = buffer.push(trajectory(x0)).expect("push");
+            ex.collected(id, buffer.get(id).expect("stored"));
+        }
+        let saved = serde_json::to_string(&ex.state()).expect("json");
+        let mut other = explorer(Some(GoalConfig::default()), false);
+        other.restore(serde_json::from_str(&saved).expect("parse"));
+        for _ in 0..5 {
+            assert_eq!(ex.propose(), other.propose());
+        }
+        let e = ConditionedInputs::new(&spec(vec![]), false, Some(GoalConfig::default()))
+            .expect_err("no goal space");
+        assert!(e.contains("goal_sac") && e.contains("plane"), "{e}");
+        for bad in [
+            GoalConfig {
+                relabel_probability: 1.5,
+                ..GoalConfig::default()
+            },
+            GoalConfig {
+                skew: 1.0,
+                ..GoalConfig::default()
+            },
+            GoalConfig {
+                bandwidth: 0.0,
+                ..GoalConfig::default()
+            },
+        ] {
+            assert!(bad.validate().expect_err("bad").starts_with("goal."));
+        }
+    }
+}
