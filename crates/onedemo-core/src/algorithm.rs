@@ -43,6 +43,19 @@ pub trait Explorer {
         let _ = (id, trajectory);
     }
 
+    /// An explorer with its own terminal reward computed from the current
+    /// encodings (the latent explorer: how well E recovers its c) returns
+    /// it here, one per `ids` (B's order); the relabelling then writes it in
+    /// place of the diversity reward. Default: `None` (diversity).
+    fn own_rewards(
+        &mut self,
+        ids: &[TrajectoryId],
+        encodings: &GaussianBatch<f64>,
+    ) -> Option<Vec<f64>> {
+        let _ = (ids, encodings);
+        None
+    }
+
     /// One exploration update (Alg. 1's SAC step). The default samples
     /// `batch` transitions of B with the relabelled diversity rewards and
     /// calls [`Explorer::update`]; explorers with their own objective
@@ -308,7 +321,7 @@ pub fn iteration(
     let collect_s = clock.lap();
     let imitation_loss = imitate(imitator, buffer, streams, config)?;
     let imitate_s = clock.lap();
-    let rewards = relabel(imitator, buffer, &new_ids, config)?;
+    let rewards = relabel(imitator, explorer, buffer, &new_ids, config)?;
     let relabel_s = clock.lap();
     explore(explorer, buffer, streams, config, env_steps)?;
     let explore_s = clock.lap();
@@ -398,6 +411,7 @@ fn imitate(
 /// every step for the prefix form). Returns each trajectory's total.
 fn relabel(
     imitator: &mut dyn Imitator,
+    explorer: &mut dyn Explorer,
     buffer: &mut TrajectoryBuffer,
     new_ids: &[TrajectoryId],
     config: &LoopConfig,
@@ -451,7 +465,9 @@ fn relabel(
             }
             let rows: Vec<_> = comparison.iter().map(|&i| encodings.get(i)).collect();
             let reference = GaussianBatch::from_gaussians(&rows)?;
+            let own = explorer.own_rewards(&ids, &encodings);
             let mut totals = match config.reward {
+                _ if own.is_some() => own.unwrap_or_default(),
                 DiversityReward::Knn { k, distance } => {
                     let self_index: Vec<Option<usize>> = (0..all.len())
                         .map(|i| comparison.iter().position(|c| *c == i))

@@ -21,8 +21,11 @@
 //!   ρ̂(g_i) = mean_j exp(−‖g_i − g_j‖² / 2h²), h = `bandwidth`·D,
 //!   ε = 1e-6, α = `skew` (−1 by default: MEGA-like, toward the frontier;
 //!   0: uniform over B's endings). B empty (the first episode): g = φ(s_0).
-//! * Reward of transition s_k → s_{k+1} for goal g:
-//!   r = 1 − ‖φ(s_{k+1}) − g‖ / D, at every step. Its return is largest for
+//! * Reward of transition s_k → s_{k+1} with action a_k for goal g:
+//!   r = 1 − ‖φ(s_{k+1}) − g‖ / D − c·mean_i a_{k,i}², at every step, with
+//!   c = `action_cost` (0 by default). The control cost asks for the calm,
+//!   decaying actions of a controller that stops at its goal rather than
+//!   SAC's saturated bang-bang, whose (s, a) pairs look unlike a demo's. Its return is largest for
 //!   reaching g early and staying there — "go somewhere and stop", the
 //!   behaviour a demonstration of a reaching task shows. It is positive
 //!   inside the box, so a terminating env never rewards falling.
@@ -30,11 +33,26 @@
 //!   `relabel_probability` a replayed transition's goal is replaced by
 //!   φ(s_k') for k' uniform in k+1..=T of the same trajectory.
 //! * Input: [s, g] (and t/T when `time_fraction`).
+//!
+//! * **latent-conditioned** (`explorer = "latent_sac"`) — DIAYN (Eysenbach
+//!   et al. 2019) with the encoder E as the discriminator: ρ(s, c) with c
+//!   drawn once per episode, from N(0, I) or from the posterior means of
+//!   B's trajectories (`latent.source`), and rewarded at the trajectory's end
+//!   by how well E recovers c from what ρ did:
+//!   R = log N(c; μ_τ, σ²_τ + σ²_min)
+//!     = −½ Σ_k [ (c_k − μ_{τ,k})² / (σ²_{τ,k} + σ²_min) + ln 2π(σ²_{τ,k} + σ²_min) ],
+//!   recomputed with the current E for all of B at every relabelling (as
+//!   Eq. 6 is). σ²_min = `latent.var_floor`: the posterior variance shrinks
+//!   ~1/T, and without a floor R would be dominated by the ln σ² term and
+//!   explode for confident posteriors. E trains only through the imitation
+//!   loss, so "what E can tell apart" and "what ρ does" are pushed to agree.
+//!   Input: [s, c] (and t/T).
 
 use crate::Sac;
 use onedemo_core::algorithm::Explorer;
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
 use onedemo_core::env::EnvSpec;
+use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::Rng;
 use onedemo_core::task::Task;
@@ -55,6 +73,8 @@ pub struct GoalConfig {
     pub skew: f64,
     /// Kernel bandwidth of the density, as a fraction of the goal box's diagonal.
     pub bandwidth: f64,
+    /// c of the control cost −c·mean(a²) in the goal reward.
+    pub action_cost: f64,
 }
 
 impl Default for GoalConfig {
@@ -63,6 +83,7 @@ impl Default for GoalConfig {
             relabel_probability: 0.8,
             skew: -1.0,
             bandwidth: 0.05,
+            action_cost: 0.0,
         }
     }
 }
@@ -85,8 +106,76 @@ impl GoalConfig {
         if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
             return Err(format!("goal.bandwidth = {} must be > 0", self.bandwidth));
         }
+        if !(self.action_cost.is_finite() && self.action_cost >= 0.0) {
+            return Err(format!(
+                "goal.action_cost = {} must be ≥ 0",
+                self.action_cost
+            ));
+        }
         Ok(())
     }
+}
+
+/// Where the latent-conditioned explorer draws c from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatentSource {
+    /// c ~ N(0, I).
+    #[default]
+    Normal,
+    /// c = μ_τ of a uniformly drawn trajectory of B (N(0, I) while B is empty).
+    Buffer,
+}
+
+/// The latent explorer's settings (`[latent]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LatentConfig {
+    /// Where c comes from.
+    pub source: LatentSource,
+    /// σ²_min added to the posterior variance in the reward.
+    pub var_floor: f64,
+}
+
+impl Default for LatentConfig {
+    fn default() -> Self {
+        Self {
+            source: LatentSource::Normal,
+            var_floor: 0.1,
+        }
+    }
+}
+
+impl LatentConfig {
+    /// One-line errors naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.var_floor.is_finite() && self.var_floor > 0.0) {
+            return Err(format!("latent.var_floor = {} must be > 0", self.var_floor));
+        }
+        Ok(())
+    }
+
+    /// R = log N(c; μ, σ² + σ²_min).
+    pub fn reward(&self, c: &[f32], mean: &[f64], var: &[f64]) -> f64 {
+        let ln_2pi = (2.0 * std::f64::consts::PI).ln();
+        -0.5 * c
+            .iter()
+            .zip(mean.iter().zip(var))
+            .map(|(c, (m, v))| {
+                let s = v + self.var_floor;
+                (f64::from(*c) - m).powi(2) / s + s.ln() + ln_2pi
+            })
+            .sum::<f64>()
+    }
+}
+
+/// The latent space as the explorer uses it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LatentSpace {
+    /// d (the encoder's latent size).
+    pub dim: usize,
+    /// Settings.
+    pub config: LatentConfig,
 }
 
 /// What the explorer's input holds beyond s.
@@ -100,6 +189,9 @@ pub struct ConditionedInputs {
     pub time_fraction: bool,
     /// The goal space, when goal-conditioned.
     pub goal: Option<GoalSpace>,
+    /// The latent space, when latent-conditioned.
+    #[serde(default)]
+    pub latent: Option<LatentSpace>,
 }
 
 /// The env's goal space as the explorer uses it.
@@ -150,21 +242,36 @@ impl ConditionedInputs {
             horizon: spec.horizon,
             time_fraction,
             goal,
+            latent: None,
         })
+    }
+
+    /// Latent conditioning with c ∈ R^dim (`explorer = "latent_sac"`).
+    pub fn with_latent(mut self, dim: usize, config: LatentConfig) -> Result<Self, String> {
+        config.validate()?;
+        if self.goal.is_some() {
+            return Err("an explorer is conditioned on a goal or on a latent, not both".into());
+        }
+        self.latent = Some(LatentSpace { dim, config });
+        Ok(self)
+    }
+
+    /// Size of the per-episode condition (goal or latent; 0 for none).
+    fn condition_dim(&self) -> usize {
+        self.goal.as_ref().map_or(0, |g| g.entries.len())
+            + self.latent.as_ref().map_or(0, |l| l.dim)
     }
 
     /// SAC's input size.
     pub fn input_dim(&self) -> usize {
-        self.obs_dim
-            + usize::from(self.time_fraction)
-            + self.goal.as_ref().map_or(0, |g| g.entries.len())
+        self.obs_dim + usize::from(self.time_fraction) + self.condition_dim()
     }
 
-    /// Writes [s, g, t/T] into `out`.
-    fn write(&self, obs: &[f32], goal: &[f32], t: usize, out: &mut Vec<f32>) {
+    /// Writes [s, g or c, t/T] into `out`.
+    fn write(&self, obs: &[f32], condition: &[f32], t: usize, out: &mut Vec<f32>) {
         out.extend_from_slice(obs);
-        if self.goal.is_some() {
-            out.extend_from_slice(goal);
+        if self.condition_dim() > 0 {
+            out.extend_from_slice(condition);
         }
         if self.time_fraction {
             out.push(t as f32 / self.horizon.max(1) as f32);
@@ -185,9 +292,12 @@ impl GoalSpace {
             .sqrt()
     }
 
-    /// r = 1 − ‖φ(s') − g‖ / D.
-    pub fn reward(&self, next_obs: &[f32], goal: &[f32]) -> f32 {
-        (1.0 - self.distance(&self.phi(next_obs), goal) / self.diameter) as f32
+    /// r = 1 − ‖φ(s') − g‖ / D − c·mean(a²).
+    pub fn reward(&self, next_obs: &[f32], goal: &[f32], action: &[f32]) -> f32 {
+        let effort =
+            action.iter().map(|a| f64::from(a * a)).sum::<f64>() / action.len().max(1) as f64;
+        (1.0 - self.distance(&self.phi(next_obs), goal) / self.diameter
+            - self.config.action_cost * effort) as f32
     }
 
     /// Skewed proposal weights over `candidates` (normalised to sum 1).
@@ -218,6 +328,12 @@ pub struct ConditionedState {
     goals: BTreeMap<u64, Vec<f32>>,
     /// The final achieved goal φ(s_T) of each trajectory of B.
     endings: BTreeMap<u64, Vec<f32>>,
+    /// The latent c each trajectory of B was collected with.
+    #[serde(default)]
+    latents: BTreeMap<u64, Vec<f32>>,
+    /// B's posterior means at the last relabelling (`latent.source = "buffer"`).
+    #[serde(default)]
+    means: Vec<Vec<f32>>,
     /// The goal of the episode being collected.
     pending: Option<Vec<f32>>,
     /// Steps of the current episode so far.
@@ -274,8 +390,23 @@ impl ConditionedSac {
         self.state.goals.get(&id.0).map(Vec::as_slice)
     }
 
-    /// Draws the next episode's goal from B's endings (None: B is empty).
+    /// Draws the next episode's latent c.
+    fn draw_latent(&mut self, latent: &LatentSpace) -> Vec<f32> {
+        if latent.config.source == LatentSource::Buffer && !self.state.means.is_empty() {
+            let j = self.rng.random_range(0..self.state.means.len());
+            return self.state.means[j].clone();
+        }
+        (0..latent.dim)
+            .map(|_| onedemo_core::seed::standard_normal(&mut self.rng) as f32)
+            .collect()
+    }
+
+    /// Draws the next episode's goal from B's endings (None: B is empty),
+    /// or its latent.
     fn propose(&mut self) -> Option<Vec<f32>> {
+        if let Some(latent) = self.inputs.latent.clone() {
+            return Some(self.draw_latent(&latent));
+        }
         let goal = self.inputs.goal.as_ref()?;
         let candidates: Vec<Vec<f32>> = self.state.endings.values().cloned().collect();
         if candidates.is_empty() {
@@ -322,14 +453,15 @@ impl ConditionedSac {
             self.inputs.write(tr.obs(k), &g, k, &mut b.obs);
             self.inputs.write(tr.obs(k + 1), &g, k + 1, &mut b.next_obs);
             b.actions.extend_from_slice(tr.action(k));
-            b.rewards.push(goal.reward(tr.obs(k + 1), &g));
+            b.rewards.push(goal.reward(tr.obs(k + 1), &g, tr.action(k)));
             b.terminated
                 .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
         }
         Ok(b)
     }
 
-    /// The diversity-reward batch at `locations`, with t/T appended.
+    /// The batch at `locations` with B's relabelled rewards (diversity, or
+    /// the latent reward), with c and t/T appended.
     fn timed_batch(
         &self,
         buffer: &TrajectoryBuffer,
@@ -344,9 +476,9 @@ impl ConditionedSac {
         };
         for &(id, k) in locations {
             let tr = buffer.get(id).ok_or(BufferError::UnknownId(id))?;
-            self.inputs.write(tr.obs(k), &[], k, &mut b.obs);
-            self.inputs
-                .write(tr.obs(k + 1), &[], k + 1, &mut b.next_obs);
+            let c = self.state.latents.get(&id.0).map_or(&[][..], Vec::as_slice);
+            self.inputs.write(tr.obs(k), c, k, &mut b.obs);
+            self.inputs.write(tr.obs(k + 1), c, k + 1, &mut b.next_obs);
             b.actions.extend_from_slice(tr.action(k));
             b.rewards.push(tr.rewards()[k]);
             b.terminated
@@ -364,6 +496,7 @@ impl ConditionedSac {
         if let Some((oldest, _)) = buffer.iter().next() {
             self.state.goals.retain(|id, _| *id >= oldest.0);
             self.state.endings.retain(|id, _| *id >= oldest.0);
+            self.state.latents.retain(|id, _| *id >= oldest.0);
         }
     }
 }
@@ -408,6 +541,35 @@ impl Explorer for ConditionedSac {
             self.state.goals.insert(id.0, pursued);
             self.state.endings.insert(id.0, ending);
         }
+        if let Some(latent) = self.inputs.latent.clone() {
+            // The warm-up episode never asked ρ: give it a latent anyway.
+            let c = match self.state.pending.take() {
+                Some(c) => c,
+                None => self.draw_latent(&latent),
+            };
+            self.state.latents.insert(id.0, c);
+        }
+    }
+
+    fn own_rewards(
+        &mut self,
+        ids: &[TrajectoryId],
+        encodings: &GaussianBatch<f64>,
+    ) -> Option<Vec<f64>> {
+        let latent = self.inputs.latent.as_ref()?;
+        self.state.means = (0..encodings.len())
+            .map(|i| encodings.mean(i).iter().map(|m| *m as f32).collect())
+            .collect();
+        Some(
+            ids.iter()
+                .enumerate()
+                .map(|(i, id)| match self.state.latents.get(&id.0) {
+                    Some(c) => latent.config.reward(c, encodings.mean(i), encodings.var(i)),
+                    // Not collected by this explorer: no reward.
+                    None => 0.0,
+                })
+                .collect(),
+        )
     }
 
     fn explore_step(
@@ -505,8 +667,16 @@ mod tests {
         let u = flat.proposal_weights(&candidates);
         assert!(u.iter().all(|x| (x - 0.1).abs() < 1e-12));
         // The reward: 1 at the goal, 0 a whole diagonal away (D = √8).
-        assert_eq!(space.reward(&[0.5, 0.5, 3.0], &[0.5, 0.5]), 1.0);
-        assert!(space.reward(&[1.0, 1.0, 0.0], &[-1.0, -1.0]).abs() < 1e-6);
+        assert_eq!(space.reward(&[0.5, 0.5, 3.0], &[0.5, 0.5], &[0.0]), 1.0);
+        assert!(space.reward(&[1.0, 1.0, 0.0], &[-1.0, -1.0], &[0.0]).abs() < 1e-6);
+        let costly = GoalSpace {
+            config: GoalConfig {
+                action_cost: 0.5,
+                ..GoalConfig::default()
+            },
+            ..space.clone()
+        };
+        assert!((costly.reward(&[0.5, 0.5, 3.0], &[0.5, 0.5], &[1.0, 0.0]) - 0.75).abs() < 1e-6);
     }
 
     #[test]
@@ -539,6 +709,7 @@ mod tests {
             assert!((x[5] - *k as f32 / 4.0).abs() < 1e-6);
             let dist =
                 ((tr.obs(k + 1)[0] - g[0]).powi(2) + (tr.obs(k + 1)[1] - g[1]).powi(2)).sqrt();
+            // action_cost = 0 by default.
             assert!((b.rewards[row] - (1.0 - dist / 8f32.sqrt())).abs() < 1e-5);
         }
     }

@@ -7,7 +7,7 @@ use onedemo_core::algorithm::LoopConfig;
 use onedemo_core::env::Backend;
 use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
-use onedemo_sac::conditioned::GoalConfig;
+use onedemo_sac::conditioned::{GoalConfig, LatentConfig};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -37,6 +37,8 @@ pub struct TrainConfig {
     pub time_fraction: bool,
     /// The goal-conditioned explorer's settings (`explorer = "goal_sac"`).
     pub goal: GoalConfig,
+    /// The latent-conditioned explorer's settings (`explorer = "latent_sac"`).
+    pub latent: LatentConfig,
     /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
     #[serde(rename = "loop")]
     pub algorithm: LoopConfig,
@@ -67,6 +69,7 @@ impl Default for TrainConfig {
             explorer: ExplorerKind::Sac,
             time_fraction: false,
             goal: GoalConfig::default(),
+            latent: LatentConfig::default(),
             algorithm: LoopConfig::default(),
             sac: SacConfig::default(),
             encoder: EncoderConfig::default(),
@@ -89,6 +92,10 @@ pub enum ExplorerKind {
     /// rarely reached endings and rewarded for reaching it, with hindsight
     /// relabelling (`onedemo_sac::conditioned`): learned coverage.
     GoalSac,
+    /// SAC conditioned on a latent c drawn per episode and rewarded by how
+    /// well the encoder recovers c from the trajectory (DIAYN with E as the
+    /// discriminator; `onedemo_sac::conditioned`).
+    LatentSac,
     /// Diagnostic, point tasks only: PD to a uniformly random target per
     /// episode, no learning (`onedemo_envs::point_mass::RandomTargetExplorer`).
     /// Tests the encoder and π on a buffer that covers the arena evenly.
@@ -372,6 +379,25 @@ impl TrainConfig {
         }
         if self.explorer == ExplorerKind::GoalSac {
             self.goal.validate().map_err(ConfigError::Invalid)?;
+        }
+        if self.explorer == ExplorerKind::LatentSac {
+            self.latent.validate().map_err(ConfigError::Invalid)?;
+            if matches!(
+                l.reward,
+                onedemo_core::reward::DiversityReward::PrefixKl { .. }
+            ) {
+                return bad(
+                    "explorer = \"latent_sac\" has a terminal reward of its own; \
+                            loop.reward.kind = \"prefix_kl\" cannot be used with it",
+                );
+            }
+            if l.normalisation == onedemo_core::diversity::RewardNormalisation::DivideByMean {
+                return bad(
+                    "loop.normalisation = \"divide_by_mean\" would flip the sign of \
+                            latent_sac's rewards (log-densities, usually negative): use none, \
+                            standardise or rank",
+                );
+            }
         }
         if let Ok(entry) = onedemo_envs::entry(&self.env) {
             let spec = &entry.spec;

@@ -1,6 +1,7 @@
 //! What to look at when One-Demo does not beat its baselines (issue 5):
 //! is the buffer diverse, has the encoder collapsed, does π use z at all?
 
+use crate::coverage::median;
 use crate::imitator::{RunImitator, encode_with};
 use burn::prelude::*;
 use onedemo_core::algorithm::ComponentError;
@@ -43,6 +44,17 @@ pub struct Diagnostics {
     /// scale `demo_nearest_kl` compares to.
     #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
     pub buffer_nearest_kl: f64,
+    /// Envs with a goal space (`crate::coverage`): median over demos of the
+    /// distance from the demo's ending to the nearest ending in B (÷ the
+    /// goal box's diagonal). NaN without a goal space.
+    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    pub demo_nearest_end: f64,
+    /// The same for B's own endings (nearest other one): the scale.
+    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    pub buffer_nearest_end: f64,
+    /// Fraction of demos with an ending in B within 5 % of the diagonal.
+    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    pub demos_covered: f64,
 }
 
 /// Absent from records written before these diagnostics existed.
@@ -142,19 +154,9 @@ pub fn diagnose(
         loss_own_z: loss(&z_own),
         loss_shuffled_z: loss(&z_shuffled),
         loss_no_encoder,
+        // Filled by the run, which knows the env's goal space.
+        demo_nearest_end: f64::NAN,
+        buffer_nearest_end: f64::NAN,
+        demos_covered: f64::NAN,
     })
-}
-
-/// The median (NaN for none; infinite values sort last).
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    let k = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[k]
-    } else {
-        0.5 * (v[k - 1] + v[k])
-    }
 }

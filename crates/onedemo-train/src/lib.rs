@@ -29,6 +29,7 @@
 
 pub mod agents;
 pub mod config;
+pub mod coverage;
 pub mod diagnostics;
 pub mod experiment;
 pub mod imitator;

@@ -5,6 +5,7 @@
 
 use crate::agents::{BcAgent, ExpertAgent, NoEncoderAgent, OneDemoAgent, RandomAgent};
 use crate::config::{ConditioningMode, ExplorerKind, TrainConfig};
+use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
 use crate::imitator::RunImitator;
 use burn::prelude::*;
@@ -15,6 +16,7 @@ use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, Transiti
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{Env, EnvSpec};
 use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
+use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::policy::Policy;
 use onedemo_core::policy::RandomPolicy;
 use onedemo_core::seed::{Rng, Seeds};
@@ -176,6 +178,17 @@ impl Explorer for RunExplorer {
         }
     }
 
+    fn own_rewards(
+        &mut self,
+        ids: &[TrajectoryId],
+        encodings: &GaussianBatch<f64>,
+    ) -> Option<Vec<f64>> {
+        match self {
+            RunExplorer::Conditioned(c) => c.own_rewards(ids, encodings),
+            _ => None,
+        }
+    }
+
     fn explore_step(
         &mut self,
         buffer: &TrajectoryBuffer,
@@ -247,17 +260,15 @@ impl Run {
         let demos = load_demos(&config, &spec)?;
         let seeds = Seeds::new(config.seed);
         let sac = match config.explorer {
-            ExplorerKind::Sac | ExplorerKind::GoalSac => {
-                let goal = (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
-                let inputs = ConditionedInputs::new(&spec, config.time_fraction, goal)
-                    .map_err(crate::config::ConfigError::Invalid)?;
+            ExplorerKind::Sac | ExplorerKind::GoalSac | ExplorerKind::LatentSac => {
+                let inputs = explorer_inputs(&config, &spec)?;
                 let sac = Sac::new(
                     inputs.input_dim(),
                     spec.act_dim,
                     config.sac.clone(),
                     &seeds.child("sac"),
                 );
-                if inputs.time_fraction || inputs.goal.is_some() {
+                if inputs.input_dim() > spec.obs_dim {
                     RunExplorer::Conditioned(Box::new(ConditionedSac::new(
                         sac,
                         inputs,
@@ -455,13 +466,26 @@ impl Run {
     /// The diagnostics of the current buffer, encoder and policies.
     pub fn diagnostics_now(&mut self) -> Result<Diagnostics, RunError> {
         let demos: Vec<_> = self.demos.iter().map(|d| &d.trajectory).collect();
-        diagnose(
+        let mut d = diagnose(
             &self.imitator,
             &self.buffer,
             &demos,
             &mut self.diagnostics_rng,
         )
-        .map_err(|e| RunError::Diagnostics(e.to_string()))
+        .map_err(|e| RunError::Diagnostics(e.to_string()))?;
+        if let Some(c) = self.endings().map(|e| e.coverage()) {
+            d.demo_nearest_end = c.demo_nearest_end;
+            d.buffer_nearest_end = c.buffer_nearest_end;
+            d.demos_covered = c.demos_covered;
+        }
+        Ok(d)
+    }
+
+    /// Where B's trajectories and the demos end in the env's goal space
+    /// (`None` when it declares none).
+    pub fn endings(&self) -> Option<Endings> {
+        let demos: Vec<_> = self.demos.iter().map(|d| &d.trajectory).collect();
+        Endings::collect(&self.spec, &self.buffer, &demos)
     }
 
     /// Runs the protocol and records a point of the learning curve.
@@ -557,10 +581,7 @@ impl Run {
                 let sac = Sac::load(&dir.join("sac"))?;
                 match state.conditioned_explorer {
                     Some(saved) => {
-                        let goal =
-                            (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
-                        let inputs = ConditionedInputs::new(&spec, config.time_fraction, goal)
-                            .map_err(crate::config::ConfigError::Invalid)?;
+                        let inputs = explorer_inputs(&config, &spec)?;
                         // The stream is overwritten by the saved one.
                         let mut c = ConditionedSac::new(sac, inputs, Seeds::new(0).rng("unused"));
                         c.restore(saved);
@@ -624,6 +645,19 @@ fn existing_checkpoint(dir: &Path) -> std::path::PathBuf {
         .unwrap_or(Path::new("."))
         .join(format!(".{name}.old"));
     if old.exists() { old } else { dir.to_path_buf() }
+}
+
+/// What the SAC explorer's input holds beyond s (time fraction, goal, latent).
+fn explorer_inputs(config: &TrainConfig, spec: &EnvSpec) -> Result<ConditionedInputs, RunError> {
+    let goal = (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
+    let mut inputs = ConditionedInputs::new(spec, config.time_fraction, goal)
+        .map_err(crate::config::ConfigError::Invalid)?;
+    if config.explorer == ExplorerKind::LatentSac {
+        inputs = inputs
+            .with_latent(config.encoder.latent, config.latent.clone())
+            .map_err(crate::config::ConfigError::Invalid)?;
+    }
+    Ok(inputs)
 }
 
 /// The loop's copies of SAC's schedule must agree with SAC's own.

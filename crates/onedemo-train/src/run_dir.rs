@@ -70,6 +70,11 @@ impl RunDir {
     pub fn metrics_jsonl(&self) -> PathBuf {
         self.root.join("metrics.jsonl")
     }
+    /// `endings.svg`: where B's trajectories and the demos end (goal space).
+    pub fn endings(&self) -> PathBuf {
+        self.root.join("endings.svg")
+    }
+
     /// `metrics.csv`.
     pub fn metrics_csv(&self) -> PathBuf {
         self.root.join("metrics.csv")
@@ -186,6 +191,14 @@ pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
     write(&dir.curve("svg"), chart.to_svg().as_bytes())?;
     write(&dir.curve("png"), &chart.to_png())?;
     write(&dir.summary(), summary_table(run).as_bytes())?;
+    if let Some(e) = run.endings() {
+        let title = format!(
+            "{}: where B's trajectories end (iteration {})",
+            run.config().env,
+            run.iterations_done()
+        );
+        write(&dir.endings(), e.to_svg(&title).as_bytes())?;
+    }
     Ok(())
 }
 
@@ -194,14 +207,15 @@ pub fn metrics_csv(records: &[EvalRecord]) -> String {
     let mut s = String::from(
         "iteration,env_steps,wall_s,one_demo,one_demo_normalised,no_encoder,no_encoder_normalised,\
 imitation_loss,reward_mean,reward_max,alpha,posterior_var,mean_spread,kl_mean,kl_min,kl_max,\
-loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,t_collect,t_imitate,t_relabel,t_explore\n",
+loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,\
+demo_nearest_end,buffer_nearest_end,demos_covered,t_collect,t_imitate,t_relabel,t_explore\n",
     );
     for r in records {
         let d = &r.diagnostics;
         let t = &r.phase_times;
         let _ = writeln!(
             s,
-            "{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
+            "{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
             r.iteration,
             r.env_steps,
             r.wall_s,
@@ -223,6 +237,9 @@ loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,t_c
             d.loss_no_encoder,
             d.demo_nearest_kl,
             d.buffer_nearest_kl,
+            d.demo_nearest_end,
+            d.buffer_nearest_end,
+            d.demos_covered,
             t.collect,
             t.imitate,
             t.relabel,

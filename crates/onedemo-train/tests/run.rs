@@ -202,3 +202,104 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
     let loaded = Run::load(&tmp.path().join("checkpoint")).expect("checkpoint loads");
     assert!(loaded.records().last().expect("record").alpha.is_nan());
 }
+
+/// Every explorer and reward of issue 11 on the tiny run: same seed → same
+/// records, and a run stopped at 2 iterations and resumed to 4 equals the
+/// uninterrupted one (goal and latent records, HER stream, prefix rewards).
+#[test]
+fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
+    let variants: [&[&str]; 6] = [
+        &["explorer=\"goal_sac\""],
+        &[
+            "explorer=\"latent_sac\"",
+            "loop.normalisation=\"standardise\"",
+            "latent.source=\"buffer\"",
+        ],
+        &["time_fraction=true", "loop.reward_steps=3"],
+        &["loop.reward={kind=\"knn\",k=3,distance=\"symmetric_kl\"}"],
+        &["loop.reward={kind=\"prefix_kl\"}"],
+        &[
+            "loop.normalisation=\"rank\"",
+            "loop.comparison=\"new_trajectories\"",
+        ],
+    ];
+    for v in variants {
+        let overrides: Vec<String> = v.iter().map(|s| s.to_string()).collect();
+        let config = tiny(5).with_overrides(&overrides).expect("variant config");
+        let tmp = tempfile::tempdir().expect("tmp");
+        let full = train_fresh(config.clone(), &tmp.path().join("full"));
+        let dir = tmp.path().join("half");
+        let mut half = config.clone();
+        half.iterations = 2;
+        train_fresh(half, &dir);
+        let resumed = train(
+            &RunDir::new(&dir),
+            Start::Resume {
+                iterations: Some(4),
+            },
+            &mut |_| {},
+        )
+        .expect("resume");
+        let a: Vec<_> = full.records().iter().map(learned).collect();
+        let b: Vec<_> = resumed.records().iter().map(learned).collect();
+        assert_eq!(a, b, "{v:?}: the resumed run differs");
+        let last = full.records().last().expect("record");
+        assert!(last.reward_mean.is_finite(), "{v:?}");
+        // point-multi-goal has a goal space: coverage is measured and drawn.
+        assert!(last.diagnostics.demo_nearest_end.is_finite(), "{v:?}");
+        assert!(
+            (0.0..=1.0).contains(&last.diagnostics.demos_covered),
+            "{v:?}"
+        );
+        let svg = std::fs::read_to_string(dir.join("endings.svg")).expect("endings.svg");
+        assert!(svg.contains("<circle") && svg.contains("demos"), "{v:?}");
+    }
+}
+
+#[test]
+fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
+    let cases: [(&[&str], &str); 7] = [
+        // B holds 50 000 / 200 = 250 trajectories.
+        (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
+        (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
+        (
+            &[
+                "loop.comparison=\"new_trajectories\"",
+                "loop.reward={kind=\"knn\",k=2}",
+            ],
+            "loop.reward.k",
+        ),
+        (&["loop.reward_steps=0"], "loop.reward_steps"),
+        (
+            &[
+                "loop.reward={kind=\"prefix_kl\"}",
+                "loop.normalisation=\"rank\"",
+            ],
+            "loop.normalisation",
+        ),
+        (&["explorer=\"latent_sac\""], "divide_by_mean"),
+        (&["explorer=\"goal_sac\"", "goal.skew=2.0"], "goal.skew"),
+    ];
+    for (overrides, key) in cases {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let e = tiny(1).with_overrides(&o).expect_err("must be rejected");
+        let msg = e.to_string();
+        assert!(msg.contains(key), "{overrides:?}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+    // A negative K does not even parse as a count.
+    assert!(
+        tiny(1)
+            .with_overrides(&["loop.reward_steps=-2".into()])
+            .is_err()
+    );
+    // An env without a goal space (hopper; its registry entry needs the
+    // `mujoco` feature, and the explorer's own check is unit-tested in
+    // onedemo-sac for builds without it).
+    if onedemo_envs::entry("hopper").is_ok() {
+        let e = TrainConfig::default()
+            .with_overrides(&["env=\"hopper\"".into(), "explorer=\"goal_sac\"".into()])
+            .expect_err("hopper declares no goal space");
+        assert!(e.to_string().contains("goal space"), "{e}");
+    }
+}
