@@ -2,13 +2,15 @@
 # Whole-process timing of One-Demo's outer iteration on point-multi-goal
 # (docs/benchmarks.md): 3 runs of 5 iterations (10 000 env steps each, one
 # evaluation at the end), each phase's wall time from metrics.csv.
-# Usage: scripts/bench_iteration.sh [path/to/onedemo]
+# Usage: scripts/bench_iteration.sh [path/to/onedemo [--set key=value ...]]
+# (the --set arguments select a variant: explorer, reward, ...).
 set -euo pipefail
 bin=${1:-./target/release/onedemo}
+shift || true
 tmp=$(mktemp -d)
 for i in 1 2 3; do
   start=$(date +%s.%N)
-  "$bin" train --iterations 5 --set eval_every=5 --out "$tmp/run$i" > /dev/null
+  "$bin" train --iterations 5 --set eval_every=5 "$@" --out "$tmp/run$i" > /dev/null
   end=$(date +%s.%N)
   # Columns: t_collect, t_imitate, t_relabel, t_explore (the last four).
   tail -1 "$tmp/run$i/metrics.csv" | awk -F, -v wall="$(echo "$end - $start" | bc)" '{

@@ -25,7 +25,12 @@
 //!   r = 1 − ‖φ(s_{k+1}) − g‖ / D − c·mean_i a_{k,i}², at every step, with
 //!   c = `action_cost` (0 by default). The control cost asks for the calm,
 //!   decaying actions of a controller that stops at its goal rather than
-//!   SAC's saturated bang-bang, whose (s, a) pairs look unlike a demo's. Its return is largest for
+//!   SAC's saturated bang-bang, whose (s, a) pairs look unlike a demo's.
+//!   With `smoothness_cost` c₂ the reward also loses c₂·mean_i (a_{k,i} −
+//!   a_{k−1,i})² (k ≥ 1): a jerk penalty against step-to-step jitter.
+//! * Acting: a sample of SAC's policy, or its mean tanh(μ) with
+//!   `deterministic = true` (exploration then comes from the goals alone;
+//!   SAC's sampling noise is the largest part of its action jitter). Its return is largest for
 //!   reaching g early and staying there — "go somewhere and stop", the
 //!   behaviour a demonstration of a reaching task shows. It is positive
 //!   inside the box, so a terminating env never rewards falling.
@@ -75,6 +80,10 @@ pub struct GoalConfig {
     pub bandwidth: f64,
     /// c of the control cost −c·mean(a²) in the goal reward.
     pub action_cost: f64,
+    /// c₂ of the jerk cost −c₂·mean((a_k − a_{k−1})²) in the goal reward.
+    pub smoothness_cost: f64,
+    /// Collect with the policy's mean action instead of a sample.
+    pub deterministic: bool,
 }
 
 impl Default for GoalConfig {
@@ -84,6 +93,8 @@ impl Default for GoalConfig {
             skew: -1.0,
             bandwidth: 0.05,
             action_cost: 0.0,
+            smoothness_cost: 0.0,
+            deterministic: false,
         }
     }
 }
@@ -110,6 +121,12 @@ impl GoalConfig {
             return Err(format!(
                 "goal.action_cost = {} must be ≥ 0",
                 self.action_cost
+            ));
+        }
+        if !(self.smoothness_cost.is_finite() && self.smoothness_cost >= 0.0) {
+            return Err(format!(
+                "goal.smoothness_cost = {} must be ≥ 0",
+                self.smoothness_cost
             ));
         }
         Ok(())
@@ -453,7 +470,14 @@ impl ConditionedSac {
             self.inputs.write(tr.obs(k), &g, k, &mut b.obs);
             self.inputs.write(tr.obs(k + 1), &g, k + 1, &mut b.next_obs);
             b.actions.extend_from_slice(tr.action(k));
-            b.rewards.push(goal.reward(tr.obs(k + 1), &g, tr.action(k)));
+            let mut r = goal.reward(tr.obs(k + 1), &g, tr.action(k));
+            if k > 0 && goal.config.smoothness_cost > 0.0 {
+                let (a, p) = (tr.action(k), tr.action(k - 1));
+                let jerk = a.iter().zip(p).map(|(x, y)| (x - y) * (x - y)).sum::<f32>()
+                    / a.len().max(1) as f32;
+                r -= goal.config.smoothness_cost as f32 * jerk;
+            }
+            b.rewards.push(r);
             b.terminated
                 .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
         }
@@ -516,7 +540,12 @@ impl Policy for ConditionedSac {
         input.clear();
         let g = self.state.pending.clone().unwrap_or_default();
         self.inputs.write(obs, &g, self.state.t, &mut input);
-        action.copy_from_slice(&self.sac.act(&input, false));
+        let deterministic = self
+            .inputs
+            .goal
+            .as_ref()
+            .is_some_and(|g| g.config.deterministic);
+        action.copy_from_slice(&self.sac.act(&input, deterministic));
         self.scratch = input;
         self.state.t += 1;
     }
@@ -749,6 +778,43 @@ mod tests {
                 ex.goal_of(*lid).expect("goal")
             );
         }
+    }
+
+    #[test]
+    fn the_jerk_cost_charges_action_changes_and_deterministic_acting_repeats() {
+        let mut t = trajectory(0.0).into_parts();
+        t.actions = vec![1.0, -1.0, -1.0, 1.0];
+        let t = Trajectory::new(t).expect("trajectory");
+        let mut buffer = TrajectoryBuffer::new(100);
+        let config = GoalConfig {
+            relabel_probability: 0.0,
+            smoothness_cost: 0.5,
+            deterministic: true,
+            ..GoalConfig::default()
+        };
+        let mut ex = explorer(Some(config), false);
+        Policy::reset(&mut ex, Task::Empty);
+        let id = buffer.push(t).expect("push");
+        ex.collected(id, buffer.get(id).expect("stored"));
+        let locations: Vec<_> = (0..4).map(|k| (id, k)).collect();
+        let b = ex.goal_batch(&buffer, &locations).expect("batch");
+        let g = ex.goal_of(id).expect("goal").to_vec();
+        let tr = buffer.get(id).expect("stored");
+        let space = ex.inputs().goal.clone().expect("goal space");
+        for (k, jerk) in [(0, 0.0), (1, 4.0), (2, 0.0), (3, 4.0)] {
+            let base = space.reward(tr.obs(k + 1), &g, tr.action(k));
+            assert!(
+                (b.rewards[k] - (base - 0.5 * jerk)).abs() < 1e-5,
+                "step {k}"
+            );
+        }
+        // The mean action: the same observation gives the same action.
+        let (mut a1, mut a2) = ([0.0f32], [0.0f32]);
+        Policy::reset(&mut ex, Task::Empty);
+        ex.act(&[0.1, 0.2, 0.0], &mut a1);
+        ex.state.t = 0;
+        ex.act(&[0.1, 0.2, 0.0], &mut a2);
+        assert_eq!(a1, a2);
     }
 
     #[test]

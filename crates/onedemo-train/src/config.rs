@@ -532,14 +532,31 @@ mod tests {
 
     #[test]
     fn the_committed_configs_parse() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
         let mut n = 0;
-        for entry in std::fs::read_dir(&dir).expect("configs/") {
+        // The task defaults and the paper's presets (configs/paper/).
+        let files = std::fs::read_dir(&root)
+            .expect("configs/")
+            .chain(std::fs::read_dir(root.join("paper")).expect("configs/paper/"));
+        for entry in files {
             let path = entry.expect("entry").path();
             if path.is_dir() {
                 continue;
             }
             let c = TrainConfig::load(&path).expect("config parses");
+            if path.parent().is_some_and(|p| p.ends_with("paper")) {
+                // A paper preset is the paper's method: SAC on Eq. 6 at the end.
+                assert_eq!(c.explorer, ExplorerKind::Sac, "{}", path.display());
+                assert!(!c.time_fraction, "{}", path.display());
+                let l = &c.algorithm;
+                assert_eq!(l.reward, onedemo_core::reward::DiversityReward::KlSum);
+                assert_eq!(
+                    (l.reward_steps, l.imitation_steps),
+                    (1, 10),
+                    "{}",
+                    path.display()
+                );
+            }
             match onedemo_envs::entry(&c.env) {
                 Ok(_) => {}
                 // A MuJoCo task in a build without the `mujoco` feature.
@@ -549,7 +566,7 @@ mod tests {
             assert!(c.demo_dir().is_dir(), "{}", path.display());
             n += 1;
         }
-        assert!(n >= 2);
+        assert!(n >= 12);
     }
 
     /// `configs/sac/*.toml` are `onedemo rl --sac` files: SAC settings only.
