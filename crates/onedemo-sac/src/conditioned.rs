@@ -818,6 +818,50 @@ mod tests {
     }
 
     #[test]
+    fn the_latent_explorer_is_rewarded_by_how_well_e_recovers_its_c() {
+        let inputs = ConditionedInputs::new(&spec(vec![0, 1]), false, None)
+            .expect("inputs")
+            .with_latent(2, LatentConfig::default())
+            .expect("latent");
+        assert_eq!(inputs.input_dim(), 3 + 2);
+        let sac = Sac::new(5, 1, SacConfig::default(), &Seeds::new(1));
+        let mut ex = ConditionedSac::new(sac, inputs, Seeds::new(1).rng("c"));
+        let mut buffer = TrajectoryBuffer::new(100);
+        let mut ids = vec![];
+        for x0 in [0.0, 0.1] {
+            Policy::reset(&mut ex, Task::Empty);
+            let id = buffer.push(trajectory(x0)).expect("push");
+            ex.collected(id, buffer.get(id).expect("stored"));
+            ids.push(id);
+        }
+        let c0 = ex.state.latents[&ids[0].0].clone();
+        // Posterior 0 sits on c0, posterior 1 far from its c: R0 > R1.
+        let c1 = ex.state.latents[&ids[1].0].clone();
+        let mean = vec![
+            f64::from(c0[0]),
+            f64::from(c0[1]),
+            f64::from(c1[0]) + 3.0,
+            f64::from(c1[1]),
+        ];
+        let enc = GaussianBatch::new(2, mean, vec![0.01; 4]).expect("encodings");
+        let r = ex.own_rewards(&ids, &enc).expect("latent rewards");
+        let floor = 0.01 + 0.1;
+        let at_c = -(floor * 2.0 * std::f64::consts::PI).ln();
+        assert!((r[0] - at_c).abs() < 1e-6, "{r:?}");
+        assert!((r[1] - (at_c - 0.5 * 9.0 / floor)).abs() < 1e-6, "{r:?}");
+        // Batches carry each trajectory's own c.
+        let locations = vec![(ids[0], 1), (ids[1], 2)];
+        let b = ex.timed_batch(&buffer, &locations).expect("batch");
+        assert_eq!(&b.obs[3..5], c0.as_slice());
+        assert_eq!(&b.obs[8..10], c1.as_slice());
+        // A goal and a latent at once is refused.
+        let both = ConditionedInputs::new(&spec(vec![0]), false, Some(GoalConfig::default()))
+            .expect("goal")
+            .with_latent(2, LatentConfig::default());
+        assert!(both.is_err());
+    }
+
+    #[test]
     fn the_state_round_trips_and_bad_settings_name_their_key() {
         let mut ex = explorer(Some(GoalConfig::default()), false);
         let mut buffer = TrajectoryBuffer::new(100);
