@@ -146,3 +146,29 @@ fn saved_demos_round_trip_exactly() {
         demos[0]
     );
 }
+
+/// The point tasks' validation (seeds 5000–5019) and held-out (9000–9019) sets:
+/// valid, and no seed shared with each other or with the evaluation set, so a
+/// setting chosen on one is never scored on the same episodes.
+#[test]
+fn validation_and_heldout_sets_are_valid_and_disjoint() {
+    for id in ["point-multi-goal", "point-chase"] {
+        let spec = onedemo_envs::entry(id).expect("entry").spec;
+        let mut all_seeds = vec![];
+        for set in ["", "validation/", "heldout/"] {
+            let dir = assets_dir().join("demos").join(format!("{set}{id}"));
+            let demos = load_demo_dir(&dir, Some(&spec)).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(
+                demos.len(),
+                if set.is_empty() { 10 } else { 20 },
+                "{set}{id}"
+            );
+            assert!(mean(&demos.iter().map(|d| d.meta.score).collect::<Vec<_>>()) > -0.05);
+            all_seeds.extend(demos.iter().map(|d| d.meta.seed));
+        }
+        let n = all_seeds.len();
+        all_seeds.sort_unstable();
+        all_seeds.dedup();
+        assert_eq!(all_seeds.len(), n, "{id}: a seed is shared between sets");
+    }
+}

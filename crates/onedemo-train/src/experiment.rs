@@ -278,7 +278,7 @@ project goal normalised ≥ 0.8: **{}**.",
             "\nDiagnostics at the final evaluation (mean ± 95% CI over seeds):\n"
         );
         let _ = writeln!(s, "| diagnostic | value |\n| --- | ---: |");
-        let rows: [(&str, Interval); 10] = [
+        let rows: [(&str, Interval); 13] = [
             (
                 "imitation loss, own z (π(s, μ_τ))",
                 mean(&|x| x.diagnostics.loss_own_z),
@@ -314,6 +314,18 @@ project goal normalised ≥ 0.8: **{}**.",
             (
                 "buffer → nearest other trajectory, KL (median)",
                 mean(&|x| x.diagnostics.buffer_nearest_kl),
+            ),
+            (
+                "demo ending → nearest ending in B, ÷ goal-box diagonal (median)",
+                mean(&|x| x.diagnostics.demo_nearest_end),
+            ),
+            (
+                "B ending → nearest other ending in B (median)",
+                mean(&|x| x.diagnostics.buffer_nearest_end),
+            ),
+            (
+                "demos with an ending in B within 5 % of the diagonal",
+                mean(&|x| x.diagnostics.demos_covered),
             ),
             ("SAC temperature α", mean(&|x| x.alpha)),
         ];

@@ -392,6 +392,18 @@ impl Run {
         self.config.iterations = iterations;
     }
 
+    /// Evaluates from now on with the demo set in `dir` (checked against the
+    /// env) instead of the configured one, and recomputes the references
+    /// (random, expert, BC (1 demo)) on it. Training never reads demos, so
+    /// this changes only what is measured: e.g. a held-out set of other reset
+    /// seeds.
+    pub fn use_demos(&mut self, dir: &Path) -> Result<(), RunError> {
+        self.config.demos = Some(dir.to_path_buf());
+        self.demos = load_demos(&self.config, &self.spec)?;
+        self.references = self.evaluate_references(&Seeds::new(self.config.seed))?;
+        Ok(())
+    }
+
     /// How several demos combine at evaluation (paper Q5).
     pub fn set_combine(&mut self, combine: crate::config::MultiDemo) {
         self.config.eval.combine = combine;

@@ -17,6 +17,10 @@ pub struct Args {
     /// How several demos combine: context (mean z, the paper's Fig. 8) or action (mean of π(s, z_i)).
     #[arg(long, value_enum)]
     pub combine: Option<Combine>,
+    /// Evaluate on this demo set instead of the run's (e.g. a held-out set recorded with other
+    /// reset seeds by `onedemo demo --seed-base`); random, expert and BC (1 demo) are re-computed on it.
+    #[arg(long)]
+    pub demo_dir: Option<PathBuf>,
 }
 
 /// `--combine` values.
@@ -31,6 +35,9 @@ pub enum Combine {
 /// Loads the checkpoint and prints One-Demo's and the baselines' scores.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut run = Run::load(&args.run.join("checkpoint"))?;
+    if let Some(dir) = &args.demo_dir {
+        run.use_demos(dir)?;
+    }
     if let Some(c) = args.combine {
         run.set_combine(match c {
             Combine::Context => MultiDemo::Context,
@@ -60,13 +67,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let d = run.diagnostics_now()?;
     println!(
         "\ndiagnostics: imitation loss own z {:.4}, shuffled z {:.4}, no encoder {:.4}; μ spread {:.4}; \
-nearest-neighbour KL: demo→buffer {:.2}, buffer→buffer {:.2}",
+nearest-neighbour KL: demo→buffer {:.2}, buffer→buffer {:.2}; endings (÷ diagonal): demo→buffer {:.3}, \
+buffer→buffer {:.3}, demos covered {:.2}",
         d.loss_own_z,
         d.loss_shuffled_z,
         d.loss_no_encoder,
         d.mean_spread,
         d.demo_nearest_kl,
-        d.buffer_nearest_kl
+        d.buffer_nearest_kl,
+        d.demo_nearest_end,
+        d.buffer_nearest_end,
+        d.demos_covered
     );
     println!("\nOne-Demo per demo:");
     for e in &one.episodes {
