@@ -206,6 +206,17 @@ fn train_writes_a_run_directory_resumes_and_evaluates() {
         !ok && err.lines().count() == 1 && err.contains("share demo"),
         "{err}"
     );
+    // Another demo set (the held-out one: 20 demos, other reset seeds).
+    let heldout = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/heldout/point-multi-goal"
+    );
+    let (ok, out, err) = onedemo(&["eval", "--run", d, "--demo-dir", heldout]);
+    assert!(ok, "{err}");
+    assert_eq!(out.matches("  demo ").count(), 20, "{out}");
+    assert!(out.contains("seed 1009019"), "{out}");
+    let (ok, _, err) = onedemo(&["eval", "--run", d, "--demo-dir", "/nonexistent/demos"]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
     // The same directory again is refused.
     let (ok, _, err) = onedemo(&args);
     assert!(!ok && err.contains("already holds a run"), "{err}");
