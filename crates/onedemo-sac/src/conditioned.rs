@@ -45,7 +45,7 @@
 //!   B's trajectories (`latent.source`), and rewarded at the trajectory's end
 //!   by how well E recovers c from what ρ did:
 //!   R = log N(c; μ_τ, σ²_τ + σ²_min)
-//!     = −½ Σ_k [ (c_k − μ_{τ,k})² / (σ²_{τ,k} + σ²_min) + ln 2π(σ²_{τ,k} + σ²_min) ],
+//!   = −½ Σ_k [ (c_k − μ_{τ,k})² / (σ²_{τ,k} + σ²_min) + ln 2π(σ²_{τ,k} + σ²_min) ],
 //!   recomputed with the current E for all of B at every relabelling (as
 //!   Eq. 6 is). σ²_min = `latent.var_floor`: the posterior variance shrinks
 //!   ~1/T, and without a floor R would be dominated by the ln σ² term and

@@ -140,10 +140,10 @@ impl Endings {
                 y - 6.0
             );
         }
-        let _ = write!(
+        let _ = writeln!(
             s,
             "<text x=\"{M}\" y=\"{:.0}\">goal-space entry {ax}: [{:.2}, {:.2}] →   entry {ay}: \
-             [{:.2}, {:.2}] ↑   grey: {} endings in B, red ×: {} demos</text></svg>\n",
+             [{:.2}, {:.2}] ↑   grey: {} endings in B, red ×: {} demos</text></svg>",
             S + M + 30.0,
             l[ax],
             h[ax],
