@@ -52,6 +52,20 @@ fn train_fresh(config: TrainConfig, dir: &std::path::Path) -> Run {
     .expect("train")
 }
 
+/// `config` trained for 2 iterations into `dir`, then resumed there to 4.
+fn stopped_at_2_resumed_to_4(mut config: TrainConfig, dir: &std::path::Path) -> Run {
+    config.iterations = 2;
+    train_fresh(config, dir);
+    train(
+        &RunDir::new(dir),
+        Start::Resume {
+            iterations: Some(4),
+        },
+        &mut |_| {},
+    )
+    .expect("resume")
+}
+
 #[test]
 fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
     let tmp = tempfile::tempdir().expect("tmp");
@@ -69,17 +83,7 @@ fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
 
     // Stop after 2 iterations, then resume to 4: same as uninterrupted.
     let dir = tmp.path().join("resumed");
-    let mut half = tiny(3);
-    half.iterations = 2;
-    train_fresh(half, &dir);
-    let resumed = train(
-        &RunDir::new(&dir),
-        Start::Resume {
-            iterations: Some(4),
-        },
-        &mut |_| {},
-    )
-    .expect("resume");
+    let resumed = stopped_at_2_resumed_to_4(tiny(3), &dir);
     let rr: Vec<_> = resumed.records().iter().map(learned).collect();
     assert_eq!(rr, ra, "resumed run differs from the uninterrupted one");
 
@@ -229,17 +233,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
         let tmp = tempfile::tempdir().expect("tmp");
         let full = train_fresh(config.clone(), &tmp.path().join("full"));
         let dir = tmp.path().join("half");
-        let mut half = config.clone();
-        half.iterations = 2;
-        train_fresh(half, &dir);
-        let resumed = train(
-            &RunDir::new(&dir),
-            Start::Resume {
-                iterations: Some(4),
-            },
-            &mut |_| {},
-        )
-        .expect("resume");
+        let resumed = stopped_at_2_resumed_to_4(config, &dir);
         let a: Vec<_> = full.records().iter().map(learned).collect();
         let b: Vec<_> = resumed.records().iter().map(learned).collect();
         assert_eq!(a, b, "{v:?}: the resumed run differs");
