@@ -442,12 +442,16 @@ fn relabel(
                 .iter()
                 .map(|l| l.last().copied().unwrap_or(0.0))
                 .collect();
-            let (a, b) = config.normalisation.affine(&finals).ok_or_else(|| {
+            // Rank is not affine (rejected by `LoopConfig::validate`; a typed
+            // error here for callers that skipped it).
+            let (a, b) =
                 config
-                    .reward
-                    .validate(usize::MAX, config.normalisation, config.reward_steps)
-                    .expect_err("rank is rejected for prefix rewards")
-            })?;
+                    .normalisation
+                    .affine(&finals)
+                    .ok_or(RewardConfigError::Invalid {
+                        key: "normalisation",
+                        why: "rank cannot be applied to per-step prefix rewards".into(),
+                    })?;
             let (a, b) = (a * config.reward_scale, b * config.reward_scale);
             let steps: Vec<Vec<f32>> = levels
                 .iter()

@@ -516,8 +516,13 @@ impl ConditionedSac {
     }
 
     /// Forgets the records of trajectories B has evicted.
+    /// Called on every update: a no-op unless B evicted something since.
     fn prune(&mut self, buffer: &TrajectoryBuffer) {
-        if let Some((oldest, _)) = buffer.iter().next() {
+        let Some((oldest, _)) = buffer.iter().next() else {
+            return;
+        };
+        let first = |m: &BTreeMap<u64, Vec<f32>>| m.keys().next().is_some_and(|k| *k < oldest.0);
+        if first(&self.state.goals) || first(&self.state.endings) || first(&self.state.latents) {
             self.state.goals.retain(|id, _| *id >= oldest.0);
             self.state.endings.retain(|id, _| *id >= oldest.0);
             self.state.latents.retain(|id, _| *id >= oldest.0);
