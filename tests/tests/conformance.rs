@@ -1,5 +1,5 @@
 //! One conformance suite over every registered env and backend
-//! (environments.md, "The contract every environment keeps").
+//! (docs/environments.md, "The contract every environment keeps").
 
 use onedemo_core::prelude::*;
 use onedemo_tests::{all_envs, make};
@@ -148,7 +148,7 @@ fn resets_are_randomised_and_no_observation_dimension_is_constant() {
     }
 }
 
-/// Envs with a true terminal state (environments.md: Hopper terminates when
+/// Envs with a true terminal state (docs/environments.md: Hopper terminates when
 /// unhealthy); every other task runs to its horizon.
 const TERMINATING: [&str; 1] = ["hopper"];
 

@@ -125,7 +125,7 @@ fn multi_goal_expert_goes_where_it_is_told() {
     }
 }
 
-/// environments.md: the Reacher expert must reach within 0.01 m.
+/// docs/environments.md: the Reacher expert must reach within 0.01 m.
 #[cfg(feature = "mujoco")]
 #[test]
 fn reacher_expert_reaches_within_a_centimetre() {
@@ -201,7 +201,7 @@ fn cylinder_expert_pushes_the_cylinder_onto_the_goal_on_mujoco() {
     assert!(close >= 18, "only {close} of 20 within 0.1 m: {ex:?}");
 }
 
-/// Hopper: the committed SAC expert (assets/experts/hopper/) hops: a mean
+/// Hopper: the committed SAC expert (crates/onedemo-envs/assets/experts/hopper/) hops: a mean
 /// return of at least 2 500 (issue 6's target; the paper's RL baseline is
 /// about 3 000) over seeds 0..5, each episode the full 1 000 steps.
 #[cfg(feature = "mujoco")]

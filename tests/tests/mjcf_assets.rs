@@ -1,4 +1,4 @@
-//! Every MJCF under `assets/mjcf/` compiles and survives 1 s of quasi-random
+//! Every MJCF under `crates/onedemo-envs/assets/mjcf/` compiles and survives 1 s of quasi-random
 //! control without a MuJoCo warning. Only with `--features mujoco`.
 #![cfg(feature = "mujoco")]
 
@@ -6,9 +6,9 @@ use onedemo_envs::mujoco::Sim;
 
 #[test]
 fn every_model_loads_and_steps_one_second_without_warnings() {
-    let root = onedemo_tests::assets_dir().join("mjcf");
+    let root = onedemo_tests::assets_dir().join("../crates/onedemo-envs/assets/mjcf");
     let mut n = 0;
-    for model in std::fs::read_dir(&root).expect("assets/mjcf") {
+    for model in std::fs::read_dir(&root).expect("crates/onedemo-envs/assets/mjcf") {
         let dir = model.expect("entry").path();
         for file in std::fs::read_dir(&dir).expect("model dir") {
             let path = file.expect("entry").path();

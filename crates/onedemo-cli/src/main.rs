@@ -18,8 +18,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Train One-Demo (Algorithm 1) on one env and seed; evaluate it and the baselines by evaluation.md's protocol.
+    /// Train One-Demo (Algorithm 1) on one env and seed; evaluate it and the baselines by docs/evaluation.md's protocol.
     Train(cmd::train::Args),
+    /// Imitate a demonstration: encode it with a trained run and roll out π(s, z_demo).
+    Imitate(cmd::imitate::Args),
     /// Re-evaluate a run's checkpoint (optionally with several demos per episode).
     Eval(cmd::eval::Args),
     /// Run a configuration over several seeds in parallel; write a results table (mean ± 95% CI) and plots.
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
     init_logging();
     let result = match cli.command {
         Command::Train(a) => cmd::train::run(a),
+        Command::Imitate(a) => cmd::imitate::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Envs(a) => cmd::envs::run(a),

@@ -141,7 +141,7 @@ fn rl_runs_and_resumes_exactly() {
 }
 
 /// `--set` flags of a run that takes seconds.
-const TINY: [&str; 22] = [
+const TINY: [&str; 20] = [
     "--set",
     "eval_every=1",
     "--set",
@@ -150,8 +150,6 @@ const TINY: [&str; 22] = [
     "loop.trajectories_per_iteration=2",
     "--set",
     "loop.imitation_steps=2",
-    "--set",
-    "loop.sac_batch=16",
     "--set",
     "sac.batch_size=16",
     "--set",
@@ -217,9 +215,104 @@ fn train_writes_a_run_directory_resumes_and_evaluates() {
     assert!(out.contains("seed 1009019"), "{out}");
     let (ok, _, err) = onedemo(&["eval", "--run", d, "--demo-dir", "/nonexistent/demos"]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    imitate_a_committed_and_a_recorded_demo(d, tmp.path());
     // The same directory again is refused.
     let (ok, _, err) = onedemo(&args);
     assert!(!ok && err.contains("already holds a run"), "{err}");
+}
+
+/// `onedemo imitate` on the run `run`: a committed demo, a demo the user
+/// recorded, a directory of one task, and the errors.
+fn imitate_a_committed_and_a_recorded_demo(run: &str, tmp: &std::path::Path) {
+    let committed = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/point-multi-goal/demo_002.json"
+    );
+    let out = tmp.join("imitation");
+    let o = out.to_str().expect("utf-8");
+    let (ok, stdout, err) = onedemo(&[
+        "imitate",
+        "--run",
+        run,
+        "--demo",
+        committed,
+        "--episodes",
+        "2",
+        "--seed",
+        "7",
+        "--out",
+        o,
+    ]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("episode seed 8: final_reward"), "{stdout}");
+    assert!(stdout.contains("mean final_reward"), "{stdout}");
+    for f in ["demo_000.json", "demo_001.json", "paths.svg", "paths.png"] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    // The rollouts are demonstrations of the same task: imitate them too.
+    let (ok, stdout, err) = onedemo(&["imitate", "--run", run, "--demo", o, "--episodes", "1"]);
+    assert!(
+        ok && stdout.contains("2 demonstration(s) of task Goal { index: 2 }"),
+        "{stdout}{err}"
+    );
+    // A demo the user recorded.
+    let mine = tmp.join("mine");
+    let m = mine.to_str().expect("utf-8");
+    let (ok, _, err) = onedemo(&[
+        "demo",
+        "--env",
+        "point-multi-goal",
+        "--n",
+        "1",
+        "--seed-base",
+        "4242",
+        "--out",
+        m,
+    ]);
+    assert!(ok, "{err}");
+    let file = mine.join("demo_000.json");
+    let (ok, stdout, err) = onedemo(&[
+        "imitate",
+        "--run",
+        run,
+        "--demo",
+        file.to_str().expect("utf-8"),
+        "--episodes",
+        "1",
+    ]);
+    assert!(
+        ok && stdout.contains("imitation: mean final_reward"),
+        "{stdout}{err}"
+    );
+    // A demo of another env names both ids; a broken file is one line.
+    let chase = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/point-chase/demo_000.json"
+    );
+    let (ok, _, err) = onedemo(&["imitate", "--run", run, "--demo", chase]);
+    assert!(
+        !ok && err.trim().lines().count() == 1
+            && err.contains("point-chase")
+            && err.contains("point-multi-goal"),
+        "{err}"
+    );
+    let broken = tmp.join("broken.json");
+    std::fs::write(&broken, "{\"meta\": 3}").expect("write");
+    let (ok, _, err) = onedemo(&[
+        "imitate",
+        "--run",
+        run,
+        "--demo",
+        broken.to_str().expect("utf-8"),
+    ]);
+    assert!(!ok && err.trim().lines().count() == 1, "{err}");
+    // Demos of several tasks cannot be combined.
+    let all = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/point-multi-goal"
+    );
+    let (ok, _, err) = onedemo(&["imitate", "--run", run, "--demo", all]);
+    assert!(!ok && err.contains("different tasks"), "{err}");
 }
 
 #[test]

@@ -27,6 +27,7 @@ use crate::policy::{Policy, RandomPolicy};
 use crate::prefix::prefix_kl_diversity;
 use crate::reward::{DiversityReward, RewardConfigError, prefix_signal, spread_terminal};
 use crate::rollout::{RolloutError, rollout};
+use crate::schedule::{OffPolicySchedule, WarmupPolicy};
 use crate::seed::{Rng, Seeds};
 use crate::trajectory::Trajectory;
 
@@ -102,7 +103,7 @@ pub trait Imitator {
     }
 }
 
-/// Which trajectories R_i is summed over (algorithm.md).
+/// Which trajectories R_i is summed over (docs/algorithm.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ComparisonSet {
@@ -113,7 +114,7 @@ pub enum ComparisonSet {
     NewTrajectories,
 }
 
-/// The loop's settings (algorithm.md's decisions table).
+/// The loop's settings (docs/algorithm.md's decisions table).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LoopConfig {
@@ -123,13 +124,6 @@ pub struct LoopConfig {
     pub imitation_steps: usize,
     /// Trajectories per imitation minibatch (Table 1: 20).
     pub imitation_batch: usize,
-    /// SAC updates per environment step collected (Table 1: 1).
-    pub updates_per_step: usize,
-    /// Environment steps taken with uniform random actions before ρ acts
-    /// (Table 1: 200 random initial steps).
-    pub random_steps: usize,
-    /// SAC minibatch (Table 1: 64).
-    pub sac_batch: usize,
     /// Over which trajectories R_i is summed.
     pub comparison: ComparisonSet,
     /// Normalisation of R before scaling.
@@ -162,9 +156,6 @@ impl Default for LoopConfig {
             trajectories_per_iteration: 10,
             imitation_steps: 10,
             imitation_batch: 20,
-            updates_per_step: 1,
-            random_steps: 200,
-            sac_batch: 64,
             comparison: ComparisonSet::Buffer,
             normalisation: RewardNormalisation::None,
             reward_scale: 1.0,
@@ -285,28 +276,6 @@ impl LoopStreams {
     }
 }
 
-/// Uniform random actions for the first `remaining` steps, then ρ (Table 1's
-/// random initial steps).
-struct Warmup<'a> {
-    random: RandomPolicy,
-    explorer: &'a mut dyn Policy,
-    remaining: u64,
-}
-
-impl Policy for Warmup<'_> {
-    fn reset(&mut self, task: crate::task::Task) {
-        self.explorer.reset(task);
-    }
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        if self.remaining > 0 {
-            self.remaining -= 1;
-            self.random.act(obs, action);
-        } else {
-            self.explorer.act(obs, action);
-        }
-    }
-}
-
 /// One outer iteration of Algorithm 1.
 pub fn iteration(
     env: &mut dyn Env,
@@ -315,15 +284,16 @@ pub fn iteration(
     buffer: &mut TrajectoryBuffer,
     streams: &mut LoopStreams,
     config: &LoopConfig,
+    schedule: &OffPolicySchedule,
 ) -> Result<IterationReport, LoopError> {
     let mut clock = Stopwatch::start();
-    let (new_ids, env_steps) = collect(env, explorer, buffer, streams, config)?;
+    let (new_ids, env_steps) = collect(env, explorer, buffer, streams, config, schedule)?;
     let collect_s = clock.lap();
     let imitation_loss = imitate(imitator, buffer, streams, config)?;
     let imitate_s = clock.lap();
     let rewards = relabel(imitator, explorer, buffer, &new_ids, config)?;
     let relabel_s = clock.lap();
-    explore(explorer, buffer, streams, config, env_steps)?;
+    explore(explorer, buffer, streams, schedule, env_steps)?;
     let explore_s = clock.lap();
     let reward_mean = rewards.iter().sum::<f64>() / rewards.len().max(1) as f64;
     let reward_max = rewards.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -363,19 +333,21 @@ fn collect(
     buffer: &mut TrajectoryBuffer,
     streams: &mut LoopStreams,
     config: &LoopConfig,
+    schedule: &OffPolicySchedule,
 ) -> Result<(Vec<TrajectoryId>, usize), LoopError> {
     let mut ids = Vec::with_capacity(config.trajectories_per_iteration);
     let mut steps = 0;
     for _ in 0..config.trajectories_per_iteration {
         let seed = streams.episode_seeds.seed(&streams.episodes.to_string());
         streams.episodes += 1;
-        let mut policy = Warmup {
-            random: RandomPolicy::new(streams.random_actions.clone()),
-            explorer: explorer.policy(),
-            remaining: (config.random_steps as u64).saturating_sub(streams.env_steps),
+        let mut random = RandomPolicy::new(streams.random_actions.clone());
+        let mut policy = WarmupPolicy {
+            random: &mut random,
+            policy: explorer.policy(),
+            remaining: schedule.random_steps_left(streams.env_steps),
         };
         let episode = rollout(env, &mut policy, seed, None)?;
-        streams.random_actions = policy.random.rng().clone();
+        streams.random_actions = random.rng().clone();
         streams.env_steps += episode.trajectory.len() as u64;
         steps += episode.trajectory.len();
         let id = buffer.push(episode.trajectory)?;
@@ -506,11 +478,11 @@ fn explore(
     explorer: &mut dyn Explorer,
     buffer: &TrajectoryBuffer,
     streams: &mut LoopStreams,
-    config: &LoopConfig,
+    schedule: &OffPolicySchedule,
     env_steps: usize,
 ) -> Result<(), LoopError> {
-    for _ in 0..env_steps * config.updates_per_step {
-        explorer.explore_step(buffer, &mut streams.replay, config.sac_batch)?;
+    for _ in 0..env_steps * schedule.updates_per_step {
+        explorer.explore_step(buffer, &mut streams.replay, schedule.batch_size)?;
     }
     Ok(())
 }
@@ -671,6 +643,18 @@ mod tests {
         TrajectoryBuffer,
         IterationReport,
     ) {
+        run_with(config, &OffPolicySchedule::default())
+    }
+
+    fn run_with(
+        config: &LoopConfig,
+        schedule: &OffPolicySchedule,
+    ) -> (
+        Vec<&'static str>,
+        MockExplorer,
+        TrajectoryBuffer,
+        IterationReport,
+    ) {
         let log: Log = Rc::default();
         let seeds = Seeds::new(1);
         let mut explorer = MockExplorer {
@@ -693,6 +677,7 @@ mod tests {
             &mut buffer,
             &mut streams,
             config,
+            schedule,
         )
         .expect("iteration");
         let calls = log.borrow().clone();
@@ -704,11 +689,14 @@ mod tests {
         let config = LoopConfig {
             trajectories_per_iteration: 4,
             imitation_steps: 3,
-            sac_batch: 8,
-            random_steps: 0,
             ..LoopConfig::default()
         };
-        let (calls, _, buffer, report) = run(&config);
+        let schedule = OffPolicySchedule {
+            batch_size: 8,
+            random_steps: 0,
+            ..OffPolicySchedule::default()
+        };
+        let (calls, _, buffer, report) = run_with(&config, &schedule);
         let mut phases: Vec<&str> = calls.clone();
         phases.dedup();
         assert_eq!(phases, ["act", "imitate", "encode", "update"]);
@@ -728,10 +716,13 @@ mod tests {
     fn terminal_diversity_rewards_reach_the_sac_batches() {
         let config = LoopConfig {
             trajectories_per_iteration: 6,
-            sac_batch: 16,
             ..LoopConfig::default()
         };
-        let (_, explorer, buffer, report) = run(&config);
+        let schedule = OffPolicySchedule {
+            batch_size: 16,
+            ..OffPolicySchedule::default()
+        };
+        let (_, explorer, buffer, report) = run_with(&config, &schedule);
         // Each trajectory's rewards are 0 except its last, which is R_i ≥ 0.
         for (_, t) in buffer.iter() {
             let r = t.rewards();
@@ -775,8 +766,14 @@ mod tests {
     fn the_reward_family_writes_where_it_says() {
         let base = LoopConfig {
             trajectories_per_iteration: 6,
-            random_steps: 0,
             ..LoopConfig::default()
+        };
+        let run = |c: &LoopConfig| {
+            let schedule = OffPolicySchedule {
+                random_steps: 0,
+                ..OffPolicySchedule::default()
+            };
+            run_with(c, &schedule)
         };
         // Spread over the last 2 steps: equal halves, the total unchanged.
         let spread = LoopConfig {
@@ -830,10 +827,13 @@ mod tests {
     fn the_first_random_steps_use_uniform_actions_not_the_explorer() {
         let config = LoopConfig {
             trajectories_per_iteration: 4,
-            random_steps: 7,
             ..LoopConfig::default()
         };
-        let (calls, _, buffer, _) = run(&config);
+        let schedule = OffPolicySchedule {
+            random_steps: 7,
+            ..OffPolicySchedule::default()
+        };
+        let (calls, _, buffer, _) = run_with(&config, &schedule);
         // 20 steps collected, the first 7 random: ρ acted 13 times.
         assert_eq!(calls.iter().filter(|c| **c == "act").count(), 13);
         assert_eq!(buffer.transitions(), 20);

@@ -190,7 +190,7 @@ impl TrajectoryBuffer {
         self.items.binary_search_by_key(&id, |(i, _)| *i).ok()
     }
 
-    /// Overwrites the rewards of one trajectory (relabelling, algorithm.md).
+    /// Overwrites the rewards of one trajectory (relabelling, docs/algorithm.md).
     pub fn set_rewards(&mut self, id: TrajectoryId, rewards: Vec<f32>) -> Result<(), BufferError> {
         let p = self.position(id).ok_or(BufferError::UnknownId(id))?;
         self.items[p].1.set_rewards(rewards)?;
@@ -198,7 +198,7 @@ impl TrajectoryBuffer {
     }
 
     /// Writes `reward` at the terminal transition of `id` and 0 elsewhere:
-    /// the diversity reward of Eq. 6 (algorithm.md).
+    /// the diversity reward of Eq. 6 (docs/algorithm.md).
     pub fn set_terminal_reward(
         &mut self,
         id: TrajectoryId,
@@ -279,7 +279,7 @@ impl TrajectoryBuffer {
     }
 
     /// `n` transitions drawn uniformly over all stored transitions, terminal
-    /// ones included (the authors' code dropped them: reference-code.md 1).
+    /// ones included (the authors' code dropped them: docs/reference-code.md 1).
     pub fn sample_transitions(
         &self,
         n: usize,

@@ -3,7 +3,7 @@
 //! pairwise sums kept as test oracles.
 //!
 //! R_i = Σ_j KL( N(μ_i, σ²_i) ‖ N(μ_j, σ²_j) ), j over a comparison set
-//! (the whole buffer by default, algorithm.md). Per dimension, with
+//! (the whole buffer by default, docs/algorithm.md). Per dimension, with
 //! w_j = 1/σ²_j, B = Σ_j w_j, m = Σ_j w_j μ_j / B (the precision-weighted mean)
 //! and D = Σ_j w_j (μ_j − m)²:
 //!

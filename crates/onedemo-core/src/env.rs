@@ -1,9 +1,9 @@
-//! The environment contract (environments.md, "The contract every
+//! The environment contract (docs/environments.md, "The contract every
 //! environment keeps").
 
 use crate::task::Task;
 
-/// How an env's episodes are scored (evaluation.md).
+/// How an env's episodes are scored (docs/evaluation.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Metric {
@@ -205,7 +205,7 @@ pub enum EnvError {
     },
 }
 
-/// An environment, per environments.md.
+/// An environment, per docs/environments.md.
 ///
 /// Only [`crate::rollout::rollout`] calls [`Env::step`] in the project, so the
 /// episode bookkeeping (horizon, flags) lives in one place.

@@ -124,7 +124,7 @@ pub struct EvalReport {
     pub agent: String,
     /// One entry per demo.
     pub episodes: Vec<DemoScore>,
-    /// Mean score over the demos (evaluation.md, step 3).
+    /// Mean score over the demos (docs/evaluation.md, step 3).
     pub mean: f64,
 }
 
@@ -219,7 +219,7 @@ pub fn evaluate(
     })
 }
 
-/// (score − random) / (expert − random) (evaluation.md); `None` when the
+/// (score − random) / (expert − random) (docs/evaluation.md); `None` when the
 /// expert is no better than random (the scale is undefined).
 pub fn normalised_score(score: f64, random: f64, expert: f64) -> Option<f64> {
     let span = expert - random;

@@ -97,7 +97,7 @@ impl<T: Float> DiagGaussian<T> {
 
     /// σ = sqrt(σ²): the standard deviation used by the reparameterised
     /// sample z = μ + σ ⊙ ε. (The authors' code used σ² here, a bug:
-    /// reference-code.md item 2.)
+    /// docs/reference-code.md item 2.)
     pub fn std(&self) -> Vec<T> {
         self.var.iter().map(|v| v.sqrt()).collect()
     }
@@ -129,7 +129,7 @@ fn validate<T: Float>(mean: &[T], var: &[T]) -> Result<(), GaussianError> {
 }
 
 /// KL( N(μ_p, σ²_p) ‖ N(μ_q, σ²_q) ) for diagonal Gaussians, summed over
-/// dimensions. Per dimension (algorithm.md; the paper's printed form has the
+/// dimensions. Per dimension (docs/algorithm.md; the paper's printed form has the
 /// log ratio inverted):
 ///
 /// ½ · [ log(σ²_q / σ²_p) + (σ²_p + (μ_p − μ_q)²) / σ²_q − 1 ]
@@ -171,7 +171,7 @@ pub(crate) fn kl_diag_unchecked<T: Float>(mp: &[T], vp: &[T], mq: &[T], vq: &[T]
 ///
 /// Computed from sums of precisions, never from products of densities, so it
 /// is stable for long trajectories. `prior`, when given, is one more factor
-/// (the optional N(0, I) of algorithm.md).
+/// (the optional N(0, I) of docs/algorithm.md).
 pub fn product_of_gaussians<T: Float>(
     factors: &[DiagGaussian<T>],
     prior: Option<&DiagGaussian<T>>,

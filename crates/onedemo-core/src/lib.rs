@@ -53,6 +53,7 @@ pub mod policy;
 pub mod prefix;
 pub mod reward;
 pub mod rollout;
+pub mod schedule;
 pub mod seed;
 pub mod task;
 pub mod trajectory;

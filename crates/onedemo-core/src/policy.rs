@@ -18,7 +18,7 @@ pub trait Policy {
     fn act(&mut self, obs: &[f32], action: &mut [f32]);
 }
 
-/// Uniform random actions in [-1, 1]: the `random` baseline of evaluation.md.
+/// Uniform random actions in [-1, 1]: the `random` baseline of docs/evaluation.md.
 #[derive(Debug, Clone)]
 pub struct RandomPolicy {
     rng: Rng,

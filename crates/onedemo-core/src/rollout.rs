@@ -29,7 +29,7 @@ pub enum RolloutError {
 pub struct Episode {
     /// The recorded trajectory.
     pub trajectory: Trajectory,
-    /// The named reward parts of the final step (evaluation.md records them).
+    /// The named reward parts of the final step (docs/evaluation.md records them).
     pub final_parts: Vec<RewardPart>,
 }
 
@@ -55,7 +55,7 @@ pub fn rollout(
         policy.act(&obs, &mut action);
         let out = env.step(&action)?;
         // Store the action as the env used it: clipped to [-1, 1], one scale
-        // for demos and training data (reference-code.md 5).
+        // for demos and training data (docs/reference-code.md 5).
         actions.extend(action.iter().map(|a| a.clamp(-1.0, 1.0)));
         rewards.push(out.reward);
         observations.extend_from_slice(&out.obs);

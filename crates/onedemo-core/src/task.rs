@@ -1,4 +1,4 @@
-//! The task: what a demonstration alone reveals (environments.md, "Task").
+//! The task: what a demonstration alone reveals (docs/environments.md, "Task").
 
 /// What the demonstration specifies that the observation does not.
 ///

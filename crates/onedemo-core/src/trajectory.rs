@@ -184,7 +184,7 @@ impl Trajectory {
         &self.rewards
     }
 
-    /// Replaces the rewards (relabelling by the current encoder, algorithm.md).
+    /// Replaces the rewards (relabelling by the current encoder, docs/algorithm.md).
     pub fn set_rewards(&mut self, rewards: Vec<f32>) -> Result<(), TrajectoryError> {
         if rewards.len() != self.len() {
             return Err(TrajectoryError::Length {

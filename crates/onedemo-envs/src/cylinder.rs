@@ -1,23 +1,18 @@
 //! Cylinder: push a cylinder onto a goal (beyond the paper: the task it
 //! could not solve).
 
-use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
+use crate::agent_physics::{agent_physics, physics_error};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
+use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::Rng;
 use onedemo_core::task::Task;
 use rand::SeedableRng;
 
-/// Cylinder radius, m (environments.md).
-pub const CYLINDER_RADIUS: f32 = 0.05;
-/// Cylinder mass, kg.
-pub const CYLINDER_MASS: f32 = 0.5;
-/// The cylinder's floor friction as viscous damping over mass, 1/s: a
-/// released cylinder at speed v glides v/5 m.
-pub const CYLINDER_DAMPING: f32 = 5.0;
+pub use crate::scene::{CYLINDER_DAMPING, CYLINDER_MASS, CYLINDER_RADIUS};
 /// The pusher's radius, m.
 pub const PUSHER_RADIUS: f32 = crate::point_mass::AGENT_RADIUS;
 
@@ -43,7 +38,7 @@ pub const PUSHER_RADIUS: f32 = crate::point_mass::AGENT_RADIUS;
 ///   pusher-to-cylinder by mistake). Metric: final-step reward.
 /// * Episode end: truncated at T = 300; never terminates.
 /// * Expert: [`CylinderExpert`].
-/// * Backends: rapier (default) and MuJoCo (`assets/mjcf/cylinder/cylinder.xml`).
+/// * Backends: rapier (default) and MuJoCo (`crates/onedemo-envs/assets/mjcf/cylinder/cylinder.xml`).
 pub struct Cylinder {
     spec: EnvSpec,
     clock: EpisodeClock,
@@ -104,7 +99,7 @@ impl Cylinder {
     }
 
     /// A new env on `backend`; `Err` says why it is unavailable.
-    pub fn with_backend(backend: Backend) -> Result<Self, String> {
+    pub fn with_backend(backend: Backend) -> Result<Self, crate::error::BuildError> {
         let mut spec = Self::spec_for();
         spec.backend = backend;
         Ok(Self {

@@ -11,10 +11,10 @@ use onedemo_core::task::Task;
 use rand::SeedableRng;
 
 /// The model, compiled into the binary.
-pub const HOPPER_MJCF: &str = include_str!("../../../assets/mjcf/hopper/hopper.xml");
+pub const HOPPER_MJCF: &str = include_str!("../assets/mjcf/hopper/hopper.xml");
 /// The expert: SAC's deterministic policy, trained by the project (see
-/// `assets/experts/hopper/README.md` for the command, seed and score).
-pub const HOPPER_EXPERT_JSON: &str = include_str!("../../../assets/experts/hopper/policy.json");
+/// `crates/onedemo-envs/assets/experts/hopper/README.md` for the command, seed and score).
+pub const HOPPER_EXPERT_JSON: &str = include_str!("../assets/experts/hopper/policy.json");
 /// MuJoCo steps per action (Gymnasium's frame_skip): dt = 4 × 0.002 s.
 const FRAME_SKIP: usize = 4;
 /// Gymnasium's `reset_noise_scale`: every qpos and qvel + U(±0.005).
@@ -50,7 +50,7 @@ const STATE_RANGE: f64 = 100.0;
 /// * Terminates when unhealthy after the step: z ≤ 0.7, |pitch| ≥ 0.2, or
 ///   any of qpos[2:], qvel outside (−100, 100). Truncated at T = 1000.
 /// * Metric: the return. Expert: a SAC policy trained by the project
-///   (`assets/experts/hopper/`).
+///   (`crates/onedemo-envs/assets/experts/hopper/`).
 pub struct Hopper {
     spec: EnvSpec,
     clock: EpisodeClock,
@@ -91,14 +91,17 @@ impl Hopper {
     }
 
     /// Compiles the committed model and resolves its names.
-    pub fn new() -> Result<Self, String> {
-        Self::from_mjcf(HOPPER_MJCF, "assets/mjcf/hopper/hopper.xml")
+    pub fn new() -> Result<Self, crate::error::BuildError> {
+        Self::from_mjcf(
+            HOPPER_MJCF,
+            "crates/onedemo-envs/assets/mjcf/hopper/hopper.xml",
+        )
     }
 
     /// The env on another hopper model with the same joint names (e.g.
     /// Gymnasium's own `hopper.xml`, to check that ours matches it).
-    pub fn from_mjcf(xml: &str, name: &str) -> Result<Self, String> {
-        let sim = Sim::from_xml_str(xml, name).map_err(|e| e.to_string())?;
+    pub fn from_mjcf(xml: &str, name: &str) -> Result<Self, crate::error::BuildError> {
+        let sim = Sim::from_xml_str(xml, name)?;
         let (mut q, mut v) = ([0; 6], [0; 6]);
         for (k, n) in [
             "rootx",
@@ -111,15 +114,18 @@ impl Hopper {
         .into_iter()
         .enumerate()
         {
-            (q[k], v[k]) = sim.joint_address(n).map_err(|e| e.to_string())?;
+            (q[k], v[k]) = sim.joint_address(n)?;
         }
         if sim.nq() != 6 || sim.nv() != 6 || sim.nu() != 3 {
-            return Err(format!(
-                "{name}: a hopper has 6 qpos, 6 qvel and 3 actuators; this model has {}, {} and {}",
-                sim.nq(),
-                sim.nv(),
-                sim.nu()
-            ));
+            return Err(crate::error::BuildError::Model {
+                model: name.into(),
+                what: format!(
+                    "a hopper has 6 qpos, 6 qvel and 3 actuators; this model has {}, {} and {}",
+                    sim.nq(),
+                    sim.nv(),
+                    sim.nu()
+                ),
+            });
         }
         Ok(Self {
             spec: Self::spec_for(),
@@ -222,15 +228,18 @@ impl Env for Hopper {
 }
 
 /// The committed expert policy, validated (sizes 11 → 3, finite weights).
-pub fn hopper_expert() -> Result<MlpPolicy, String> {
-    let p = MlpPolicy::from_json(HOPPER_EXPERT_JSON)
-        .map_err(|e| format!("assets/experts/hopper/policy.json: {e}"))?;
+pub fn hopper_expert() -> Result<MlpPolicy, crate::error::BuildError> {
+    let err = |what: String| crate::error::BuildError::Expert {
+        path: "crates/onedemo-envs/assets/experts/hopper/policy.json".into(),
+        what,
+    };
+    let p = MlpPolicy::from_json(HOPPER_EXPERT_JSON).map_err(|e| err(e.to_string()))?;
     if (p.input(), p.output()) != (11, 3) {
-        return Err(format!(
-            "assets/experts/hopper/policy.json maps {} → {}, hopper needs 11 → 3",
+        return Err(err(format!(
+            "maps {} → {}, hopper needs 11 → 3",
             p.input(),
             p.output()
-        ));
+        )));
     }
     Ok(p)
 }
@@ -280,6 +289,6 @@ mod tests {
         let err = Hopper::from_mjcf(crate::reacher::REACHER_MJCF, "reacher.xml")
             .err()
             .expect("reacher is no hopper");
-        assert!(err.contains("rootx"), "{err}");
+        assert!(err.to_string().contains("rootx"), "{err}");
     }
 }

@@ -19,7 +19,7 @@
 //! episode bit for bit. The MuJoCo backend (the paper's Hopper, Reacher and
 //! Sawyer tasks, and the point tasks again) comes with the `mujoco` feature:
 //! `mujoco::Sim` is the safe wrapper, the MJCF models are the project's own
-//! (`assets/mjcf/`), and Hopper's expert is a committed SAC policy
+//! (`crates/onedemo-envs/assets/mjcf/`), and Hopper's expert is a committed SAC policy
 //! ([`onedemo_core::mlp_policy::MlpPolicy`]).
 //!
 //! ```
@@ -36,6 +36,7 @@
 
 mod agent_physics;
 pub mod cylinder;
+pub mod error;
 #[cfg(feature = "mujoco")]
 pub mod hopper;
 #[cfg(feature = "mujoco")]
@@ -52,5 +53,10 @@ pub mod registry;
 pub mod sawyer;
 #[cfg(feature = "mujoco")]
 pub mod sawyer_expert;
+mod scene;
 
-pub use registry::{EnvEntry, MakeError, entry, expert, list, make, mujoco_version};
+pub use error::{BuildError, PhysicsError};
+pub use registry::{
+    EnvEntry, MakeError, demo_meta, entry, expert, list, make, mujoco_version, plane_axes,
+    plane_position,
+};

@@ -1,10 +1,11 @@
 //! Point Chase: a point mass chases a moving target.
 
-use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
+use crate::agent_physics::{agent_physics, physics_error};
 use crate::point_mass::{
     ARENA_HALF, DT, Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec,
     uniform_point,
 };
+use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, standard_normal, uniform};
@@ -87,7 +88,7 @@ impl PointChase {
     }
 
     /// The env on `backend` (rapier, or MuJoCo with the `mujoco` feature).
-    pub fn with_backend(backend: Backend) -> Result<Self, String> {
+    pub fn with_backend(backend: Backend) -> Result<Self, crate::error::BuildError> {
         let mut spec = Self::spec_for();
         spec.backend = backend;
         Ok(Self {

@@ -1,39 +1,11 @@
 //! What the point tasks share: the agent (a 1 kg point mass pushed by 10·a N
 //! per axis), the arena [-1, 1]², and the PD controller their experts use.
 
-use crate::rapier::{DiscShape, DiscSpec, PlanarWorld};
 use onedemo_core::env::{Backend, EnvError, EnvSpec, Metric, RewardPart, StepOutcome};
-use rapier3d::prelude::RigidBodyHandle;
 
-/// Half the arena's side: the arena is [-1, 1]².
-pub const ARENA_HALF: f32 = 1.0;
-/// Control period and physics step (one rapier step per env step).
-pub const DT: f32 = 0.01;
-/// Agent mass in kg.
-pub const AGENT_MASS: f32 = 1.0;
-/// Force per unit action, in N (environments.md: 10·a N per axis).
-pub const FORCE_GAIN: f32 = 10.0;
-/// Viscous damping over mass, 1/s (≤ 0.1 N·s/m on 1 kg).
-pub const AGENT_DAMPING: f32 = 0.1;
-/// Agent radius (for wall contact), m.
-pub const AGENT_RADIUS: f32 = 0.02;
-/// Declared bound on any velocity in the arena, m/s. From rest, 10 m/s² over
-/// the 2 m arena gives at most √(2·10·2) ≈ 6.3 m/s before a wall stops it.
-pub const VEL_BOUND: f32 = 10.0;
-
-/// The arena with the agent added at `start`.
-pub(crate) fn arena_with_agent(start: [f32; 2]) -> (PlanarWorld, RigidBodyHandle) {
-    let mut world = PlanarWorld::new(DT, ARENA_HALF);
-    let agent = world.add(DiscSpec {
-        shape: DiscShape::Ball {
-            radius: AGENT_RADIUS,
-        },
-        position: start,
-        mass: AGENT_MASS,
-        damping: AGENT_DAMPING,
-    });
-    (world, agent)
-}
+pub use crate::scene::{
+    AGENT_DAMPING, AGENT_MASS, AGENT_RADIUS, ARENA_HALF, DT, FORCE_GAIN, VEL_BOUND,
+};
 
 /// The force for a clipped, normalised action.
 pub(crate) fn force(action: &[f32]) -> [f32; 2] {

@@ -1,9 +1,10 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
-use crate::agent_physics::{AgentPhysics, Scene, agent_physics, physics_error};
+use crate::agent_physics::{agent_physics, physics_error};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
+use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, uniform};
@@ -75,7 +76,10 @@ impl PointMultiGoal {
     }
 
     /// The env on `backend` (rapier, or MuJoCo with the `mujoco` feature).
-    pub fn with_backend(layout: GoalLayout, backend: Backend) -> Result<Self, String> {
+    pub fn with_backend(
+        layout: GoalLayout,
+        backend: Backend,
+    ) -> Result<Self, crate::error::BuildError> {
         let mut spec = Self::spec_for();
         spec.backend = backend;
         Ok(Self {

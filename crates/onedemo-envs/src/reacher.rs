@@ -11,7 +11,7 @@ use onedemo_core::task::Task;
 use rand::SeedableRng;
 
 /// The model, compiled into the binary.
-pub const REACHER_MJCF: &str = include_str!("../../../assets/mjcf/reacher/reacher.xml");
+pub const REACHER_MJCF: &str = include_str!("../assets/mjcf/reacher/reacher.xml");
 /// Link lengths: shoulder to elbow, elbow to fingertip (m).
 pub const LINKS: [f64; 2] = [0.1, 0.11];
 /// MuJoCo steps per action (Gymnasium's frame_skip).
@@ -84,17 +84,19 @@ impl Reacher {
     }
 
     /// Compiles the model and resolves its names.
-    pub fn new() -> Result<Self, String> {
-        let sim = Sim::from_xml_str(REACHER_MJCF, "assets/mjcf/reacher/reacher.xml")
-            .map_err(|e| e.to_string())?;
+    pub fn new() -> Result<Self, crate::error::BuildError> {
+        let sim = Sim::from_xml_str(
+            REACHER_MJCF,
+            "crates/onedemo-envs/assets/mjcf/reacher/reacher.xml",
+        )?;
         let (mut q, mut v) = ([0; 4], [0; 4]);
         for (k, n) in ["joint0", "joint1", "target_x", "target_y"]
             .into_iter()
             .enumerate()
         {
-            (q[k], v[k]) = sim.joint_address(n).map_err(|e| e.to_string())?;
+            (q[k], v[k]) = sim.joint_address(n)?;
         }
-        let body = |n: &str| sim.id(ObjKind::Body, n).map_err(|e| e.to_string());
+        let body = |n: &str| sim.id(ObjKind::Body, n);
         Ok(Self {
             spec: Self::spec_for(),
             clock: EpisodeClock::default(),

@@ -1,9 +1,11 @@
 //! The env registry: every task by id and backend, and each task's expert.
 
 use crate::cylinder::{Cylinder, CylinderExpert};
+use crate::error::BuildError;
 use crate::pendulum::{Pendulum, PendulumExpert};
 use crate::point_chase::{ChaseExpert, PointChase};
 use crate::point_multi_goal::{MultiGoalExpert, PointMultiGoal};
+use onedemo_core::demo::DemoMeta;
 use onedemo_core::env::{Backend, Env, EnvSpec};
 use onedemo_core::policy::Policy;
 
@@ -18,15 +20,16 @@ pub enum MakeError {
         /// The registered ids, comma-separated.
         known: String,
     },
-    /// The backend failed to build the env (e.g. MuJoCo rejected a model).
-    #[error("env `{id}` on `{backend}`: {message}")]
+    /// The backend failed to build the env or its expert (e.g. MuJoCo
+    /// rejected a model).
+    #[error("env `{id}` on `{backend}`: {source}")]
     Backend {
         /// The id.
         id: String,
         /// The backend.
         backend: &'static str,
         /// What failed.
-        message: String,
+        source: BuildError,
     },
     /// The task has no expert in this build.
     #[error("env `{id}` has no expert: {why}")]
@@ -61,54 +64,237 @@ pub struct EnvEntry {
     pub expert: &'static str,
 }
 
-/// Every registered task, in a stable order.
-pub fn list() -> Vec<EnvEntry> {
+/// How to build a task, in a build that has its backend.
+struct Constructors {
+    spec: fn() -> EnvSpec,
+    backends: fn() -> Vec<Backend>,
+    make: fn(Backend) -> Result<Box<dyn Env>, BuildError>,
+    expert: fn() -> Result<Box<dyn Policy + Send>, BuildError>,
+}
+
+/// Where an observation puts the agent (or what it moves) in a plane, for
+/// pictures of paths: the map and the axes' names.
+#[derive(Clone, Copy)]
+struct Plane {
+    position: fn(&[f32]) -> [f32; 2],
+    axes: (&'static str, &'static str),
+}
+
+/// Everything the registry knows about one task: the one place each id is
+/// listed.
+struct Registration {
+    id: &'static str,
+    /// The expert's name (recorded in demo metadata).
+    expert: &'static str,
+    /// `None` where this build lacks the task's backend (MuJoCo).
+    built: Option<Constructors>,
+    plane: Option<Plane>,
+}
+
+/// `Some(constructors)` in builds with the `mujoco` feature, else `None`
+/// (the expression is not compiled there).
+macro_rules! on_mujoco {
+    ($e:expr) => {{
+        #[cfg(feature = "mujoco")]
+        let built = Some($e);
+        #[cfg(not(feature = "mujoco"))]
+        let built: Option<Constructors> = None;
+        built
+    }};
+}
+
+/// The agent's (x, y): obs 0, 1 of every point task.
+const AGENT_XY: Plane = Plane {
+    position: |o| [o[0], o[1]],
+    axes: ("x (m)", "y (m)"),
+};
+
+/// Every task, in a stable order.
+fn registrations() -> Vec<Registration> {
     vec![
-        EnvEntry {
-            spec: PointChase::spec_for(),
-            backends: point_backends(),
+        Registration {
+            id: "point-chase",
             expert: "pd-pursuit",
+            built: Some(Constructors {
+                spec: PointChase::spec_for,
+                backends: point_backends,
+                make: |b| Ok(Box::new(PointChase::with_backend(b)?)),
+                expert: || Ok(Box::new(ChaseExpert::default())),
+            }),
+            plane: Some(AGENT_XY),
         },
-        EnvEntry {
-            spec: PointMultiGoal::spec_for(),
-            backends: point_backends(),
+        Registration {
+            id: "point-multi-goal",
             expert: "pd-to-goal",
+            built: Some(Constructors {
+                spec: PointMultiGoal::spec_for,
+                backends: point_backends,
+                make: |b| {
+                    Ok(Box::new(PointMultiGoal::with_backend(
+                        crate::point_multi_goal::GoalLayout::Nominal,
+                        b,
+                    )?))
+                },
+                expert: || Ok(Box::new(MultiGoalExpert::default())),
+            }),
+            plane: Some(AGENT_XY),
         },
-        EnvEntry {
-            spec: Cylinder::spec_for(),
-            backends: point_backends(),
+        Registration {
+            id: "cylinder",
             expert: "stage-and-push",
+            built: Some(Constructors {
+                spec: Cylinder::spec_for,
+                backends: point_backends,
+                make: |b| Ok(Box::new(Cylinder::with_backend(b)?)),
+                expert: || Ok(Box::new(CylinderExpert::default())),
+            }),
+            // The pushed cylinder (obs 4, 5): what the task is about.
+            plane: Some(Plane {
+                position: |o| [o[4], o[5]],
+                axes: ("cylinder x (m)", "cylinder y (m)"),
+            }),
         },
-        EnvEntry {
-            spec: Pendulum::spec_for(),
-            backends: vec![Backend::Analytic],
+        Registration {
+            id: "pendulum",
             expert: "energy-pump-pd",
+            built: Some(Constructors {
+                spec: Pendulum::spec_for,
+                backends: || vec![Backend::Analytic],
+                make: |_| Ok(Box::new(Pendulum::new())),
+                expert: || Ok(Box::new(PendulumExpert)),
+            }),
+            // The pole's tip (cos θ, sin θ).
+            plane: Some(Plane {
+                position: |o| [o[1], o[0]],
+                axes: ("sin θ", "cos θ"),
+            }),
         },
-        #[cfg(feature = "mujoco")]
-        EnvEntry {
-            spec: crate::reacher::Reacher::spec_for(),
-            backends: vec![Backend::Mujoco],
+        Registration {
+            id: "reacher",
             expert: "ik-pd",
+            built: on_mujoco!(Constructors {
+                spec: crate::reacher::Reacher::spec_for,
+                backends: || vec![Backend::Mujoco],
+                make: |_| Ok(Box::new(crate::reacher::Reacher::new()?)),
+                expert: || Ok(Box::new(crate::reacher::ReacherExpert)),
+            }),
+            // The fingertip: target (obs 4, 5) + fingertip − target (8, 9).
+            plane: Some(Plane {
+                position: |o| [o[4] + o[8], o[5] + o[9]],
+                axes: ("fingertip x (m)", "fingertip y (m)"),
+            }),
         },
-        #[cfg(feature = "mujoco")]
-        EnvEntry {
-            spec: crate::hopper::Hopper::spec_for(),
-            backends: vec![Backend::Mujoco],
+        Registration {
+            id: "hopper",
             expert: "sac",
+            built: on_mujoco!(Constructors {
+                spec: crate::hopper::Hopper::spec_for,
+                backends: || vec![Backend::Mujoco],
+                make: |_| Ok(Box::new(crate::hopper::Hopper::new()?)),
+                expert: || Ok(Box::new(crate::hopper::hopper_expert()?)),
+            }),
+            // Its x position is not observed.
+            plane: None,
         },
-        #[cfg(feature = "mujoco")]
-        EnvEntry {
-            spec: crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Reach),
-            backends: vec![Backend::Mujoco],
+        Registration {
+            id: "sawyer-reach",
             expert: "straight-to-goal",
+            built: on_mujoco!(Constructors {
+                spec: || crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Reach),
+                backends: || vec![Backend::Mujoco],
+                make: |_| {
+                    Ok(Box::new(crate::sawyer::Sawyer::new(
+                        crate::sawyer::SawyerTask::Reach,
+                    )?))
+                },
+                expert: || Ok(Box::new(crate::sawyer_expert::ReachExpert)),
+            }),
+            plane: Some(SAWYER_HAND),
         },
-        #[cfg(feature = "mujoco")]
-        EnvEntry {
-            spec: crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Pick),
-            backends: vec![Backend::Mujoco],
+        Registration {
+            id: "sawyer-pick",
             expert: "hover-descend-close",
+            built: on_mujoco!(Constructors {
+                spec: || crate::sawyer::Sawyer::spec_for(crate::sawyer::SawyerTask::Pick),
+                backends: || vec![Backend::Mujoco],
+                make: |_| {
+                    Ok(Box::new(crate::sawyer::Sawyer::new(
+                        crate::sawyer::SawyerTask::Pick,
+                    )?))
+                },
+                expert: || Ok(Box::new(crate::sawyer_expert::PickExpert)),
+            }),
+            plane: Some(SAWYER_HAND),
         },
     ]
+}
+
+/// The Sawyer hand's (x, y) from above (obs 0, 1).
+const SAWYER_HAND: Plane = Plane {
+    position: |o| [o[0], o[1]],
+    axes: ("hand x (m)", "hand y (m)"),
+};
+
+fn registration(id: &str) -> Option<Registration> {
+    registrations().into_iter().find(|r| r.id == id)
+}
+
+fn constructors(id: &str) -> Option<Constructors> {
+    registration(id)?.built
+}
+
+/// Every task this build can make, in a stable order.
+pub fn list() -> Vec<EnvEntry> {
+    registrations()
+        .into_iter()
+        .filter_map(|r| {
+            let c = r.built?;
+            Some(EnvEntry {
+                spec: (c.spec)(),
+                backends: (c.backends)(),
+                expert: r.expert,
+            })
+        })
+        .collect()
+}
+
+/// Where observation `obs` of env `id` puts the agent (or the object the
+/// task moves) in a plane, for pictures of paths; `None` for envs without
+/// one (hopper) or an observation too short for the map.
+pub fn plane_position(id: &str, obs: &[f32]) -> Option<[f32; 2]> {
+    let plane = registration(id)?.plane?;
+    let spec = entry(id).ok()?.spec;
+    (obs.len() == spec.obs_dim).then(|| (plane.position)(obs))
+}
+
+/// The names of [`plane_position`]'s axes for env `id`.
+pub fn plane_axes(id: &str) -> Option<(&'static str, &'static str)> {
+    Some(registration(id)?.plane?.axes)
+}
+
+/// The provenance of an episode recorded on an env with `spec` in this
+/// build (its backend, and MuJoCo's version where MuJoCo ran it), for a
+/// demonstration file.
+pub fn demo_meta(
+    spec: &EnvSpec,
+    expert: &str,
+    seed: u64,
+    score: f64,
+    created_by: String,
+) -> DemoMeta {
+    DemoMeta {
+        env_id: spec.id.clone(),
+        env_version: spec.version,
+        backend: spec.backend,
+        mujoco_version: (spec.backend == Backend::Mujoco)
+            .then(mujoco_version)
+            .flatten(),
+        expert: expert.into(),
+        seed,
+        metric: spec.metric,
+        score,
+        created_by,
+    }
 }
 
 /// MuJoCo's version string in this build (`None` without the `mujoco`
@@ -136,13 +322,10 @@ const MUJOCO_HINT: &str = if cfg!(feature = "mujoco") {
     "; build with the `mujoco` cargo feature (`--features onedemo-envs/mujoco`) after `apt-get install libmujoco-dev libclang-dev`"
 };
 
-/// The ids of the tasks the paper runs on MuJoCo, which this build lacks.
-const MUJOCO_ONLY: [&str; 4] = ["reacher", "hopper", "sawyer-reach", "sawyer-pick"];
-
 /// Looks a task up by id.
 pub fn entry(id: &str) -> Result<EnvEntry, MakeError> {
     list().into_iter().find(|e| e.spec.id == id).ok_or_else(|| {
-        if MUJOCO_ONLY.contains(&id) {
+        if registration(id).is_some() {
             MakeError::UnavailableBackend {
                 id: id.into(),
                 backend: Backend::Mujoco.name(),
@@ -183,66 +366,30 @@ pub fn make(id: &str, backend: Option<Backend>) -> Result<Box<dyn Env>, MakeErro
             },
         });
     }
-    let failed = |message: String| MakeError::Backend {
+    // `entry` succeeded, so this build has the task's constructors.
+    let Some(c) = constructors(id) else {
+        return Err(entry(id).err().unwrap_or(MakeError::NoExpert {
+            id: id.into(),
+            why: "registered without constructors",
+        }));
+    };
+    (c.make)(backend).map_err(|source| MakeError::Backend {
         id: id.into(),
         backend: backend.name(),
-        message,
-    };
-    Ok(match id {
-        "point-chase" => Box::new(PointChase::with_backend(backend).map_err(failed)?),
-        "point-multi-goal" => Box::new(
-            PointMultiGoal::with_backend(crate::point_multi_goal::GoalLayout::Nominal, backend)
-                .map_err(failed)?,
-        ),
-        "cylinder" => Box::new(Cylinder::with_backend(backend).map_err(failed)?),
-        #[cfg(feature = "mujoco")]
-        "reacher" => Box::new(crate::reacher::Reacher::new().map_err(failed)?),
-        #[cfg(feature = "mujoco")]
-        "hopper" => Box::new(crate::hopper::Hopper::new().map_err(failed)?),
-        #[cfg(feature = "mujoco")]
-        "sawyer-reach" => {
-            Box::new(crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Reach).map_err(failed)?)
-        }
-        #[cfg(feature = "mujoco")]
-        "sawyer-pick" => {
-            Box::new(crate::sawyer::Sawyer::new(crate::sawyer::SawyerTask::Pick).map_err(failed)?)
-        }
-        "pendulum" => Box::new(Pendulum::new()),
-        // A registered id without a constructor is a bug in this file; say
-        // so rather than building some other env.
-        _ => return Err(failed("registered but not constructible".into())),
+        source,
     })
 }
 
 /// The expert of task `id`: scripted, or for Hopper the committed SAC policy.
 pub fn expert(id: &str) -> Result<Box<dyn Policy + Send>, MakeError> {
-    entry(id)?;
-    Ok(match id {
-        "point-chase" => Box::new(ChaseExpert::default()),
-        "point-multi-goal" => Box::new(MultiGoalExpert::default()),
-        "cylinder" => Box::new(CylinderExpert::default()),
-        #[cfg(feature = "mujoco")]
-        "reacher" => Box::new(crate::reacher::ReacherExpert),
-        #[cfg(feature = "mujoco")]
-        "sawyer-reach" => Box::new(crate::sawyer_expert::ReachExpert),
-        #[cfg(feature = "mujoco")]
-        "sawyer-pick" => Box::new(crate::sawyer_expert::PickExpert),
-        "pendulum" => Box::new(PendulumExpert),
-        #[cfg(feature = "mujoco")]
-        "hopper" => {
-            Box::new(
-                crate::hopper::hopper_expert().map_err(|message| MakeError::Backend {
-                    id: id.into(),
-                    backend: Backend::Mujoco.name(),
-                    message,
-                })?,
-            )
-        }
-        _ => {
-            return Err(MakeError::NoExpert {
-                id: id.into(),
-                why: "no expert is committed for it yet",
-            });
-        }
+    let e = entry(id)?;
+    let c = constructors(id).ok_or(MakeError::NoExpert {
+        id: id.into(),
+        why: "no expert is committed for it yet",
+    })?;
+    (c.expert)().map_err(|source| MakeError::Backend {
+        id: id.into(),
+        backend: e.backends[0].name(),
+        source,
     })
 }

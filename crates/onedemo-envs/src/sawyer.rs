@@ -10,7 +10,7 @@ use onedemo_core::task::Task;
 use rand::SeedableRng;
 
 /// The model, compiled into the binary.
-pub const SAWYER_MJCF: &str = include_str!("../../../assets/mjcf/sawyer/sawyer.xml");
+pub const SAWYER_MJCF: &str = include_str!("../assets/mjcf/sawyer/sawyer.xml");
 /// MuJoCo steps per action (the authors' frame_skip): dt = 5 × 0.01 s.
 const FRAME_SKIP: usize = 5;
 /// Each env step adds a[0:3] × this (m) to the hand's target (the authors' envs).
@@ -158,20 +158,25 @@ impl Sawyer {
 
     /// Compiles the model, resolves its names and settles the arm into its
     /// start pose.
-    pub fn new(task: SawyerTask) -> Result<Self, String> {
-        let mut sim = Sim::from_xml_str(SAWYER_MJCF, "assets/mjcf/sawyer/sawyer.xml")
-            .map_err(|e| e.to_string())?;
-        let id = |sim: &Sim, kind, n: &str| sim.id(kind, n).map_err(|e| e.to_string());
-        let joint = |sim: &Sim, n: &str| sim.joint_address(n).map_err(|e| e.to_string());
+    pub fn new(task: SawyerTask) -> Result<Self, crate::error::BuildError> {
+        let mut sim = Sim::from_xml_str(
+            SAWYER_MJCF,
+            "crates/onedemo-envs/assets/mjcf/sawyer/sawyer.xml",
+        )?;
+        let id = |sim: &Sim, kind, n: &str| sim.id(kind, n);
+        let joint = |sim: &Sim, n: &str| sim.joint_address(n);
         let (block_q, block_v) = joint(&sim, "block")?;
         let finger_q = [joint(&sim, "r_close")?.0, joint(&sim, "l_close")?.0];
         let mocap = id(&sim, ObjKind::Body, "mocap")?;
         // Settle: hold the mocap at the start for SETTLE_S with the fingers
         // open, so every episode starts from the same resting arm pose.
         let start = [HAND_START[0], HAND_START[1], HAND_START[2] + GRIP_OFFSET];
-        sim.set_mocap_pos(mocap, start).map_err(|e| e.to_string())?;
+        sim.set_mocap_pos(mocap, start)?;
         for _ in 0..(SETTLE_S / sim.timestep()).round() as usize {
-            sim.step().map_err(|e| format!("settling the arm: {e}"))?;
+            sim.step().map_err(|e| crate::error::BuildError::Model {
+                model: "crates/onedemo-envs/assets/mjcf/sawyer/sawyer.xml".into(),
+                what: format!("settling the arm: {e}"),
+            })?;
         }
         let home = sim.qpos().to_vec();
         let mut env = Self {

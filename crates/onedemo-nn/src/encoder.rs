@@ -10,7 +10,7 @@ use crate::convert::PaddedSteps;
 use crate::mlp::{Activation, Mlp, MlpConfig};
 use burn::prelude::*;
 
-/// Variance bounds after the softplus (algorithm.md: [1e-6, 1e6]).
+/// Variance bounds after the softplus (docs/algorithm.md: [1e-6, 1e6]).
 pub const VAR_MIN: f32 = 1e-6;
 /// See [`VAR_MIN`].
 pub const VAR_MAX: f32 = 1e6;
@@ -164,7 +164,7 @@ impl ContextEncoder for GaussianEncoder {
 
 impl Posterior {
     /// The reparameterised sample z = μ + σ ⊙ ε with σ = sqrt(σ²) (the
-    /// authors' code used σ² as σ: reference-code.md 2). `noise` is ε,
+    /// authors' code used σ² as σ: docs/reference-code.md 2). `noise` is ε,
     /// `[batch, d]`, standard normal.
     pub fn sample_with(&self, noise: Tensor<2>) -> Tensor<2> {
         self.mean.clone() + self.var.clone().sqrt() * noise

@@ -1,7 +1,7 @@
 //! Intrinsic Curiosity Module (Pathak et al. 2017): features φ(s), an
 //! inverse model g(φ(s), φ(s')) → â and a forward model f(φ(s), a) → φ̂(s').
 //! Every part is a registered module trained by Adam (the authors' ICM had
-//! shared, untrained blocks: reference-code.md 9).
+//! shared, untrained blocks: docs/reference-code.md 9).
 
 use crate::imitation::euclidean_loss;
 use crate::mlp::{Mlp, MlpConfig};

@@ -10,7 +10,7 @@ use burn::prelude::*;
 use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
 use onedemo_core::seed::Rng;
 
-/// Learning rates (algorithm.md: 1e-3 both, the authors' code; Table 1 gives none).
+/// Learning rates (docs/algorithm.md: 1e-3 both, the authors' code; Table 1 gives none).
 #[derive(Config, Debug)]
 pub struct ImitationConfig {
     /// α, the policy's Adam learning rate.
@@ -34,7 +34,7 @@ pub struct ImitationBatch {
     pub obs: Tensor<2>,
     /// `[n · rows_per_trajectory, act_dim]`, the trajectories' own actions.
     pub actions: Tensor<2>,
-    /// Pairs per trajectory (algorithm.md default: 1).
+    /// Pairs per trajectory (docs/algorithm.md default: 1).
     pub rows_per_trajectory: usize,
 }
 
@@ -98,7 +98,7 @@ impl ImitationBatch {
     }
 }
 
-/// Σ_dims (â − a)², averaged over the rows (algorithm.md).
+/// Σ_dims (â − a)², averaged over the rows (docs/algorithm.md).
 pub fn euclidean_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
     (pred - target).powf_scalar(2.0).sum_dim(1).mean()
 }

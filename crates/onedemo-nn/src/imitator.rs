@@ -47,7 +47,7 @@ impl Imitator for GaussianImitator {
 
 impl GaussianImitator {
     /// One joint step on one sampled (s, a) per trajectory of `ids`
-    /// (algorithm.md's minibatch); returns the loss and the batch it used,
+    /// (docs/algorithm.md's minibatch); returns the loss and the batch it used,
     /// so a baseline can be stepped on exactly the same rows.
     pub fn step_on_sample(
         &mut self,

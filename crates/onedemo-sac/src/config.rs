@@ -44,6 +44,19 @@ pub enum Temperature {
     },
 }
 
+impl SacConfig {
+    /// The collect/train schedule (Table 1's random steps, minibatch and
+    /// updates per step), declared here once and read by every loop that
+    /// trains SAC (One-Demo's explorer, the RL baseline).
+    pub fn schedule(&self) -> onedemo_core::schedule::OffPolicySchedule {
+        onedemo_core::schedule::OffPolicySchedule {
+            random_steps: self.random_steps,
+            updates_per_step: self.updates_per_step,
+            batch_size: self.batch_size,
+        }
+    }
+}
+
 impl Default for SacConfig {
     fn default() -> Self {
         Self {

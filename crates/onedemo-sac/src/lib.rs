@@ -16,4 +16,4 @@ pub mod trainer;
 
 pub use config::{SacConfig, Temperature};
 pub use sac::{Sac, UpdateStats};
-pub use trainer::{RlTrainer, SacPolicy};
+pub use trainer::{RlTrainer, SacPolicy, TrainError};

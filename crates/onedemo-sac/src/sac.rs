@@ -12,7 +12,7 @@ use onedemo_nn::gaussian_head::SquashedSample;
 use onedemo_nn::init::seeded;
 
 /// What one update measured.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct UpdateStats {
     /// ½ (MSE(Q1, y) + MSE(Q2, y)).
     pub critic_loss: f32,

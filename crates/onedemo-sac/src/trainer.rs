@@ -6,7 +6,7 @@
 //! steps), pushed into the replay buffer, then `T × updates_per_step`
 //! updates are made — one gradient step per environment step (Table 1),
 //! scheduled at episode ends so the buffer holds whole trajectories whose
-//! rewards can be relabelled (algorithm.md).
+//! rewards can be relabelled (docs/algorithm.md).
 
 use crate::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use crate::sac::{Sac, UpdateStats};
@@ -14,6 +14,7 @@ use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
 use onedemo_core::env::Env;
 use onedemo_core::policy::{Policy, RandomPolicy};
 use onedemo_core::rollout::{RolloutError, rollout};
+use onedemo_core::schedule::WarmupPolicy;
 use onedemo_core::seed::{Rng, Seeds};
 use onedemo_core::task::Task;
 
@@ -39,24 +40,6 @@ pub struct SacPolicy<'a> {
 impl Policy for SacPolicy<'_> {
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
         action.copy_from_slice(&self.sac.act(obs, self.deterministic));
-    }
-}
-
-/// Uniform random actions for the first `remaining` steps, then SAC.
-struct WarmupPolicy<'a> {
-    sac: &'a mut Sac,
-    random: &'a mut RandomPolicy,
-    remaining: usize,
-}
-
-impl Policy for WarmupPolicy<'_> {
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        if self.remaining > 0 {
-            self.remaining -= 1;
-            self.random.act(obs, action);
-        } else {
-            action.copy_from_slice(&self.sac.act(obs, false));
-        }
     }
 }
 
@@ -130,19 +113,24 @@ impl RlTrainer {
     /// continues exactly as if uninterrupted. The previous checkpoint in
     /// `dir` stays intact until the new one is complete.
     pub fn save(&self, dir: &std::path::Path) -> Result<(), CheckpointError> {
-        write_dir_atomically(dir, |tmp| {
-            self.sac.save(&tmp.join("sac"))?;
-            write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
-            let state = TrainerState {
-                random_rng: self.random.rng().clone(),
-                batch_rng: self.batch_rng.clone(),
-                seeds: self.seeds,
-                env_steps: self.env_steps,
-                episodes: self.episodes,
-                task: self.task,
-            };
-            write_json(&tmp.join("trainer.json"), &state)
-        })
+        write_dir_atomically(dir, |tmp| self.save_into(tmp))
+    }
+
+    /// Writes the training state into the (new, empty) directory `dir`, not
+    /// atomically: for a caller that adds its own files to one checkpoint
+    /// inside [`write_dir_atomically`].
+    pub fn save_into(&self, dir: &std::path::Path) -> Result<(), CheckpointError> {
+        self.sac.save(&dir.join("sac"))?;
+        write_json(&dir.join("buffer.json"), &self.buffer.snapshot())?;
+        let state = TrainerState {
+            random_rng: self.random.rng().clone(),
+            batch_rng: self.batch_rng.clone(),
+            seeds: self.seeds,
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            task: self.task,
+        };
+        write_json(&dir.join("trainer.json"), &state)
     }
 
     /// Restores a trainer saved by [`RlTrainer::save`].
@@ -178,15 +166,16 @@ impl RlTrainer {
 
     /// Collects one episode, stores it, and runs its updates.
     pub fn episode(&mut self, env: &mut dyn Env) -> Result<EpisodeReport, TrainError> {
-        let remaining = self
-            .sac
-            .config()
-            .random_steps
-            .saturating_sub(self.env_steps);
+        let schedule = self.sac.config().schedule();
+        let remaining = schedule.random_steps_left(self.env_steps as u64);
         let seed = self.episode_seed(self.episodes);
-        let mut policy = WarmupPolicy {
+        let mut sac = SacPolicy {
             sac: &mut self.sac,
+            deterministic: false,
+        };
+        let mut policy = WarmupPolicy {
             random: &mut self.random,
+            policy: &mut sac,
             remaining,
         };
         let ep = rollout(env, &mut policy, seed, self.task)?;
@@ -196,14 +185,13 @@ impl RlTrainer {
         self.env_steps += len;
         self.episodes += 1;
         let mut last_update = None;
-        let batch_size = self.sac.config().batch_size;
-        if self.env_steps >= self.sac.config().random_steps
-            && self.buffer.transitions() >= batch_size
+        if self.env_steps >= schedule.random_steps
+            && self.buffer.transitions() >= schedule.batch_size
         {
-            for _ in 0..len * self.sac.config().updates_per_step {
+            for _ in 0..len * schedule.updates_per_step {
                 let batch = self
                     .buffer
-                    .sample_transitions(batch_size, &mut self.batch_rng)?;
+                    .sample_transitions(schedule.batch_size, &mut self.batch_rng)?;
                 last_update = Some(self.sac.update(&batch));
             }
         }

@@ -99,7 +99,7 @@ fn critic_after_training(terminal_reward: f32) -> (f32, bool) {
 
 #[test]
 fn a_reward_only_on_the_last_transition_reaches_the_critic() {
-    // Regression test for reference-code.md item 1: the authors' code dropped
+    // Regression test for docs/reference-code.md item 1: the authors' code dropped
     // the terminal transition, so SAC saw only zeros.
     let (q_with, saw) = critic_after_training(10.0);
     let (q_without, _) = critic_after_training(0.0);

@@ -21,6 +21,7 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
         batch_size: 16,
         ..SacConfig::default()
     };
+    let schedule = sac_config.schedule();
     let mut sac = Sac::new(spec.obs_dim, spec.act_dim, sac_config, &seeds.child("sac"));
     let device = Device::flex().autodiff();
     let mut init = seeds.rng("imitation-init");
@@ -51,8 +52,6 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
     let config = LoopConfig {
         trajectories_per_iteration: 3,
         imitation_steps: 5,
-        updates_per_step: 1,
-        sac_batch: 16,
         ..LoopConfig::default()
     };
     (0..3)
@@ -64,6 +63,7 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
                 &mut buffer,
                 &mut streams,
                 &config,
+                &schedule,
             )
             .expect("iteration");
             assert_eq!(r.env_steps, 3 * spec.horizon);

@@ -1,5 +1,5 @@
 //! Everything the evaluation protocol scores, as core's [`DemoAgent`]:
-//! One-Demo (z = E(demo), then π(s, z)), and the baselines of evaluation.md —
+//! One-Demo (z = E(demo), then π(s, z)), and the baselines of docs/evaluation.md —
 //! no encoder (π(s) trained on the same buffer), BC (1 demo), random, expert.
 
 use crate::config::MultiDemo;
@@ -45,7 +45,7 @@ impl Policy for ContextActor<'_> {
     }
 }
 
-/// One-Demo at test time: z = posterior mean of E(demo) (algorithm.md's
+/// One-Demo at test time: z = posterior mean of E(demo) (docs/algorithm.md's
 /// default), deterministic π(s, z). With several demos, their contexts or
 /// actions are averaged (paper Q5).
 pub struct OneDemoAgent {

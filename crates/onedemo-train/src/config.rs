@@ -4,7 +4,8 @@
 //! silently run the defaults).
 
 use onedemo_core::algorithm::LoopConfig;
-use onedemo_core::env::Backend;
+use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
+use onedemo_core::env::{Backend, EnvSpec};
 use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
 use onedemo_sac::conditioned::{GoalConfig, LatentConfig};
@@ -24,11 +25,12 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Outer iterations of Algorithm 1.
     pub iterations: usize,
-    /// Evaluate (evaluation.md) every this many iterations (and after the last).
+    /// Evaluate (docs/evaluation.md) every this many iterations (and after the last).
     pub eval_every: usize,
     /// Write a checkpoint every this many iterations (and after the last).
     pub checkpoint_every: usize,
-    /// The demo set; default `assets/demos/<env>` of this repository.
+    /// The demo set (a directory); default: the env's set built into the
+    /// binary (`assets/demos/<env>` of the repository).
     pub demos: Option<PathBuf>,
     /// Who collects the trajectories of B.
     pub explorer: ExplorerKind,
@@ -102,7 +104,7 @@ pub enum ExplorerKind {
     RandomTargets,
 }
 
-/// The Gaussian-factor encoder (algorithm.md: 3 × 32 ReLU, d = 16).
+/// The Gaussian-factor encoder (docs/algorithm.md: 3 × 32 ReLU, d = 16).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EncoderConfig {
@@ -140,7 +142,7 @@ pub enum ConditioningMode {
     Cbn,
 }
 
-/// π(s, z) (algorithm.md: 3 × 32 ReLU); the BC and no-encoder baselines use
+/// π(s, z) (docs/algorithm.md: 3 × 32 ReLU); the BC and no-encoder baselines use
 /// the same trunk without z.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -163,7 +165,7 @@ impl Default for PolicyConfig {
     }
 }
 
-/// The imitation step's optimisers (algorithm.md: α = β = 1e-3).
+/// The imitation step's optimisers (docs/algorithm.md: α = β = 1e-3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImitationSettings {
@@ -229,7 +231,7 @@ impl EvaluationConfig {
     }
 }
 
-/// The baselines of evaluation.md.
+/// The baselines of docs/evaluation.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BaselineConfig {
@@ -280,7 +282,9 @@ impl TrainConfig {
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
             origin: origin.into(),
-            message: e.message().to_string() + &span_hint(text, e.span()),
+            message: e.message().to_string()
+                + &span_hint(text, e.span())
+                + moved_key_hint(e.message()),
         })?;
         config.validate()?;
         Ok(config)
@@ -350,10 +354,11 @@ impl TrainConfig {
         if self.eval_every == 0 || self.checkpoint_every == 0 {
             return bad("eval_every and checkpoint_every must be ≥ 1");
         }
-        if l.trajectories_per_iteration == 0 || l.imitation_batch == 0 || l.sac_batch == 0 {
-            return bad(
-                "loop.trajectories_per_iteration, imitation_batch and sac_batch must be ≥ 1",
-            );
+        if l.trajectories_per_iteration == 0 || l.imitation_batch == 0 {
+            return bad("loop.trajectories_per_iteration and imitation_batch must be ≥ 1");
+        }
+        if self.sac.batch_size == 0 || self.sac.updates_per_step == 0 {
+            return bad("sac.batch_size and sac.updates_per_step must be ≥ 1");
         }
         if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
             return bad("loop.reward_scale must be a positive finite number");
@@ -414,35 +419,74 @@ impl TrainConfig {
         Ok(())
     }
 
-    /// The demo directory this run evaluates on: `demos`, else the set
-    /// recorded on the run's backend — `assets/demos/<env>` for the env's
-    /// default backend, `assets/demos/<backend>/<env>` for another.
-    pub fn demo_dir(&self) -> PathBuf {
+    /// The demo set this run evaluates on: `demos`, else the set recorded
+    /// on the run's backend, built into the binary (crate::builtin) —
+    /// `assets/demos/<env>` for the env's default backend,
+    /// `assets/demos/<backend>/<env>` for another.
+    pub fn demo_source(&self) -> DemoSource {
         if let Some(d) = &self.demos {
-            return d.clone();
+            return DemoSource::Dir(d.clone());
         }
         let default = onedemo_envs::entry(&self.env)
             .ok()
             .and_then(|e| e.backends.first().copied());
         match self.backend {
-            Some(b) if Some(b) != default => default_demo_dir(b.name()).join(&self.env),
-            _ => default_demo_dir(&self.env),
+            Some(b) if Some(b) != default => {
+                DemoSource::Builtin(format!("{}/{}", b.name(), self.env))
+            }
+            _ => DemoSource::Builtin(self.env.clone()),
         }
     }
 }
 
-/// `assets/demos/<env>` of this repository.
+/// Where a run's evaluation demonstrations come from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum DemoSource {
+    /// A directory of `demo_*.json` (the config's `demos`, or `--demo-dir`).
+    Dir(PathBuf),
+    /// A set built into the binary: `<env>` or `<backend>/<env>` under the
+    /// repository's `assets/demos/`.
+    Builtin(String),
+}
+
+impl DemoSource {
+    /// Loads and validates every demo of the set against `spec`.
+    pub fn load(&self, spec: Option<&EnvSpec>) -> Result<Vec<Demonstration>, DemoError> {
+        match self {
+            DemoSource::Dir(dir) => load_demo_dir(dir, spec),
+            DemoSource::Builtin(set) => crate::builtin::demos(set, spec),
+        }
+    }
+}
+
+impl std::fmt::Display for DemoSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DemoSource::Dir(d) => write!(f, "{}", d.display()),
+            DemoSource::Builtin(set) => write!(f, "{}/assets/demos/{set}", crate::builtin::PREFIX),
+        }
+    }
+}
+
+/// The env's default config, `configs/<env>.toml` as built into the binary
+/// (`None` when the env has none: the paper's defaults apply).
+pub fn default_config(env: &str) -> Result<Option<TrainConfig>, ConfigError> {
+    crate::builtin::config(&format!("{env}.toml"))
+        .map(|text| {
+            TrainConfig::from_toml(
+                text,
+                &format!("{}/configs/{env}.toml", crate::builtin::PREFIX),
+            )
+        })
+        .transpose()
+}
+
+/// `assets/demos/<env>` of this repository's source tree (for tests and
+/// scripts; a run reads [`TrainConfig::demo_source`]).
 pub fn default_demo_dir(env: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/demos")
         .join(env)
-}
-
-/// `configs/<env>.toml` of this repository.
-pub fn default_config_path(env: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../configs")
-        .join(format!("{env}.toml"))
 }
 
 /// A TOML value, or the text as a string when it is not one (`env=point-chase`).
@@ -451,6 +495,17 @@ fn parse_value(raw: &str) -> toml::Value {
         .ok()
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+}
+
+/// The loop's copies of SAC's schedule were removed (each value is declared
+/// once, in `[sac]`): say where an old config's key went.
+fn moved_key_hint(message: &str) -> &'static str {
+    let moved = ["`sac_batch`", "`random_steps`", "`updates_per_step`"];
+    if message.contains("unknown field") && moved.iter().any(|k| message.contains(k)) {
+        " (the SAC schedule is set once, in [sac]: batch_size, random_steps, updates_per_step)"
+    } else {
+        ""
+    }
 }
 
 /// " (line L)" for a parse error's byte span.
@@ -465,6 +520,7 @@ fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use onedemo_core::schedule::OffPolicySchedule;
 
     #[test]
     fn defaults_are_the_papers() {
@@ -479,7 +535,7 @@ mod tests {
         );
         assert_eq!((c.policy.hidden, c.policy.layers), (32, 3));
         assert_eq!(c.algorithm.imitation_batch, 20);
-        assert_eq!(c.algorithm.random_steps, c.sac.random_steps);
+        assert_eq!(c.sac.schedule(), OffPolicySchedule::default());
         assert_eq!(
             (c.imitation.lr_policy, c.imitation.lr_encoder),
             (1e-3, 1e-3)
@@ -563,7 +619,8 @@ mod tests {
                 Err(onedemo_envs::MakeError::UnavailableBackend { .. }) => {}
                 Err(e) => panic!("{}: {e}", path.display()),
             }
-            assert!(c.demo_dir().is_dir(), "{}", path.display());
+            let demos = c.demo_source().load(None);
+            assert!(demos.is_ok_and(|d| !d.is_empty()), "{}", path.display());
             n += 1;
         }
         assert!(n >= 12);
@@ -589,17 +646,23 @@ mod tests {
     fn the_backend_picks_the_env_and_its_demo_set() {
         let c = TrainConfig::default();
         assert_eq!(c.backend, None);
-        assert!(c.demo_dir().ends_with("demos/point-multi-goal"));
+        assert_eq!(
+            c.demo_source(),
+            DemoSource::Builtin("point-multi-goal".into())
+        );
         let mj = c
             .with_overrides(&["backend=\"mujoco\"".into()])
             .expect("override");
         assert_eq!(mj.backend, Some(Backend::Mujoco));
-        assert!(mj.demo_dir().ends_with("demos/mujoco/point-multi-goal"));
-        assert!(mj.demo_dir().is_dir(), "{}", mj.demo_dir().display());
+        assert_eq!(
+            mj.demo_source(),
+            DemoSource::Builtin("mujoco/point-multi-goal".into())
+        );
+        assert_eq!(mj.demo_source().load(None).map(|d| d.len()).ok(), Some(10));
         let rapier = c
             .with_overrides(&["backend=\"rapier\"".into()])
             .expect("override");
-        assert!(rapier.demo_dir().ends_with("demos/point-multi-goal"));
+        assert_eq!(rapier.demo_source(), c.demo_source());
         assert!(
             c.with_overrides(&["backend=\"bullet\"".into()]).is_err(),
             "an unknown backend is an error"

@@ -1,12 +1,13 @@
-//! One configuration over several seeds (evaluation.md, "Reporting"): each
+//! One configuration over several seeds (docs/evaluation.md, "Reporting"): each
 //! seed is an independent run in its own directory, run in parallel (rayon),
 //! then aggregated: mean and 95% confidence interval over seeds (not over the
 //! demos of one run), a Markdown table and a plot of every curve.
 
 use crate::config::TrainConfig;
 use crate::plot::{Chart, Series};
-use crate::run::{EvalRecord, References, RunError};
-use crate::run_dir::{Progress, RunDir, Start, train};
+use crate::run::{EvalRecord, References, Run, RunError};
+use crate::run_dir::RunDir;
+use crate::training::{Start, train};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -145,7 +146,7 @@ pub fn run_experiment(
     seeds: &[u64],
     out: &Path,
     threads: usize,
-    on_progress: &(dyn Fn(u64, &Progress<'_>) + Sync),
+    on_progress: &(dyn Fn(u64, &Run, bool) + Sync),
 ) -> Result<ExperimentResult, RunError> {
     let start = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -159,7 +160,7 @@ pub fn run_experiment(
                 let dir = RunDir::new(out.join(format!("seed-{seed}")));
                 let start = if dir.checkpoint().exists() {
                     Start::Resume {
-                        iterations: Some(config.iterations),
+                        total: Some(config.iterations as u64),
                     }
                 } else {
                     Start::Fresh(Box::new(TrainConfig {
@@ -167,7 +168,9 @@ pub fn run_experiment(
                         ..config.clone()
                     }))
                 };
-                let run = train(&dir, start, &mut |p| on_progress(seed, p))?;
+                let run: Run = train(&dir, start, &mut |run: &Run, evaluated| {
+                    on_progress(seed, run, evaluated)
+                })?;
                 Ok(SeedResult {
                     seed,
                     references: run.references().clone(),
@@ -189,15 +192,11 @@ pub fn run_experiment(
 }
 
 fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {
-    let write = |name: &str, bytes: &[u8]| {
-        let path = out.join(name);
-        onedemo_core::io::write_atomic(&path, bytes)
-            .map_err(|e| RunError::Checkpoint(onedemo_sac::checkpoint::io_err(&path, e)))
-    };
+    let write = |name: &str, bytes: &[u8]| crate::run_dir::write(&out.join(name), bytes);
     write("results.md", results_markdown(r).as_bytes())?;
     write(
         "results.json",
-        &serde_json::to_vec_pretty(r).unwrap_or_default(),
+        &crate::run_dir::to_json(&out.join("results.json"), r, true)?,
     )?;
     let chart = curves(r);
     write("curves.svg", chart.to_svg().as_bytes())?;

@@ -17,7 +17,7 @@
 //! while !run.finished() {
 //!     run.iterate()?; // one outer iteration of Algorithm 1
 //! }
-//! let record = run.record_evaluation()?; // the protocol of evaluation.md
+//! let record = run.record_evaluation()?; // the protocol of docs/evaluation.md
 //! println!("one-demo {:.3} (normalised {:.2})", record.one_demo, record.one_demo_normalised);
 //! run.save(std::path::Path::new("checkpoint"))?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -28,11 +28,15 @@
 //! [`experiment`] (seeds, confidence intervals, the results table).
 
 pub mod agents;
+pub mod builtin;
 pub mod config;
 pub mod coverage;
 pub mod diagnostics;
 pub mod experiment;
+pub mod imitate;
 pub mod imitator;
 pub mod plot;
+pub mod rl_run;
 pub mod run;
 pub mod run_dir;
+pub mod training;

@@ -1,6 +1,6 @@
 //! One training run of One-Demo: Algorithm 1 (`onedemo_core::algorithm`)
 //! with SAC as ρ and the Gaussian encoder + π(s, z) as the imitator,
-//! evaluated by the protocol of evaluation.md against its baselines, with a
+//! evaluated by the protocol of docs/evaluation.md against its baselines, with a
 //! checkpoint that resumes exactly.
 
 use crate::agents::{BcAgent, ExpertAgent, NoEncoderAgent, OneDemoAgent, RandomAgent};
@@ -13,7 +13,7 @@ use onedemo_core::algorithm::{
     Explorer, IterationReport, LoopError, LoopStreams, PhaseTimes, iteration,
 };
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
-use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
+use onedemo_core::demo::{DemoError, Demonstration};
 use onedemo_core::env::{Env, EnvSpec};
 use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
 use onedemo_core::gaussian::GaussianBatch;
@@ -69,6 +69,18 @@ pub enum RunError {
     /// A network or optimizer file could not be read.
     #[error(transparent)]
     Record(#[from] onedemo_nn::checkpoint::CheckpointError),
+    /// SAC training on the true reward failed (the env rejected an action,
+    /// the buffer a trajectory).
+    #[error(transparent)]
+    Rl(#[from] onedemo_sac::TrainError),
+    /// An output file (metrics, plots, summaries) could not be written.
+    #[error("writing {}: {source}", path.display())]
+    Output {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
     /// A checkpoint belongs to another configuration.
     #[error("checkpoint {path}: {what}")]
     Mismatch {
@@ -79,7 +91,7 @@ pub enum RunError {
     },
 }
 
-/// The reference scores of evaluation.md, computed once per run under the
+/// The reference scores of docs/evaluation.md, computed once per run under the
 /// same protocol and seeds as One-Demo.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct References {
@@ -254,7 +266,6 @@ impl Run {
     /// loaded and checked against the env, the references evaluated.
     pub fn new(config: TrainConfig) -> Result<Self, RunError> {
         config.validate()?;
-        check_schedule(&config)?;
         let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
@@ -424,6 +435,7 @@ impl Run {
             &mut self.buffer,
             &mut self.streams,
             &self.config.algorithm,
+            &self.config.sac.schedule(),
         )
         .map_err(|source| RunError::Loop {
             iteration: self.iteration,
@@ -458,7 +470,7 @@ impl Run {
         }
     }
 
-    /// Evaluates One-Demo and the no-encoder baseline now (evaluation.md),
+    /// Evaluates One-Demo and the no-encoder baseline now (docs/evaluation.md),
     /// with `demos` demonstrations per episode.
     pub fn evaluate_now(&mut self, demos: usize) -> Result<(EvalReport, EvalReport), RunError> {
         let settings = onedemo_core::evaluation::EvalSettings {
@@ -579,7 +591,7 @@ impl Run {
     /// saved one would have. A checkpoint interrupted between its two
     /// renames is found under its `.old` name.
     pub fn load(dir: &Path) -> Result<Self, RunError> {
-        let dir = &existing_checkpoint(dir);
+        let dir = &crate::training::existing_checkpoint(dir);
         let state: RunState = read_json(&dir.join("state.json"))?;
         let config = state.config;
         let env = onedemo_envs::make(&config.env, config.backend)?;
@@ -643,22 +655,6 @@ impl Run {
     }
 }
 
-/// `dir`, or its `.old` sibling when a save was interrupted between renames.
-fn existing_checkpoint(dir: &Path) -> std::path::PathBuf {
-    if dir.exists() {
-        return dir.to_path_buf();
-    }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let old = dir
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(format!(".{name}.old"));
-    if old.exists() { old } else { dir.to_path_buf() }
-}
-
 /// What the SAC explorer's input holds beyond s (time fraction, goal, latent).
 fn explorer_inputs(config: &TrainConfig, spec: &EnvSpec) -> Result<ConditionedInputs, RunError> {
     let goal = (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
@@ -672,31 +668,11 @@ fn explorer_inputs(config: &TrainConfig, spec: &EnvSpec) -> Result<ConditionedIn
     Ok(inputs)
 }
 
-/// The loop's copies of SAC's schedule must agree with SAC's own.
-fn check_schedule(config: &TrainConfig) -> Result<(), RunError> {
-    let (l, s) = (&config.algorithm, &config.sac);
-    for (name, a, b) in [
-        ("sac_batch / batch_size", l.sac_batch, s.batch_size),
-        ("updates_per_step", l.updates_per_step, s.updates_per_step),
-        ("random_steps", l.random_steps, s.random_steps),
-    ] {
-        if a != b {
-            return Err(crate::config::ConfigError::Invalid(format!(
-                "loop.{} = {a} but sac.{} = {b}: set both to the same value",
-                name.split(" / ").next().unwrap_or(name),
-                name.split(" / ").last().unwrap_or(name),
-            ))
-            .into());
-        }
-    }
-    Ok(())
-}
-
 fn load_demos(config: &TrainConfig, spec: &EnvSpec) -> Result<Vec<Demonstration>, RunError> {
-    let dir = config.demo_dir();
-    let demos = load_demo_dir(&dir, Some(spec))?;
+    let source = config.demo_source();
+    let demos = source.load(Some(spec))?;
     if demos.is_empty() {
-        return Err(RunError::NoDemos(dir.display().to_string()));
+        return Err(RunError::NoDemos(source.to_string()));
     }
     Ok(demos)
 }

@@ -1,4 +1,5 @@
-//! A run on disk: `train` drives a [`Run`] and keeps its directory current.
+//! A run on disk: One-Demo's [`Run`] as a [`Training`], which
+//! [`crate::training::train`] drives while keeping its directory current.
 //!
 //! ```text
 //! <dir>/config.toml      the resolved configuration
@@ -14,37 +15,10 @@
 use crate::config::TrainConfig;
 use crate::plot::{Chart, Series};
 use crate::run::{EvalRecord, References, Run, RunError};
-use onedemo_core::algorithm::IterationReport;
+use crate::training::{Progress, Training};
 use onedemo_core::io::write_atomic;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// What [`train`] reports after each iteration.
-pub struct Progress<'a> {
-    /// Iterations done.
-    pub iteration: usize,
-    /// Iterations configured.
-    pub total: usize,
-    /// Environment steps so far.
-    pub env_steps: u64,
-    /// The iteration just finished.
-    pub report: &'a IterationReport,
-    /// The evaluation made after it, if one was due.
-    pub evaluation: Option<&'a EvalRecord>,
-}
-
-/// How `train` starts.
-#[derive(Debug, Clone)]
-pub enum Start {
-    /// A new run into an empty (or absent) directory.
-    Fresh(Box<TrainConfig>),
-    /// Continue the run in the directory from its checkpoint; optionally
-    /// with a new total of iterations.
-    Resume {
-        /// A new total, or the configured one.
-        iterations: Option<usize>,
-    },
-}
 
 /// The files of a run directory.
 #[derive(Debug, Clone)]
@@ -89,62 +63,82 @@ impl RunDir {
     }
 }
 
-fn io(path: &Path, e: std::io::Error) -> RunError {
-    RunError::Checkpoint(onedemo_sac::checkpoint::io_err(path, e))
+/// Writes an output file atomically.
+pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
+    write_atomic(path, bytes).map_err(|source| RunError::Output {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    write_atomic(path, bytes).map_err(|e| io(path, e))
-}
-
-/// Trains (or resumes) the run in `dir` to its configured end, writing
-/// metrics and plots at every evaluation and a checkpoint when due.
-pub fn train(
-    dir: &RunDir,
-    start: Start,
-    on_progress: &mut dyn FnMut(&Progress<'_>),
-) -> Result<Run, RunError> {
-    let mut run = match start {
-        Start::Fresh(config) => {
-            if dir.checkpoint().exists() {
-                return Err(RunError::Mismatch {
-                    path: dir.root.display().to_string(),
-                    what: "already holds a run; resume it or choose another directory".into(),
-                });
-            }
-            std::fs::create_dir_all(&dir.root).map_err(|e| io(&dir.root, e))?;
-            write(&dir.config(), config.to_toml().as_bytes())?;
-            let run = Run::new(*config)?;
-            write(
-                &dir.root.join("references.json"),
-                &serde_json::to_vec_pretty(run.references()).unwrap_or_default(),
-            )?;
-            run
-        }
-        Start::Resume { iterations } => {
-            let mut run = Run::load(&dir.checkpoint())?;
-            if let Some(n) = iterations {
-                run.set_iterations(n);
-                write(&dir.config(), run.config().to_toml().as_bytes())?;
-            }
-            // The metrics files restart from the checkpoint's records.
-            write_outputs(dir, &run)?;
-            run
-        }
+/// JSON of `value`, or the output error naming `path`.
+pub(crate) fn to_json<T: serde::Serialize>(
+    path: &Path,
+    value: &T,
+    pretty: bool,
+) -> Result<Vec<u8>, RunError> {
+    let bytes = if pretty {
+        serde_json::to_vec_pretty(value)
+    } else {
+        serde_json::to_vec(value)
     };
-    tracing::info!(
-        env = %run.config().env,
-        seed = run.config().seed,
-        iterations = run.config().iterations,
-        dir = %dir.root.display(),
-        "training"
-    );
-    while !run.finished() {
-        let report = run.iterate()?;
+    bytes.map_err(|e| RunError::Output {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    })
+}
+
+/// One-Demo on disk: a unit is an outer iteration of Algorithm 1; the
+/// checkpoint holds the records, so the outputs are rebuilt from it.
+impl Training for Run {
+    type Config = TrainConfig;
+
+    fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
+        if dir.checkpoint().exists() {
+            return Err(RunError::Mismatch {
+                path: dir.root.display().to_string(),
+                what: "already holds a run; resume it or choose another directory".into(),
+            });
+        }
+        std::fs::create_dir_all(&dir.root).map_err(|source| RunError::Output {
+            path: dir.root.clone(),
+            source,
+        })?;
+        write(&dir.config(), config.to_toml().as_bytes())?;
+        let run = Run::new(config)?;
+        let refs = dir.root.join("references.json");
+        write(&refs, &to_json(&refs, run.references(), true)?)?;
+        Ok(run)
+    }
+
+    fn resume(dir: &RunDir, total: Option<u64>) -> Result<Self, RunError> {
+        let mut run = Run::load(&dir.checkpoint())?;
+        if let Some(n) = total {
+            run.set_iterations(usize::try_from(n).unwrap_or(usize::MAX));
+            write(&dir.config(), run.config().to_toml().as_bytes())?;
+        }
+        Ok(run)
+    }
+
+    fn progress(&self) -> Progress {
+        Progress {
+            done: self.iterations_done() as u64,
+            total: self.config().iterations as u64,
+            unit: "iterations",
+            env_steps: self.env_steps(),
+        }
+    }
+
+    fn finished(&self) -> bool {
+        Run::finished(self)
+    }
+
+    fn step(&mut self) -> Result<(), RunError> {
+        let report = self.iterate()?;
         let t = &report.times;
         tracing::info!(
-            iteration = run.iterations_done(),
-            env_steps = run.env_steps(),
+            iteration = self.iterations_done(),
+            env_steps = self.env_steps(),
             loss = report.imitation_loss,
             reward_mean = report.reward_mean,
             collect_s = t.collect,
@@ -153,43 +147,75 @@ pub fn train(
             explore_s = t.explore,
             "iteration"
         );
-        let evaluated = run.evaluation_due();
-        if evaluated {
-            run.record_evaluation()?;
-            write_outputs(dir, &run)?;
-        }
-        if run.checkpoint_due() {
-            run.save(&dir.checkpoint())?;
-        }
-        on_progress(&Progress {
-            iteration: run.iterations_done(),
-            total: run.config().iterations,
-            env_steps: run.env_steps(),
-            report: &report,
-            evaluation: evaluated.then(|| run.records().last()).flatten(),
-        });
+        Ok(())
     }
-    if run.records().is_empty() {
-        run.record_evaluation()?;
-        run.save(&dir.checkpoint())?;
+
+    fn evaluation_due(&self) -> bool {
+        Run::evaluation_due(self)
     }
-    write_outputs(dir, &run)?;
-    Ok(run)
+
+    fn record_evaluation(&mut self) -> Result<(), RunError> {
+        Run::record_evaluation(self).map(|_| ())
+    }
+
+    fn has_records(&self) -> bool {
+        !self.records().is_empty()
+    }
+
+    fn checkpoint_due(&self) -> bool {
+        Run::checkpoint_due(self)
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), RunError> {
+        Run::save(self, dir)
+    }
+
+    fn write_outputs(&self, dir: &RunDir) -> Result<(), RunError> {
+        write_outputs(dir, self)
+    }
+
+    fn evaluation_line(&self) -> Option<String> {
+        let e = self.records().last()?;
+        Some(format!(
+            "iteration {}/{} ({} env steps, {:.0} s): one-demo {:.4} (normalised {:.2}), no encoder {:.4}, imitation loss {:.4}, μ spread {:.3}",
+            e.iteration,
+            self.config().iterations,
+            e.env_steps,
+            e.wall_s,
+            e.one_demo,
+            e.one_demo_normalised,
+            e.no_encoder,
+            e.imitation_loss,
+            e.diagnostics.mean_spread
+        ))
+    }
+}
+
+/// Writes metrics.jsonl (one record per line), metrics.csv (`csv`) and the
+/// curve (`curve.svg`, `curve.png`) of any training process.
+pub(crate) fn write_metrics_and_curve<R: serde::Serialize>(
+    dir: &RunDir,
+    records: &[R],
+    csv: &str,
+    chart: &Chart,
+) -> Result<(), RunError> {
+    let mut jsonl = String::new();
+    for r in records {
+        let line = to_json(&dir.metrics_jsonl(), r, false)?;
+        jsonl.push_str(&String::from_utf8_lossy(&line));
+        jsonl.push('\n');
+    }
+    write(&dir.metrics_jsonl(), jsonl.as_bytes())?;
+    write(&dir.metrics_csv(), csv.as_bytes())?;
+    write(&dir.curve("svg"), chart.to_svg().as_bytes())?;
+    write(&dir.curve("png"), &chart.to_png())
 }
 
 /// Rewrites metrics, plots and the summary from the run's records.
 pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
     let records = run.records();
-    let mut jsonl = String::new();
-    for r in records {
-        jsonl.push_str(&serde_json::to_string(r).unwrap_or_default());
-        jsonl.push('\n');
-    }
-    write(&dir.metrics_jsonl(), jsonl.as_bytes())?;
-    write(&dir.metrics_csv(), metrics_csv(records).as_bytes())?;
     let chart = learning_curve(run.config(), run.references(), records);
-    write(&dir.curve("svg"), chart.to_svg().as_bytes())?;
-    write(&dir.curve("png"), &chart.to_png())?;
+    write_metrics_and_curve(dir, records, &metrics_csv(records), &chart)?;
     write(&dir.summary(), summary_table(run).as_bytes())?;
     if let Some(e) = run.endings() {
         let title = format!(
@@ -249,7 +275,7 @@ demo_nearest_end,buffer_nearest_end,demos_covered,t_collect,t_imitate,t_relabel,
     s
 }
 
-/// How an env's score reads in tables and plots: its metric (evaluation.md).
+/// How an env's score reads in tables and plots: its metric (docs/evaluation.md).
 pub(crate) fn score_label(env: &str) -> String {
     match onedemo_envs::entry(env).map(|e| e.spec.metric) {
         Ok(onedemo_core::env::Metric::Return) => "score (return)".into(),

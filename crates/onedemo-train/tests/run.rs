@@ -5,7 +5,8 @@ use onedemo_core::demo::{Demonstration, load_demo_dir};
 use onedemo_core::trajectory::Trajectory;
 use onedemo_train::config::{TrainConfig, default_demo_dir};
 use onedemo_train::run::{EvalRecord, Run};
-use onedemo_train::run_dir::{RunDir, Start, train};
+use onedemo_train::run_dir::RunDir;
+use onedemo_train::training::{Start, train};
 
 fn tiny(seed: u64) -> TrainConfig {
     TrainConfig::default()
@@ -16,7 +17,6 @@ fn tiny(seed: u64) -> TrainConfig {
             "checkpoint_every=2".into(),
             "loop.trajectories_per_iteration=2".into(),
             "loop.imitation_steps=3".into(),
-            "loop.sac_batch=16".into(),
             "sac.batch_size=16".into(),
             "sac.hidden=16".into(),
             "sac.layers=2".into(),
@@ -47,7 +47,7 @@ fn train_fresh(config: TrainConfig, dir: &std::path::Path) -> Run {
     train(
         &RunDir::new(dir),
         Start::Fresh(Box::new(config)),
-        &mut |_| {},
+        &mut |_: &Run, _| {},
     )
     .expect("train")
 }
@@ -58,10 +58,8 @@ fn stopped_at_2_resumed_to_4(mut config: TrainConfig, dir: &std::path::Path) -> 
     train_fresh(config, dir);
     train(
         &RunDir::new(dir),
-        Start::Resume {
-            iterations: Some(4),
-        },
-        &mut |_| {},
+        Start::Resume { total: Some(4) },
+        &mut |_: &Run, _| {},
     )
     .expect("resume")
 }
@@ -108,7 +106,7 @@ fn a_short_run_is_deterministic_resumable_and_writes_its_directory() {
         train(
             &RunDir::new(&dir),
             Start::Fresh(Box::new(tiny(3))),
-            &mut |_| {}
+            &mut |_: &Run, _| {}
         )
         .is_err()
     );
@@ -161,11 +159,23 @@ fn training_never_reads_the_demo_set() {
 }
 
 #[test]
-fn mismatched_schedules_and_missing_demos_are_typed_errors() {
-    let mut c = tiny(1);
-    c.algorithm.sac_batch = 32;
-    let e = Run::new(c).err().expect("schedule mismatch");
-    assert!(e.to_string().contains("sac_batch"), "{e}");
+fn old_schedule_keys_and_missing_demos_are_typed_errors() {
+    // SAC's schedule is declared once, in [sac]: the loop's old copies are
+    // refused with a pointer to where they went.
+    for key in [
+        "loop.sac_batch=32",
+        "loop.random_steps=5",
+        "loop.updates_per_step=2",
+    ] {
+        let e = TrainConfig::default()
+            .with_overrides(&[key.into()])
+            .expect_err(key);
+        let m = e.to_string();
+        assert!(
+            m.contains("in [sac]: batch_size, random_steps"),
+            "{key}: {m}"
+        );
+    }
     let mut c = tiny(1);
     c.demos = Some("/nonexistent/demos".into());
     assert!(Run::new(c).is_err());

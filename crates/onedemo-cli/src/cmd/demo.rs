@@ -1,7 +1,7 @@
 //! `onedemo demo`: record expert demonstrations.
 
 use anyhow::Context as _;
-use onedemo_core::demo::{DemoMeta, Demonstration, demo_file_name};
+use onedemo_core::demo::{Demonstration, demo_file_name};
 use onedemo_core::env::Backend;
 use onedemo_core::rollout::rollout;
 use onedemo_core::task::Task;
@@ -46,19 +46,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let ep = rollout(env.as_mut(), &mut expert, seed, task)?;
         let score = ep.trajectory.score(spec.metric);
         let demo = Demonstration {
-            meta: DemoMeta {
-                env_id: spec.id.clone(),
-                env_version: spec.version,
-                backend: spec.backend,
-                mujoco_version: (spec.backend == Backend::Mujoco)
-                    .then(onedemo_envs::mujoco_version)
-                    .flatten(),
-                expert: entry.expert.into(),
+            meta: onedemo_envs::demo_meta(
+                &spec,
+                entry.expert,
                 seed,
-                metric: spec.metric,
                 score,
-                created_by: format!("onedemo {}", env!("CARGO_PKG_VERSION")),
-            },
+                format!("onedemo {}", env!("CARGO_PKG_VERSION")),
+            ),
             trajectory: ep.trajectory,
         };
         let path = args.out.join(demo_file_name(i));

@@ -1,5 +1,5 @@
 //! `onedemo eval`: re-evaluates a run's checkpoint by the protocol of
-//! evaluation.md, optionally with several demonstrations per episode.
+//! docs/evaluation.md, optionally with several demonstrations per episode.
 
 use onedemo_train::config::MultiDemo;
 use onedemo_train::run::Run;

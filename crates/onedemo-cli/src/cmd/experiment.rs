@@ -13,7 +13,7 @@ pub struct Args {
     /// Env id; overrides the config's.
     #[arg(long)]
     pub env: Option<String>,
-    /// Number of seeds: 0, 1, …, N−1 (evaluation.md: at least 5).
+    /// Number of seeds: 0, 1, …, N−1 (docs/evaluation.md: at least 5).
     #[arg(long, default_value_t = 5)]
     pub seeds: u64,
     /// First seed (seeds are first, first+1, …).
@@ -56,14 +56,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         config.iterations,
         args.out.display()
     );
-    let result = run_experiment(&config, &seeds, &args.out, threads, &|seed, p| {
-        if let Some(e) = p.evaluation {
-            println!(
-                "seed {seed}: iteration {}/{} ({} env steps): one-demo {:.4} (normalised {:.2}), no encoder {:.4}",
-                p.iteration, p.total, p.env_steps, e.one_demo, e.one_demo_normalised, e.no_encoder
-            );
-        }
-    })?;
+    let result = run_experiment(
+        &config,
+        &seeds,
+        &args.out,
+        threads,
+        &|seed, run, evaluated| {
+            if let Some(e) = run.records().last().filter(|_| evaluated) {
+                println!(
+                    "seed {seed}: iteration {}/{} ({} env steps): one-demo {:.4} (normalised {:.2}), no encoder {:.4}",
+                    e.iteration,
+                    run.config().iterations,
+                    e.env_steps,
+                    e.one_demo,
+                    e.one_demo_normalised,
+                    e.no_encoder
+                );
+            }
+        },
+    )?;
     println!("\n{}", results_markdown(&result));
     println!(
         "written: {}/results.md, results.json, curves.png, curves.svg",

@@ -1,15 +1,16 @@
 //! `onedemo train`: One-Demo (Algorithm 1) on one env and seed, evaluated
-//! by the protocol of evaluation.md against its baselines.
+//! by the protocol of docs/evaluation.md against its baselines.
 
-use anyhow::Context as _;
-use onedemo_train::config::{TrainConfig, default_config_path};
-use onedemo_train::run_dir::{Progress, RunDir, Start, train};
+use onedemo_train::config::{TrainConfig, default_config};
+use onedemo_train::run::Run;
+use onedemo_train::run_dir::RunDir;
+use onedemo_train::training::Start;
 use std::path::PathBuf;
 
 /// Arguments of `onedemo train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// TOML config (see configs/). Default: configs/<env>.toml when it exists, else the paper's defaults.
+    /// TOML config (see configs/). Default: the env's configs/<env>.toml (built into the binary) when it has one, else the paper's defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Env id (`onedemo envs`); overrides the config's. Default: point-multi-goal.
@@ -43,14 +44,7 @@ pub fn resolve(
     let env_id = env.cloned().unwrap_or_else(|| TrainConfig::default().env);
     let base = match config {
         Some(path) => TrainConfig::load(path)?,
-        None => {
-            let path = default_config_path(&env_id);
-            if path.exists() {
-                TrainConfig::load(&path)?
-            } else {
-                TrainConfig::default()
-            }
-        }
+        None => default_config(&env_id)?.unwrap_or_default(),
     };
     let mut all = vec![];
     if let Some(e) = env {
@@ -71,19 +65,12 @@ pub fn resolve(
 /// Runs or resumes a training run.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (dir, start) = match &args.resume {
-        Some(dir) => {
-            anyhow::ensure!(
-                dir.join("checkpoint").exists(),
-                "--resume: no checkpoint in {}",
-                dir.display()
-            );
-            (
-                RunDir::new(dir),
-                Start::Resume {
-                    iterations: args.iterations,
-                },
-            )
-        }
+        Some(dir) => (
+            RunDir::new(dir),
+            Start::Resume {
+                total: args.iterations.map(|n| n as u64),
+            },
+        ),
         None => {
             let config = resolve(
                 args.config.as_ref(),
@@ -98,36 +85,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (RunDir::new(out), Start::Fresh(Box::new(config)))
         }
     };
-    let total = match &start {
-        Start::Fresh(c) => c.iterations,
-        Start::Resume { iterations } => iterations.unwrap_or(0),
-    };
+    if matches!(start, Start::Resume { .. }) {
+        anyhow::ensure!(
+            dir.checkpoint().exists(),
+            "--resume: no checkpoint in {}",
+            dir.root.display()
+        );
+    }
     println!("run directory: {}", dir.root.display());
-    let bar = super::progress_bar(total as u64, 0, "iterations");
-    let run = train(&dir, start, &mut |p: &Progress<'_>| {
-        bar.set_length(p.total as u64);
-        bar.set_position(p.iteration as u64);
-        bar.set_message(format!("{} env steps", p.env_steps));
-        if let Some(e) = p.evaluation {
-            super::say(
-                &bar,
-                &format!(
-                    "iteration {}/{} ({} env steps, {:.0} s): one-demo {:.4} (normalised {:.2}), no encoder {:.4}, imitation loss {:.4}, μ spread {:.3}",
-                    p.iteration,
-                    p.total,
-                    p.env_steps,
-                    e.wall_s,
-                    e.one_demo,
-                    e.one_demo_normalised,
-                    e.no_encoder,
-                    e.imitation_loss,
-                    e.diagnostics.mean_spread
-                ),
-            );
-        }
-    })
-    .with_context(|| format!("run {}", dir.root.display()))?;
-    bar.finish_and_clear();
+    let run: Run = super::drive(&dir, start)?;
     println!("\n{}", onedemo_train::run_dir::summary_table(&run));
     println!(
         "results: {} (metrics.jsonl, metrics.csv, curve.png, curve.svg, summary.md, checkpoint/)",

@@ -1,14 +1,14 @@
-//! The point-mass arenas on MuJoCo (`assets/mjcf/point/point.xml`, and
-//! `assets/mjcf/cylinder/cylinder.xml` with the cylinder added).
+//! The point-mass arenas on MuJoCo (`crates/onedemo-envs/assets/mjcf/point/point.xml`, and
+//! `crates/onedemo-envs/assets/mjcf/cylinder/cylinder.xml` with the cylinder added).
 
 use super::sim::Sim;
-use crate::agent_physics::{AgentPhysics, Scene};
-use crate::point_mass::FORCE_GAIN;
+use crate::error::{BuildError, PhysicsError};
+use crate::scene::{AgentPhysics, FORCE_GAIN, Scene};
 
 /// The point arena's MJCF, compiled into the binary.
-pub const POINT_MJCF: &str = include_str!("../../../../assets/mjcf/point/point.xml");
+pub const POINT_MJCF: &str = include_str!("../../assets/mjcf/point/point.xml");
 /// The cylinder arena's MJCF (the point arena plus a cylinder).
-pub const CYLINDER_MJCF: &str = include_str!("../../../../assets/mjcf/cylinder/cylinder.xml");
+pub const CYLINDER_MJCF: &str = include_str!("../../assets/mjcf/cylinder/cylinder.xml");
 
 /// MuJoCo steps per control period (0.01 s = 4 × 0.0025 s, as rapier's substeps).
 const SUBSTEPS: usize = 4;
@@ -23,25 +23,29 @@ pub(crate) struct PlanarSim {
 
 impl PlanarSim {
     /// Compiles the scene's arena; joint indices are resolved once, here.
-    pub(crate) fn new(scene: Scene) -> Result<Self, String> {
+    pub(crate) fn new(scene: Scene) -> Result<Self, BuildError> {
         let (xml, origin, names): (&str, &str, &[&str]) = match scene {
-            Scene::Point => (POINT_MJCF, "assets/mjcf/point/point.xml", &["agent"]),
+            Scene::Point => (
+                POINT_MJCF,
+                "crates/onedemo-envs/assets/mjcf/point/point.xml",
+                &["agent"],
+            ),
             Scene::Cylinder => (
                 CYLINDER_MJCF,
-                "assets/mjcf/cylinder/cylinder.xml",
+                "crates/onedemo-envs/assets/mjcf/cylinder/cylinder.xml",
                 &["agent", "cylinder"],
             ),
         };
-        let sim = Sim::from_xml_str(xml, origin).map_err(|e| e.to_string())?;
+        let sim = Sim::from_xml_str(xml, origin)?;
         let mut bodies = vec![];
         for n in names {
-            let address = |axis: &str| {
-                sim.joint_address(&format!("{n}_{axis}"))
-                    .map_err(|e| e.to_string())
-            };
+            let address = |axis: &str| sim.joint_address(&format!("{n}_{axis}"));
             let (qx, vx) = address("x")?;
             if address("y")? != (qx + 1, vx + 1) {
-                return Err(format!("{origin}: {n}_y must follow {n}_x"));
+                return Err(BuildError::Model {
+                    model: origin.into(),
+                    what: format!("{n}_y must follow {n}_x"),
+                });
             }
             bodies.push((qx, vx));
         }
@@ -50,20 +54,19 @@ impl PlanarSim {
 }
 
 impl AgentPhysics for PlanarSim {
-    fn reset(&mut self, starts: &[[f32; 2]]) -> Result<(), String> {
+    fn reset(&mut self, starts: &[[f32; 2]]) -> Result<(), PhysicsError> {
         if starts.len() != self.bodies.len() {
-            return Err(format!(
-                "{} starts for {} bodies",
-                starts.len(),
-                self.bodies.len()
-            ));
+            return Err(PhysicsError::Starts {
+                found: starts.len(),
+                expected: self.bodies.len(),
+            });
         }
         self.sim.reset();
         for (&(q, _), s) in self.bodies.iter().zip(starts) {
             self.sim.qpos_mut()[q] = f64::from(s[0]);
             self.sim.qpos_mut()[q + 1] = f64::from(s[1]);
         }
-        self.sim.forward().map_err(|e| e.to_string())
+        Ok(self.sim.forward()?)
     }
 
     fn set_force(&mut self, force: [f32; 2]) {
@@ -75,9 +78,9 @@ impl AgentPhysics for PlanarSim {
         let _ = self.sim.set_ctrl(&ctrl);
     }
 
-    fn step(&mut self) -> Result<(), String> {
+    fn step(&mut self) -> Result<(), PhysicsError> {
         for _ in 0..SUBSTEPS {
-            self.sim.step().map_err(|e| e.to_string())?;
+            self.sim.step()?;
         }
         Ok(())
     }

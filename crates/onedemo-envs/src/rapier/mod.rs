@@ -1,5 +1,6 @@
 //! The pure-Rust backend: point-mass tasks on rapier3d.
 
+mod agent;
 mod world;
 
-pub(crate) use world::{DiscShape, DiscSpec, PlanarWorld};
+pub(crate) use agent::RapierAgent;

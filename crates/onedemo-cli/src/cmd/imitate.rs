@@ -1,0 +1,98 @@
+//! `onedemo imitate`: here is one demonstration, imitate it. Encodes the
+//! user's demonstration with the run's encoder and runs π(s, z_demo) from
+//! seeded resets with the demo's task (onedemo_train::imitate).
+
+use super::eval::Combine;
+use anyhow::Context as _;
+use onedemo_core::demo::demo_file_name;
+use onedemo_train::config::MultiDemo;
+use onedemo_train::imitate::{ImitateSettings, imitate, load_user_demos, paths_chart};
+use onedemo_train::run::Run;
+use std::path::PathBuf;
+
+/// Arguments of `onedemo imitate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The run directory (holding checkpoint/) whose encoder and π(s, z) imitate.
+    #[arg(long)]
+    pub run: PathBuf,
+    /// The demonstration: a file in the demonstration JSON format (what `onedemo demo`
+    /// writes), or a directory of demo_*.json of one task (then combined by --combine).
+    #[arg(long)]
+    pub demo: PathBuf,
+    /// Imitation episodes.
+    #[arg(long, default_value_t = 5)]
+    pub episodes: usize,
+    /// Episode i is reset with seed S + i (use a seed other than the demo's to see it
+    /// generalise to a new start).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// How several demos combine: context (mean z) or action (mean of π(s, z_i)).
+    #[arg(long, value_enum, default_value = "context")]
+    pub combine: Combine,
+    /// Write the imitation rollouts here (demonstration format, demo_000.json, …) and,
+    /// for envs whose observation holds a position, paths.svg / paths.png overlaying
+    /// the demo's path and the imitations'.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Loads the run and the demo, imitates, prints the scores, writes the outputs.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let ckpt = args.run.join("checkpoint");
+    anyhow::ensure!(
+        ckpt.exists() || args.run.join(".checkpoint.old").exists(),
+        "--run: no checkpoint in {}",
+        args.run.display()
+    );
+    let run = Run::load(&ckpt)?;
+    let demos = load_user_demos(&args.demo, run.spec())?;
+    let settings = ImitateSettings {
+        episodes: args.episodes,
+        seed: args.seed,
+        combine: match args.combine {
+            Combine::Context => MultiDemo::Context,
+            Combine::Action => MultiDemo::Action,
+        },
+    };
+    let imitation = imitate(&run, &demos, &settings)?;
+    let metric = imitation.metric.name();
+    let demo_mean = demos.iter().map(|d| d.meta.score).sum::<f64>() / demos.len() as f64;
+    println!(
+        "{}: {} demonstration(s) of task {:?} ({metric} {demo_mean:.4}); run seed {} after {} iterations",
+        run.config().env,
+        demos.len(),
+        imitation.task,
+        run.config().seed,
+        run.iterations_done()
+    );
+    for r in &imitation.rollouts {
+        println!(
+            "  episode seed {}: {metric} {:.4}",
+            r.meta.seed, r.meta.score
+        );
+    }
+    println!(
+        "imitation: mean {metric} {:.4} over {} episodes",
+        imitation.mean,
+        imitation.rollouts.len()
+    );
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        for (i, r) in imitation.rollouts.iter().enumerate() {
+            r.save(&out.join(demo_file_name(i)))?;
+        }
+        let mut written = format!("{} rollouts", imitation.rollouts.len());
+        if let Some(chart) = paths_chart(run.spec(), &demos, &imitation) {
+            let svg = out.join("paths.svg");
+            onedemo_core::io::write_atomic(&svg, chart.to_svg().as_bytes())
+                .with_context(|| format!("writing {}", svg.display()))?;
+            let png = out.join("paths.png");
+            onedemo_core::io::write_atomic(&png, &chart.to_png())
+                .with_context(|| format!("writing {}", png.display()))?;
+            written.push_str(", paths.svg, paths.png");
+        }
+        println!("written to {}: {written}", out.display());
+    }
+    Ok(())
+}

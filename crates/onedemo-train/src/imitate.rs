@@ -1,0 +1,222 @@
+//! Imitation: the product's use. Here is one demonstration (or a few of the
+//! same task); encode it with E, and run π(s, z_demo) from seeded resets with
+//! the demo's task (paper §3 at test time; docs/algorithm.md "Test time").
+//!
+//! ```no_run
+//! use onedemo_train::imitate::{ImitateSettings, imitate, load_user_demos};
+//! use onedemo_train::run::Run;
+//! use std::path::Path;
+//!
+//! let run = Run::load(Path::new("runs/point-multi-goal-seed0/checkpoint"))?;
+//! let demos = load_user_demos(Path::new("my_demo.json"), run.spec())?;
+//! let imitation = imitate(&run, &demos, &ImitateSettings::default())?;
+//! println!("mean {} {:.3}", imitation.metric.name(), imitation.mean);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::config::MultiDemo;
+use crate::plot::{Chart, Series};
+use crate::run::Run;
+use onedemo_core::algorithm::ComponentError;
+use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
+use onedemo_core::env::{EnvSpec, Metric};
+use onedemo_core::evaluation::DemoAgent;
+use onedemo_core::rollout::{RolloutError, rollout};
+use onedemo_core::task::Task;
+use std::path::Path;
+
+/// How to imitate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImitateSettings {
+    /// Imitation episodes (≥ 1).
+    pub episodes: usize,
+    /// Episode i is reset with seed `seed + i`.
+    pub seed: u64,
+    /// How several demos combine (paper Q5).
+    pub combine: MultiDemo,
+}
+
+impl Default for ImitateSettings {
+    fn default() -> Self {
+        Self {
+            episodes: 5,
+            seed: 0,
+            combine: MultiDemo::Context,
+        }
+    }
+}
+
+/// Why an imitation could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ImitateError {
+    /// A demonstration is malformed, or of another env than the run's (the
+    /// loader's one-line error, naming both ids).
+    #[error(transparent)]
+    Demo(#[from] DemoError),
+    /// Demonstrations of different tasks cannot be combined.
+    #[error(
+        "the demonstrations show different tasks ({first:?} and {other:?}); give demos of one task"
+    )]
+    MixedTasks {
+        /// The first demo's task.
+        first: Task,
+        /// Another demo's task.
+        other: Task,
+    },
+    /// No demonstrations given.
+    #[error("no demonstrations given")]
+    NoDemos,
+    /// `episodes` was 0.
+    #[error("at least one imitation episode is needed (episodes = 0)")]
+    ZeroEpisodes,
+    /// The env of the run could not be made.
+    #[error(transparent)]
+    Env(#[from] onedemo_envs::MakeError),
+    /// The encoder or policy failed on the demo.
+    #[error("one-demo agent: {0}")]
+    Agent(ComponentError),
+    /// An imitation episode failed (e.g. the policy produced NaN).
+    #[error("imitation episode (seed {seed}): {source}")]
+    Rollout {
+        /// The episode's reset seed.
+        seed: u64,
+        /// The error.
+        source: RolloutError,
+    },
+}
+
+/// The result of [`imitate`].
+#[derive(Debug, Clone)]
+pub struct Imitation {
+    /// The env's metric.
+    pub metric: Metric,
+    /// The demo's task, imposed on every episode.
+    pub task: Task,
+    /// One rollout per episode, in the demonstration format (its meta names
+    /// the run; `score` is the metric on it).
+    pub rollouts: Vec<Demonstration>,
+    /// The mean metric over the episodes.
+    pub mean: f64,
+}
+
+/// Reads the user's demonstration(s) for an env with `spec`: one file, or
+/// a directory of `demo_*.json`. Each is validated against the spec (sizes,
+/// ranges, env id and version) by the demo loader.
+pub fn load_user_demos(path: &Path, spec: &EnvSpec) -> Result<Vec<Demonstration>, ImitateError> {
+    let demos = if path.is_dir() {
+        load_demo_dir(path, Some(spec))?
+    } else {
+        vec![Demonstration::load(path, Some(spec))?]
+    };
+    check_one_task(&demos)?;
+    Ok(demos)
+}
+
+fn check_one_task(demos: &[Demonstration]) -> Result<Task, ImitateError> {
+    let first = demos
+        .first()
+        .ok_or(ImitateError::NoDemos)?
+        .trajectory
+        .task();
+    match demos
+        .iter()
+        .map(|d| d.trajectory.task())
+        .find(|t| *t != first)
+    {
+        Some(other) => Err(ImitateError::MixedTasks { first, other }),
+        None => Ok(first),
+    }
+}
+
+/// Encodes `demos` with the run's encoder and rolls out π(s, z) for
+/// `settings.episodes` episodes with the demos' task.
+pub fn imitate(
+    run: &Run,
+    demos: &[Demonstration],
+    settings: &ImitateSettings,
+) -> Result<Imitation, ImitateError> {
+    if settings.episodes == 0 {
+        return Err(ImitateError::ZeroEpisodes);
+    }
+    let task = check_one_task(demos)?;
+    let mut env = onedemo_envs::make(&run.config().env, run.config().backend)?;
+    let spec = env.spec().clone();
+    let mut agent = run.one_demo_agent();
+    agent.combine = settings.combine;
+    let given: Vec<&Demonstration> = demos.iter().collect();
+    let mut rollouts = Vec::with_capacity(settings.episodes);
+    for i in 0..settings.episodes as u64 {
+        let seed = settings.seed.wrapping_add(i);
+        let mut policy = agent.policy(&given, 0).map_err(ImitateError::Agent)?;
+        let episode = rollout(env.as_mut(), &mut policy, seed, Some(task))
+            .map_err(|source| ImitateError::Rollout { seed, source })?;
+        let score = episode.trajectory.score(spec.metric);
+        rollouts.push(Demonstration {
+            meta: onedemo_envs::demo_meta(
+                &spec,
+                "one-demo",
+                seed,
+                score,
+                format!(
+                    "onedemo {} imitate (run seed {}, {} iterations)",
+                    env!("CARGO_PKG_VERSION"),
+                    run.config().seed,
+                    run.iterations_done()
+                ),
+            ),
+            trajectory: episode.trajectory,
+        });
+    }
+    let mean = rollouts.iter().map(|r| r.meta.score).sum::<f64>() / rollouts.len() as f64;
+    Ok(Imitation {
+        metric: spec.metric,
+        task,
+        rollouts,
+        mean,
+    })
+}
+
+/// The demos' and the imitations' paths in the plane, for envs whose
+/// observation holds a position ([`onedemo_envs::plane_position`]); `None`
+/// for the others.
+pub fn paths_chart(
+    spec: &EnvSpec,
+    demos: &[Demonstration],
+    imitation: &Imitation,
+) -> Option<Chart> {
+    let path = |d: &Demonstration| -> Option<Vec<(f64, f64)>> {
+        let t = &d.trajectory;
+        (0..=t.len())
+            .map(|k| {
+                onedemo_envs::plane_position(&spec.id, t.obs(k))
+                    .map(|[x, y]| (f64::from(x), f64::from(y)))
+            })
+            .collect()
+    };
+    let mut series = vec![];
+    for (i, d) in demos.iter().enumerate() {
+        let mut s = Series::line(if i == 0 { "demonstration" } else { "" }, path(d)?);
+        s.colour = 0;
+        series.push(s);
+    }
+    for (i, r) in imitation.rollouts.iter().enumerate() {
+        let mut s = Series::line(if i == 0 { "imitation" } else { "" }, path(r)?);
+        s.colour = 1;
+        s.faint = imitation.rollouts.len() > 1;
+        series.push(s);
+    }
+    let (x_label, y_label) = onedemo_envs::plane_axes(&spec.id)?;
+    Some(Chart {
+        title: format!(
+            "{}: a demonstration and its imitation ({} episodes, mean {} {:.3})",
+            spec.id,
+            imitation.rollouts.len(),
+            imitation.metric.name(),
+            imitation.mean
+        ),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series,
+        references: vec![],
+    })
+}
