@@ -5,6 +5,13 @@ import json, sys, os, csv, io
 B, A = sys.argv[1], sys.argv[2]
 bad = 0
 TIME = {"wall_s", "t_collect", "t_imitate", "t_relabel", "t_explore", "phase_times"}
+def num(v):
+    """A CSV cell as a number where it is one (so 1e-7 == 0.0000001), NaN equal to NaN."""
+    try:
+        f = float(v)
+        return "nan" if f != f else f
+    except (TypeError, ValueError):
+        return v
 def strip(o):
     if isinstance(o, dict):
         return {k: strip(v) for k, v in o.items() if k not in TIME}
@@ -26,7 +33,8 @@ for run in sorted(os.listdir(B)):
             ok = lb == la
         elif f.endswith('.csv'):
             rb = list(csv.DictReader(io.StringIO(tb.decode()))); ra = list(csv.DictReader(io.StringIO(ta.decode())))
-            ok = [strip(r) for r in rb] == [strip(r) for r in ra] and tb.decode().splitlines()[0] == ta.decode().splitlines()[0]
+            cells = lambda rows: [{k: num(v) for k, v in strip(r).items()} for r in rows]
+            ok = cells(rb) == cells(ra) and tb.decode().splitlines()[0] == ta.decode().splitlines()[0]
         elif f == 'summary.md':
             ok = tb.decode().splitlines()[1:] == ta.decode().splitlines()[1:]
         else:

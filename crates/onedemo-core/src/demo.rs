@@ -307,7 +307,7 @@ impl Demonstration {
     }
 
     /// Serialises to the documented JSON format.
-    pub fn to_json(&self) -> String {
+    pub fn to_json(&self) -> Result<String, DemoErrorKind> {
         let tr = &self.trajectory;
         let rows = |flat: &[f32], w: usize| -> Vec<Vec<Option<f32>>> {
             flat.chunks_exact(w)
@@ -327,8 +327,7 @@ impl Demonstration {
             terminated: tr.terminated(),
             truncated: tr.truncated(),
         };
-        // Serialising plain numbers, strings and bools cannot fail.
-        serde_json::to_string(&f).unwrap_or_default()
+        serde_json::to_string(&f).map_err(|e| DemoErrorKind::Io(std::io::Error::other(e)))
     }
 
     /// Reads and validates one file.
@@ -343,10 +342,12 @@ impl Demonstration {
 
     /// Writes one file atomically.
     pub fn save(&self, path: &Path) -> Result<(), DemoError> {
-        crate::io::write_atomic(path, self.to_json().as_bytes()).map_err(|e| DemoError {
+        let err = |kind| DemoError {
             path: path.to_path_buf(),
-            kind: e.into(),
-        })
+            kind,
+        };
+        let text = self.to_json().map_err(err)?;
+        crate::io::write_atomic(path, text.as_bytes()).map_err(|e| err(e.into()))
     }
 }
 
@@ -404,15 +405,16 @@ mod tests {
     #[test]
     fn json_round_trip_is_exact() {
         let d = demo();
-        let back = Demonstration::from_json(&d.to_json(), None).expect("parse");
+        let back = Demonstration::from_json(&d.to_json().expect("json"), None).expect("parse");
         assert_eq!(back, d);
-        let v: serde_json::Value = serde_json::from_str(&d.to_json()).expect("plain json");
+        let v: serde_json::Value =
+            serde_json::from_str(&d.to_json().expect("json")).expect("plain json");
         assert_eq!(v["observations"].as_array().map(|a| a.len()), Some(5));
     }
 
     #[test]
     fn bad_files_give_clear_errors() {
-        let text = demo().to_json();
+        let text = demo().to_json().expect("json");
         let truncated = &text[..text.len() / 2];
         assert!(matches!(
             Demonstration::from_json(truncated, None),

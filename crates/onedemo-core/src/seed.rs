@@ -69,6 +69,11 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 /// Draws a standard normal variate by the Box–Muller transform.
+///
+/// Written out rather than taken from `rand_distr` on purpose: every env
+/// reset, demo and committed result is a function of these exact numbers,
+/// and `rand_distr`'s samplers (ziggurat) are free to change their output
+/// between versions. Two uniforms in, one normal out, fixed here.
 pub fn standard_normal(rng: &mut Rng) -> f64 {
     use rand::Rng as _;
     // u1 in (0, 1] so that ln(u1) is finite.
@@ -77,7 +82,8 @@ pub fn standard_normal(rng: &mut Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// Draws uniformly from `[lo, hi)`.
+/// Draws uniformly from `[lo, hi)` (lo + (hi − lo)·u, fixed for the same
+/// bit-stability reason as [`standard_normal`]).
 pub fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
     use rand::Rng as _;
     lo + (hi - lo) * rng.random::<f64>()

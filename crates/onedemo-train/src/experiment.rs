@@ -7,6 +7,7 @@ use crate::config::TrainConfig;
 use crate::plot::{Chart, Series};
 use crate::run::{EvalRecord, References, Run, RunError};
 use crate::run_dir::RunDir;
+use crate::table::markdown_table;
 use crate::training::{Start, train};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -57,18 +58,14 @@ impl Interval {
     }
 }
 
-/// The 0.975 quantile of Student's t with `dof` degrees of freedom.
+/// The 0.975 quantile of Student's t with `dof` degrees of freedom (NaN
+/// for none), from statrs' inverse CDF.
 pub fn t_975(dof: usize) -> f64 {
-    const TABLE: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match dof {
-        0 => f64::NAN,
-        1..=30 => TABLE[dof - 1],
-        _ => 1.96 + 2.4 / dof as f64,
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if dof == 0 {
+        return f64::NAN;
     }
+    StudentsT::new(0.0, 1.0, dof as f64).map_or(f64::NAN, |t| t.inverse_cdf(0.975))
 }
 
 /// One seed's outcome.
@@ -199,8 +196,8 @@ fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {
         &crate::run_dir::to_json(&out.join("results.json"), r, true)?,
     )?;
     let chart = curves(r);
-    write("curves.svg", chart.to_svg().as_bytes())?;
-    write("curves.png", &chart.to_png())?;
+    write("curves.svg", chart.to_svg()?.as_bytes())?;
+    write("curves.png", &chart.to_png()?)?;
     Ok(())
 }
 
@@ -233,20 +230,13 @@ mean ± 95% CI over seeds (Student t). Wall time of this invocation {:.0} s \
         steps,
         r.wall_s
     );
-    let _ = writeln!(
-        s,
-        "| agent | {} | normalised |\n| --- | ---: | ---: |",
-        crate::run_dir::score_label(&r.config.env)
-    );
-    for row in &r.rows {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} |",
-            row.agent,
-            fmt(&row.raw, 4),
-            fmt(&row.normalised, 3)
-        );
-    }
+    let score = crate::run_dir::score_label(&r.config.env);
+    let rows: Vec<Vec<String>> = r
+        .rows
+        .iter()
+        .map(|row| vec![row.agent.clone(), fmt(&row.raw, 4), fmt(&row.normalised, 3)])
+        .collect();
+    s.push_str(&markdown_table(&["agent", &score, "normalised"], &rows));
     let find = |name: &str| r.rows.iter().find(|x| x.agent == name);
     if let (Some(one), Some(bc), Some(ne)) =
         (find("One-Demo"), find("BC (1 demo)"), find("no encoder"))
@@ -276,7 +266,6 @@ project goal normalised ≥ 0.8: **{}**.",
             s,
             "\nDiagnostics at the final evaluation (mean ± 95% CI over seeds):\n"
         );
-        let _ = writeln!(s, "| diagnostic | value |\n| --- | ---: |");
         let rows: [(&str, Interval); 13] = [
             (
                 "imitation loss, own z (π(s, μ_τ))",
@@ -328,9 +317,12 @@ project goal normalised ≥ 0.8: **{}**.",
             ),
             ("SAC temperature α", mean(&|x| x.alpha)),
         ];
-        for (name, i) in rows.into_iter().filter(|(_, i)| i.n > 0) {
-            let _ = writeln!(s, "| {name} | {} |", fmt(&i, 4));
-        }
+        let rows: Vec<Vec<String>> = rows
+            .into_iter()
+            .filter(|(_, i)| i.n > 0)
+            .map(|(name, i)| vec![name.to_string(), fmt(&i, 4)])
+            .collect();
+        s.push_str(&markdown_table(&["diagnostic", "value"], &rows));
         let t = mean(&|x| x.phase_times.total());
         let _ = writeln!(s, "\nTraining wall time per run: {} s.", fmt(&t, 0));
     }
@@ -412,14 +404,31 @@ mod tests {
 
     #[test]
     fn interval_matches_a_hand_computed_t_interval() {
-        // mean 3, sample sd √2.5, n 5: half-width 2.776 · √(2.5/5).
+        // mean 3, sample sd √2.5, n 5: half-width t(4) · √(2.5/5), t(4) = 2.7764.
         let i = Interval::of(&[1.0, 2.0, 3.0, 4.0, 5.0]);
         assert!((i.mean - 3.0).abs() < 1e-12);
-        assert!((i.half_width - 2.776 * 0.5f64.sqrt()).abs() < 1e-9);
+        assert!((i.half_width - 2.776_445 * 0.5f64.sqrt()).abs() < 1e-5);
         assert!(Interval::of(&[2.0]).half_width.is_nan());
         assert!(Interval::of(&[]).mean.is_nan());
         assert!(
             Interval::of(&[0.0, 0.1, 0.0, 0.1]).separated_from(&Interval::of(&[1.0, 1.1, 1.0]))
         );
+    }
+
+    #[test]
+    fn t_quantiles_match_the_published_table() {
+        // Student t 0.975 quantiles (any statistics table), and the normal limit.
+        for (dof, t) in [
+            (1, 12.706),
+            (2, 4.303),
+            (4, 2.776),
+            (9, 2.262),
+            (30, 2.042),
+            (120, 1.980),
+        ] {
+            assert!((t_975(dof) - t).abs() < 5e-4, "dof {dof}: {}", t_975(dof));
+        }
+        assert!((t_975(100_000) - 1.960).abs() < 1e-3);
+        assert!(t_975(0).is_nan());
     }
 }

@@ -202,7 +202,6 @@ pub fn paths_chart(
     for (i, r) in imitation.rollouts.iter().enumerate() {
         let mut s = Series::line(if i == 0 { "imitation" } else { "" }, path(r)?);
         s.colour = 1;
-        s.faint = imitation.rollouts.len() > 1;
         series.push(s);
     }
     let (x_label, y_label) = onedemo_envs::plane_axes(&spec.id)?;

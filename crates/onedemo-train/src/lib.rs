@@ -39,4 +39,5 @@ pub mod plot;
 pub mod rl_run;
 pub mod run;
 pub mod run_dir;
+pub mod table;
 pub mod training;

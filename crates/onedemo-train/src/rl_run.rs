@@ -14,7 +14,7 @@
 use crate::config::ConfigError;
 use crate::plot::{Chart, Series};
 use crate::run::RunError;
-use crate::run_dir::{RunDir, to_json, write, write_metrics_and_curve};
+use crate::run_dir::{RunDir, three_decimals, to_csv, to_json, write, write_metrics_and_curve};
 use crate::training::{Progress, Training, existing_checkpoint};
 use onedemo_core::env::Env;
 use onedemo_core::seed::Seeds;
@@ -354,7 +354,7 @@ impl Training for RlRun {
         write_metrics_and_curve(
             dir,
             &self.records,
-            &metrics_csv(&self.records),
+            &metrics_csv(&self.records)?,
             &self.curve(),
         )
     }
@@ -373,25 +373,35 @@ impl Training for RlRun {
 }
 
 /// metrics.csv of an RL run.
-pub fn metrics_csv(records: &[RlRecord]) -> String {
-    let mut s = String::from(
-        "env_steps,episodes,wall_s,eval_score,last_episode_return,critic_loss,actor_loss,alpha,entropy\n",
-    );
-    for r in records {
-        s.push_str(&format!(
-            "{},{},{:.3},{},{},{},{},{},{}\n",
-            r.env_steps,
-            r.episodes,
-            r.wall_s,
-            r.eval_score,
-            r.last_episode_return,
-            r.critic_loss,
-            r.actor_loss,
-            r.alpha,
-            r.entropy
-        ));
+pub fn metrics_csv(records: &[RlRecord]) -> Result<String, RunError> {
+    /// The record with its wall time to the millisecond.
+    #[derive(Serialize)]
+    struct Row {
+        env_steps: usize,
+        episodes: usize,
+        #[serde(serialize_with = "three_decimals")]
+        wall_s: f64,
+        eval_score: f64,
+        last_episode_return: f64,
+        critic_loss: f32,
+        actor_loss: f32,
+        alpha: f32,
+        entropy: f32,
     }
-    s
+    to_csv(
+        Path::new("metrics.csv"),
+        records.iter().map(|r| Row {
+            env_steps: r.env_steps,
+            episodes: r.episodes,
+            wall_s: r.wall_s,
+            eval_score: r.eval_score,
+            last_episode_return: r.last_episode_return,
+            critic_loss: r.critic_loss,
+            actor_loss: r.actor_loss,
+            alpha: r.alpha,
+            entropy: r.entropy,
+        }),
+    )
 }
 
 /// The rows of an older run's metrics.jsonl up to `up_to_steps`.

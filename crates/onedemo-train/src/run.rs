@@ -73,6 +73,9 @@ pub enum RunError {
     /// the buffer a trajectory).
     #[error(transparent)]
     Rl(#[from] onedemo_sac::TrainError),
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// An output file (metrics, plots, summaries) could not be written.
     #[error("writing {}: {source}", path.display())]
     Output {

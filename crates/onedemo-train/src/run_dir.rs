@@ -207,15 +207,15 @@ pub(crate) fn write_metrics_and_curve<R: serde::Serialize>(
     }
     write(&dir.metrics_jsonl(), jsonl.as_bytes())?;
     write(&dir.metrics_csv(), csv.as_bytes())?;
-    write(&dir.curve("svg"), chart.to_svg().as_bytes())?;
-    write(&dir.curve("png"), &chart.to_png())
+    write(&dir.curve("svg"), chart.to_svg()?.as_bytes())?;
+    write(&dir.curve("png"), &chart.to_png()?)
 }
 
 /// Rewrites metrics, plots and the summary from the run's records.
 pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
     let records = run.records();
     let chart = learning_curve(run.config(), run.references(), records);
-    write_metrics_and_curve(dir, records, &metrics_csv(records), &chart)?;
+    write_metrics_and_curve(dir, records, &metrics_csv(records)?, &chart)?;
     write(&dir.summary(), summary_table(run).as_bytes())?;
     if let Some(e) = run.endings() {
         let title = format!(
@@ -228,51 +228,105 @@ pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
     Ok(())
 }
 
-/// metrics.csv: the scalar columns of each record.
-pub fn metrics_csv(records: &[EvalRecord]) -> String {
-    let mut s = String::from(
-        "iteration,env_steps,wall_s,one_demo,one_demo_normalised,no_encoder,no_encoder_normalised,\
-imitation_loss,reward_mean,reward_max,alpha,posterior_var,mean_spread,kl_mean,kl_min,kl_max,\
-loss_own_z,loss_shuffled_z,loss_no_encoder,demo_nearest_kl,buffer_nearest_kl,\
-demo_nearest_end,buffer_nearest_end,demos_covered,t_collect,t_imitate,t_relabel,t_explore\n",
-    );
-    for r in records {
-        let d = &r.diagnostics;
-        let t = &r.phase_times;
-        let _ = writeln!(
-            s,
-            "{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
-            r.iteration,
-            r.env_steps,
-            r.wall_s,
-            r.one_demo,
-            r.one_demo_normalised,
-            r.no_encoder,
-            r.no_encoder_normalised,
-            r.imitation_loss,
-            r.reward_mean,
-            r.reward_max,
-            r.alpha,
-            d.posterior_var,
-            d.mean_spread,
-            d.kl_mean,
-            d.kl_min,
-            d.kl_max,
-            d.loss_own_z,
-            d.loss_shuffled_z,
-            d.loss_no_encoder,
-            d.demo_nearest_kl,
-            d.buffer_nearest_kl,
-            d.demo_nearest_end,
-            d.buffer_nearest_end,
-            d.demos_covered,
-            t.collect,
-            t.imitate,
-            t.relabel,
-            t.explore
-        );
+/// One row of metrics.csv: the scalar columns of a record.
+#[derive(serde::Serialize)]
+struct CsvRow {
+    iteration: usize,
+    env_steps: u64,
+    #[serde(serialize_with = "three_decimals")]
+    wall_s: f64,
+    one_demo: f64,
+    one_demo_normalised: f64,
+    no_encoder: f64,
+    no_encoder_normalised: f64,
+    imitation_loss: f64,
+    reward_mean: f64,
+    reward_max: f64,
+    alpha: f64,
+    posterior_var: f64,
+    mean_spread: f64,
+    kl_mean: f64,
+    kl_min: f64,
+    kl_max: f64,
+    loss_own_z: f64,
+    loss_shuffled_z: f64,
+    loss_no_encoder: f64,
+    demo_nearest_kl: f64,
+    buffer_nearest_kl: f64,
+    demo_nearest_end: f64,
+    buffer_nearest_end: f64,
+    demos_covered: f64,
+    #[serde(serialize_with = "three_decimals")]
+    t_collect: f64,
+    #[serde(serialize_with = "three_decimals")]
+    t_imitate: f64,
+    #[serde(serialize_with = "three_decimals")]
+    t_relabel: f64,
+    #[serde(serialize_with = "three_decimals")]
+    t_explore: f64,
+}
+
+impl From<&EvalRecord> for CsvRow {
+    fn from(r: &EvalRecord) -> Self {
+        let (d, t) = (&r.diagnostics, &r.phase_times);
+        Self {
+            iteration: r.iteration,
+            env_steps: r.env_steps,
+            wall_s: r.wall_s,
+            one_demo: r.one_demo,
+            one_demo_normalised: r.one_demo_normalised,
+            no_encoder: r.no_encoder,
+            no_encoder_normalised: r.no_encoder_normalised,
+            imitation_loss: r.imitation_loss,
+            reward_mean: r.reward_mean,
+            reward_max: r.reward_max,
+            alpha: r.alpha,
+            posterior_var: d.posterior_var,
+            mean_spread: d.mean_spread,
+            kl_mean: d.kl_mean,
+            kl_min: d.kl_min,
+            kl_max: d.kl_max,
+            loss_own_z: d.loss_own_z,
+            loss_shuffled_z: d.loss_shuffled_z,
+            loss_no_encoder: d.loss_no_encoder,
+            demo_nearest_kl: d.demo_nearest_kl,
+            buffer_nearest_kl: d.buffer_nearest_kl,
+            demo_nearest_end: d.demo_nearest_end,
+            buffer_nearest_end: d.buffer_nearest_end,
+            demos_covered: d.demos_covered,
+            t_collect: t.collect,
+            t_imitate: t.imitate,
+            t_relabel: t.relabel,
+            t_explore: t.explore,
+        }
     }
-    s
+}
+
+/// Seconds (wall times) to the millisecond in CSV.
+pub(crate) fn three_decimals<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&format!("{v:.3}"))
+}
+
+/// `rows` as CSV with a header from the row type's fields.
+pub(crate) fn to_csv<R: serde::Serialize>(
+    path: &Path,
+    rows: impl IntoIterator<Item = R>,
+) -> Result<String, RunError> {
+    let err = |e: csv::Error| RunError::Output {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    };
+    let mut w = csv::Writer::from_writer(vec![]);
+    for r in rows {
+        w.serialize(r).map_err(err)?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(e.into_error().into()))?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// metrics.csv: the scalar columns of each record.
+pub fn metrics_csv(records: &[EvalRecord]) -> Result<String, RunError> {
+    to_csv(Path::new("metrics.csv"), records.iter().map(CsvRow::from))
 }
 
 /// How an env's score reads in tables and plots: its metric (docs/evaluation.md).
@@ -331,16 +385,10 @@ pub fn summary_table(run: &Run) -> String {
         run.env_steps(),
         run.wall_s()
     );
-    let _ = writeln!(s, "| agent | score | normalised |\n| --- | ---: | ---: |");
-    let mut row = |name: &str, v: f64| {
-        let _ = writeln!(s, "| {name} | {v:.4} | {:.3} |", refs.normalise(v));
-    };
-    row("expert", refs.expert.mean);
-    row("random", refs.random.mean);
-    row("BC (1 demo)", refs.bc.mean);
+    let mut scores = crate::table::reference_scores(refs).to_vec();
     if let Some(last) = run.records().last() {
-        row("no encoder", last.no_encoder);
-        row("One-Demo", last.one_demo);
+        scores.extend([("no encoder", last.no_encoder), ("One-Demo", last.one_demo)]);
     }
+    s.push_str(&crate::table::score_table(refs, &scores));
     s
 }

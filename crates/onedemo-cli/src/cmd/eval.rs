@@ -3,6 +3,7 @@
 
 use onedemo_train::config::MultiDemo;
 use onedemo_train::run::Run;
+use onedemo_train::table::{reference_scores, score_table};
 use std::path::PathBuf;
 
 /// Arguments of `onedemo eval`.
@@ -54,16 +55,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         run.iterations_done(),
         run.env_steps()
     );
-    println!("| agent | score | normalised |\n| --- | ---: | ---: |");
-    for (name, v) in [
-        ("expert", refs.expert.mean),
-        ("random", refs.random.mean),
-        ("BC (1 demo)", refs.bc.mean),
-        ("no encoder", none.mean),
-        ("One-Demo", one.mean),
-    ] {
-        println!("| {name} | {v:.4} | {:.3} |", refs.normalise(v));
-    }
+    let mut scores = reference_scores(&refs).to_vec();
+    scores.extend([("no encoder", none.mean), ("One-Demo", one.mean)]);
+    print!("{}", score_table(&refs, &scores));
     let d = run.diagnostics_now()?;
     println!(
         "\ndiagnostics: imitation loss own z {:.4}, shuffled z {:.4}, no encoder {:.4}; μ spread {:.4}; \

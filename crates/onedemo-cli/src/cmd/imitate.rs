@@ -85,10 +85,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let mut written = format!("{} rollouts", imitation.rollouts.len());
         if let Some(chart) = paths_chart(run.spec(), &demos, &imitation) {
             let svg = out.join("paths.svg");
-            onedemo_core::io::write_atomic(&svg, chart.to_svg().as_bytes())
+            onedemo_core::io::write_atomic(&svg, chart.to_svg()?.as_bytes())
                 .with_context(|| format!("writing {}", svg.display()))?;
             let png = out.join("paths.png");
-            onedemo_core::io::write_atomic(&png, &chart.to_png())
+            onedemo_core::io::write_atomic(&png, &chart.to_png()?)
                 .with_context(|| format!("writing {}", png.display()))?;
             written.push_str(", paths.svg, paths.png");
         }
