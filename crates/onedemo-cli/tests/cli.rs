@@ -67,6 +67,18 @@ fn demo_writes_loadable_files() {
     let spec = onedemo_envs::entry("cylinder").expect("entry").spec;
     let demos = onedemo_core::demo::load_demo_dir(&out, Some(&spec)).expect("load");
     assert_eq!(demos.len(), 2);
+    // An existing set (here: of another env) is not overwritten without --force.
+    let o = out.to_str().expect("utf8");
+    let again = ["demo", "--env", "point-chase", "--n", "1", "--out", o];
+    let (ok, _, err) = onedemo(&again);
+    assert!(
+        !ok && err.contains("not empty") && err.contains("--force"),
+        "{err}"
+    );
+    let cylinder = std::fs::read_to_string(out.join("demo_000.json")).expect("kept");
+    assert!(cylinder.contains("\"cylinder\""));
+    let (ok, _, err) = onedemo(&[&again[..], &["--force"]].concat());
+    assert!(ok, "{err}");
 }
 
 #[test]
@@ -76,6 +88,32 @@ fn errors_are_one_line_with_a_failing_status() {
         &["rollout", "--env", "hopper"][..],
         &["rollout", "--env", "pendulum", "--backend", "rapier"][..],
         &["demo", "--env", "cylinder", "--n", "0", "--out", "/tmp/x"][..],
+        &[
+            "rl",
+            "--env",
+            "pendulum",
+            "--steps",
+            "0",
+            "--out",
+            "/tmp/onedemo-rl-0",
+        ][..],
+        &[
+            "experiment",
+            "--threads",
+            "0",
+            "--out",
+            "/tmp/onedemo-exp-0",
+        ][..],
+        &["train", "--set", "sac.tau=5"][..],
+        &[
+            "rollout",
+            "--env",
+            "pendulum",
+            "--seed",
+            "18446744073709551615",
+            "--episodes",
+            "2",
+        ][..],
     ] {
         let (ok, _, err) = onedemo(args);
         assert!(!ok, "{args:?} succeeded");
@@ -83,6 +121,15 @@ fn errors_are_one_line_with_a_failing_status() {
         assert!(err.starts_with("error: "), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    // A cause is printed once, not again after its parent's text.
+    let (ok, _, err) = onedemo(&["train", "--config", "/nonexistent/config.toml"]);
+    assert!(!ok && err.matches("No such file").count() == 1, "{err}");
+    // clap's own usage error (a line of help follows it).
+    let (ok, _, err) = onedemo(&["train", "--seed", "18446744073709551615"]);
+    assert!(
+        !ok && err.contains("--seed") && !err.contains("--set"),
+        "{err}"
+    );
 }
 
 #[test]

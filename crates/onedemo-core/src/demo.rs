@@ -178,7 +178,9 @@ fn flatten(
     width: usize,
     what: &'static str,
 ) -> Result<Vec<f32>, DemoErrorKind> {
-    let mut out = Vec::with_capacity(rows.len() * width);
+    // Sized by the data present, never by the file's declared width (a
+    // hostile `obs_dim` would otherwise ask for terabytes).
+    let mut out = Vec::with_capacity(rows.iter().map(Vec::len).sum());
     for (row, values) in rows.into_iter().enumerate() {
         if values.len() != width {
             return Err(DemoErrorKind::RowWidth {

@@ -44,7 +44,70 @@ pub enum Temperature {
     },
 }
 
+/// The most units a hidden layer, and the most layers, a config may ask for
+/// (far above any use; a larger number is a typo that would exhaust memory).
+pub const MAX_WIDTH: usize = 1 << 16;
+/// See [`MAX_WIDTH`].
+pub const MAX_LAYERS: usize = 64;
+
 impl SacConfig {
+    /// Checks every setting's range; the message names the key (`sac.<key>`).
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("sac.{name} = {v} must be a positive finite number"))
+            }
+        };
+        let count = |name: &str, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!("sac.{name} = {v} must be in 1..={max}"))
+            }
+        };
+        positive("lr", self.lr)?;
+        if !(0.0..1.0).contains(&self.gamma) {
+            return Err(format!("sac.gamma = {} must be in [0, 1)", self.gamma));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(format!("sac.tau = {} must be in (0, 1]", self.tau));
+        }
+        count("buffer_capacity", self.buffer_capacity, 1 << 30)?;
+        count("layers", self.layers, MAX_LAYERS)?;
+        count("hidden", self.hidden, MAX_WIDTH)?;
+        count("batch_size", self.batch_size, 1 << 20)?;
+        count("updates_per_step", self.updates_per_step, 1 << 10)?;
+        if self.random_steps > 1 << 40 {
+            return Err(format!(
+                "sac.random_steps = {} is too large",
+                self.random_steps
+            ));
+        }
+        match self.temperature {
+            Temperature::Auto {
+                initial,
+                target_entropy,
+            } => {
+                positive("temperature.initial", initial)?;
+                if let Some(t) = target_entropy.filter(|t| !t.is_finite()) {
+                    return Err(format!(
+                        "sac.temperature.target_entropy = {t} must be finite"
+                    ));
+                }
+            }
+            Temperature::Fixed { alpha } => {
+                if !(alpha.is_finite() && alpha >= 0.0) {
+                    return Err(format!(
+                        "sac.temperature.alpha = {alpha} must be finite and ≥ 0"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The collect/train schedule (Table 1's random steps, minibatch and
     /// updates per step), declared here once and read by every loop that
     /// trains SAC (One-Demo's explorer, the RL baseline).

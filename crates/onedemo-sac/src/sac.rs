@@ -68,6 +68,8 @@ pub struct Sac {
     /// nodes that burn's autodiff sweeps on every later backward of any
     /// network, so acting with it made every update slower over time.
     inference_actor: Option<Actor>,
+    /// The last update's statistics (not checkpointed: a numerics check).
+    last_update: Option<UpdateStats>,
 }
 
 impl Sac {
@@ -105,6 +107,7 @@ impl Sac {
             rng: seeds.rng("sac-noise"),
             updates: 0,
             inference_actor: None,
+            last_update: None,
         }
     }
 
@@ -189,14 +192,36 @@ impl Sac {
         let actor_loss = self.update_actor(&b, pi);
         self.target = polyak_update(self.target.clone(), &self.critic.valid(), self.config.tau);
         self.updates += 1;
-        UpdateStats {
+        let stats = UpdateStats {
             critic_loss,
             actor_loss,
             alpha_loss,
             alpha: self.alpha() as f32,
             entropy,
             q_mean,
+        };
+        self.last_update = Some(stats);
+        stats
+    }
+
+    /// The last update's statistics (`None` before the first update or
+    /// after a load).
+    pub fn last_update(&self) -> Option<UpdateStats> {
+        self.last_update
+    }
+
+    /// The first of its numbers that is not finite (α, the last update's
+    /// losses), as (name, value): a run stops on it before writing anything.
+    pub fn non_finite(&self) -> Option<(&'static str, f64)> {
+        let mut checks = vec![("SAC α", self.alpha())];
+        if let Some(u) = self.last_update {
+            checks.extend([
+                ("SAC critic loss", f64::from(u.critic_loss)),
+                ("SAC actor loss", f64::from(u.actor_loss)),
+                ("SAC temperature loss", f64::from(u.alpha_loss)),
+            ]);
         }
+        checks.into_iter().find(|(_, v)| !v.is_finite())
     }
 
     /// J(α) = E[−log α · (log π(a|s) + H̄)], H̄ = −dim(A) (Haarnoja et al.
@@ -299,7 +324,21 @@ impl Sac {
     /// the saved one would have.
     pub fn load(dir: &std::path::Path) -> Result<Self, crate::checkpoint::CheckpointError> {
         use onedemo_nn::checkpoint::{load_module, load_optimizer};
-        let state: SacState = crate::checkpoint::read_json(&dir.join("sac.json"))?;
+        let path = dir.join("sac.json");
+        let state: SacState = crate::checkpoint::read_json(&path)?;
+        // Sizes from the file are checked before anything is allocated.
+        let dims_ok = |d: usize| (1..=crate::config::MAX_WIDTH).contains(&d);
+        let invalid = match state.config.validate() {
+            Err(what) => Some(what),
+            Ok(()) if !(dims_ok(state.obs_dim) && dims_ok(state.act_dim)) => Some(format!(
+                "obs_dim {} / act_dim {} out of range",
+                state.obs_dim, state.act_dim
+            )),
+            Ok(()) => None,
+        };
+        if let Some(what) = invalid {
+            return Err(crate::checkpoint::CheckpointError::Json { path, what });
+        }
         let mut sac = Sac::new(state.obs_dim, state.act_dim, state.config, &Seeds::new(0));
         sac.actor = load_module(sac.actor, &dir.join("actor.bpk"))?;
         sac.critic = load_module(sac.critic, &dir.join("critic.bpk"))?;

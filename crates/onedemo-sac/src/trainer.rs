@@ -134,7 +134,10 @@ impl RlTrainer {
     }
 
     /// Restores a trainer saved by [`RlTrainer::save`].
+    /// A save interrupted between its renames is found under its `.old`
+    /// name; every file is checked against the checkpoint's manifest.
     pub fn load(dir: &std::path::Path) -> Result<Self, CheckpointError> {
+        let dir = &crate::checkpoint::open_checkpoint(dir)?;
         let sac = Sac::load(&dir.join("sac"))?;
         let snapshot = read_json(&dir.join("buffer.json"))?;
         let buffer = TrajectoryBuffer::restore(snapshot).map_err(|e| CheckpointError::Buffer {

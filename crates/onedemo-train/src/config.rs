@@ -357,36 +357,61 @@ impl TrainConfig {
         if l.trajectories_per_iteration == 0 || l.imitation_batch == 0 {
             return bad("loop.trajectories_per_iteration and imitation_batch must be ≥ 1");
         }
-        if self.sac.batch_size == 0 || self.sac.updates_per_step == 0 {
-            return bad("sac.batch_size and sac.updates_per_step must be ≥ 1");
-        }
+        self.sac.validate().map_err(ConfigError::Invalid)?;
+        self.goal.validate().map_err(ConfigError::Invalid)?;
+        self.latent.validate().map_err(ConfigError::Invalid)?;
         if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
             return bad("loop.reward_scale must be a positive finite number");
         }
-        if self.encoder.latent == 0 || self.encoder.hidden == 0 || self.policy.hidden == 0 {
-            return bad("encoder.latent, encoder.hidden and policy.hidden must be ≥ 1");
+        for (name, v, max) in [
+            ("iterations", self.iterations, usize::MAX),
+            (
+                "loop.trajectories_per_iteration",
+                l.trajectories_per_iteration,
+                1 << 20,
+            ),
+            ("loop.imitation_steps", l.imitation_steps, 1 << 20),
+            ("loop.imitation_batch", l.imitation_batch, 1 << 20),
+            ("encoder.latent", self.encoder.latent, 1 << 12),
+            (
+                "encoder.hidden",
+                self.encoder.hidden,
+                onedemo_sac::config::MAX_WIDTH,
+            ),
+            (
+                "encoder.layers",
+                self.encoder.layers,
+                onedemo_sac::config::MAX_LAYERS,
+            ),
+            (
+                "policy.hidden",
+                self.policy.hidden,
+                onedemo_sac::config::MAX_WIDTH,
+            ),
+            (
+                "policy.layers",
+                self.policy.layers,
+                onedemo_sac::config::MAX_LAYERS,
+            ),
+            ("baselines.bc_steps", self.baselines.bc_steps, 1 << 30),
+        ] {
+            if !(1..=max).contains(&v) {
+                return bad(&format!("{name} = {v} must be in 1..={max}"));
+            }
         }
         for (name, lr) in [
             ("imitation.lr_policy", self.imitation.lr_policy),
             ("imitation.lr_encoder", self.imitation.lr_encoder),
             ("baselines.bc_lr", self.baselines.bc_lr),
-            ("sac.lr", self.sac.lr),
         ] {
             if !(lr.is_finite() && lr > 0.0) {
                 return bad(&format!("{name} must be a positive finite number"));
             }
         }
-        if !(0.0..1.0).contains(&self.sac.gamma) {
-            return bad("sac.gamma must be in [0, 1)");
-        }
         if self.eval.demos == 0 {
             return bad("eval.demos must be ≥ 1");
         }
-        if self.explorer == ExplorerKind::GoalSac {
-            self.goal.validate().map_err(ConfigError::Invalid)?;
-        }
         if self.explorer == ExplorerKind::LatentSac {
-            self.latent.validate().map_err(ConfigError::Invalid)?;
             if matches!(
                 l.reward,
                 onedemo_core::reward::DiversityReward::PrefixKl { .. }
@@ -437,6 +462,48 @@ impl TrainConfig {
             _ => DemoSource::Builtin(self.env.clone()),
         }
     }
+}
+
+/// The dotted keys whose values differ between two configs (e.g.
+/// `["env", "sac.gamma"]`), from their TOML trees.
+pub fn config_differences(a: &TrainConfig, b: &TrainConfig) -> Vec<String> {
+    fn flatten(
+        prefix: &str,
+        v: &toml::Value,
+        out: &mut std::collections::BTreeMap<String, String>,
+    ) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    flatten(&key, v, out);
+                }
+            }
+            other => {
+                out.insert(prefix.to_string(), other.to_string());
+            }
+        }
+    }
+    let tree = |c: &TrainConfig| {
+        let mut out = std::collections::BTreeMap::new();
+        if let Ok(t) = toml::from_str::<toml::Table>(&c.to_toml()) {
+            flatten("", &toml::Value::Table(t), &mut out);
+        }
+        out
+    };
+    let (ta, tb) = (tree(a), tree(b));
+    let mut keys: Vec<String> = ta
+        .keys()
+        .chain(tb.keys())
+        .filter(|k| ta.get(*k) != tb.get(*k))
+        .cloned()
+        .collect();
+    keys.dedup();
+    keys
 }
 
 /// Where a run's evaluation demonstrations come from.

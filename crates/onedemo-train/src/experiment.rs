@@ -146,6 +146,13 @@ pub fn run_experiment(
     on_progress: &(dyn Fn(u64, &Run, bool) + Sync),
 ) -> Result<ExperimentResult, RunError> {
     let start = std::time::Instant::now();
+    let _lock = crate::lock::RunLock::acquire(out)?;
+    // A finished or interrupted seed is resumed only if it is this
+    // experiment's run (its iterations may grow); anything else is refused
+    // before any training starts.
+    for &seed in seeds {
+        check_reusable(&RunDir::new(out.join(format!("seed-{seed}"))), config, seed)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
@@ -155,7 +162,7 @@ pub fn run_experiment(
             .par_iter()
             .map(|&seed| {
                 let dir = RunDir::new(out.join(format!("seed-{seed}")));
-                let start = if dir.checkpoint().exists() {
+                let start = if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
                     Start::Resume {
                         total: Some(config.iterations as u64),
                     }
@@ -186,6 +193,33 @@ pub fn run_experiment(
     };
     write_experiment(out, &result)?;
     Ok(result)
+}
+
+/// Whether the run in `dir` (if any) is `config` with `seed`, except for
+/// its number of iterations, which may only grow.
+fn check_reusable(dir: &RunDir, config: &TrainConfig, seed: u64) -> Result<(), RunError> {
+    if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
+        return Ok(());
+    }
+    let existing = TrainConfig::load(&dir.config())?;
+    let wanted = TrainConfig {
+        seed,
+        ..config.clone()
+    };
+    let differing: Vec<String> = crate::config::config_differences(&existing, &wanted)
+        .into_iter()
+        .filter(|k| k != "iterations")
+        .collect();
+    if !differing.is_empty() {
+        return Err(RunError::Mismatch {
+            path: dir.root.display().to_string(),
+            what: format!(
+                "holds a run with other settings ({}); use another --out",
+                differing.join(", ")
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {

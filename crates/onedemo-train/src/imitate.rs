@@ -69,6 +69,14 @@ pub enum ImitateError {
     /// `episodes` was 0.
     #[error("at least one imitation episode is needed (episodes = 0)")]
     ZeroEpisodes,
+    /// Seeds `seed + i` would run past u64::MAX.
+    #[error("seed {seed} with {episodes} episodes runs past the largest seed")]
+    SeedOverflow {
+        /// The first seed.
+        seed: u64,
+        /// Episodes asked for.
+        episodes: usize,
+    },
     /// The env of the run could not be made.
     #[error(transparent)]
     Env(#[from] onedemo_envs::MakeError),
@@ -138,15 +146,25 @@ pub fn imitate(
     if settings.episodes == 0 {
         return Err(ImitateError::ZeroEpisodes);
     }
+    if settings
+        .seed
+        .checked_add(settings.episodes as u64 - 1)
+        .is_none()
+    {
+        return Err(ImitateError::SeedOverflow {
+            seed: settings.seed,
+            episodes: settings.episodes,
+        });
+    }
     let task = check_one_task(demos)?;
     let mut env = onedemo_envs::make(&run.config().env, run.config().backend)?;
     let spec = env.spec().clone();
     let mut agent = run.one_demo_agent();
     agent.combine = settings.combine;
     let given: Vec<&Demonstration> = demos.iter().collect();
-    let mut rollouts = Vec::with_capacity(settings.episodes);
+    let mut rollouts = vec![];
     for i in 0..settings.episodes as u64 {
-        let seed = settings.seed.wrapping_add(i);
+        let seed = settings.seed + i; // in range: checked above
         let mut policy = agent.policy(&given, 0).map_err(ImitateError::Agent)?;
         let episode = rollout(env.as_mut(), &mut policy, seed, Some(task))
             .map_err(|source| ImitateError::Rollout { seed, source })?;

@@ -35,6 +35,7 @@ pub mod diagnostics;
 pub mod experiment;
 pub mod imitate;
 pub mod imitator;
+pub mod lock;
 pub mod plot;
 pub mod rl_run;
 pub mod run;

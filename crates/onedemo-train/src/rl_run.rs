@@ -15,7 +15,7 @@ use crate::config::ConfigError;
 use crate::plot::{Chart, Series};
 use crate::run::RunError;
 use crate::run_dir::{RunDir, three_decimals, to_csv, to_json, write, write_metrics_and_curve};
-use crate::training::{Progress, Training, existing_checkpoint};
+use crate::training::{Progress, Training};
 use onedemo_core::env::Env;
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
@@ -66,12 +66,13 @@ impl RlConfig {
     /// Checks the ranges (one line naming the setting).
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |m: &str| Err(ConfigError::Invalid(m.into()));
+        if self.steps == 0 {
+            return bad("steps must be at least 1");
+        }
         if self.eval_every == 0 || self.eval_episodes == 0 {
             return bad("eval_every and eval_episodes must be at least 1");
         }
-        if !(0.0..1.0).contains(&self.sac.gamma) {
-            return bad("sac.gamma must be in [0, 1)");
-        }
+        self.sac.validate().map_err(ConfigError::Invalid)?;
         onedemo_envs::entry(&self.env)
             .map(|_| ())
             .map_err(|e| ConfigError::Invalid(e.to_string()))
@@ -248,13 +249,20 @@ impl Training for RlRun {
 
     fn resume(dir: &RunDir, total: Option<u64>) -> Result<Self, RunError> {
         let mut config: RlConfig = read_json(&dir.root.join(RUN_FILE))?;
-        let ckpt = existing_checkpoint(&dir.checkpoint());
+        let ckpt = onedemo_sac::checkpoint::open_checkpoint(&dir.checkpoint())?;
         let trainer = RlTrainer::load(&ckpt)?;
-        if let Some(steps) = total {
-            config.steps = usize::try_from(steps).unwrap_or(usize::MAX);
-        }
-        config.steps = config.steps.max(trainer.env_steps());
         let done = trainer.env_steps();
+        if let Some(steps) = total {
+            let steps = usize::try_from(steps).unwrap_or(usize::MAX);
+            if steps < done {
+                return Err(ConfigError::Invalid(format!(
+                    "steps = {steps}, but the run has taken {done} already; a run can only be extended"
+                ))
+                .into());
+            }
+            config.steps = steps;
+        }
+        config.steps = config.steps.max(done);
         let mut run = Self::in_memory(config, trainer)?;
         if ckpt.join(STATE_FILE).exists() {
             let state: RlRunState = read_json(&ckpt.join(STATE_FILE))?;
@@ -287,6 +295,17 @@ impl Training for RlRun {
     fn step(&mut self) -> Result<(), RunError> {
         let start = std::time::Instant::now();
         let report = self.trainer.episode(self.env.as_mut())?;
+        let bad = [("episode return", report.episode_return)]
+            .into_iter()
+            .chain(self.trainer.sac.non_finite())
+            .find(|(_, v)| !v.is_finite());
+        if let Some((quantity, value)) = bad {
+            return Err(RunError::NonFinite {
+                iteration: report.env_steps,
+                quantity,
+                value,
+            });
+        }
         self.last_update = report.last_update.or(self.last_update);
         self.last_return = report.episode_return;
         self.wall_s += start.elapsed().as_secs_f64();

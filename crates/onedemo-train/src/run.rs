@@ -73,6 +73,27 @@ pub enum RunError {
     /// the buffer a trajectory).
     #[error(transparent)]
     Rl(#[from] onedemo_sac::TrainError),
+    /// A number became NaN or infinite: the run stops before it reaches a
+    /// metrics file or a checkpoint (the last good checkpoint stays).
+    #[error(
+        "iteration {iteration}: {quantity} = {value}: training diverged; the last checkpoint is kept"
+    )]
+    NonFinite {
+        /// The iteration (or env step, for SAC on the true reward) it appeared at.
+        iteration: usize,
+        /// What it is.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Another process holds the run directory.
+    #[error("run directory {} is in use by process {holder} (one train/rl/experiment per directory)", dir.display())]
+    Locked {
+        /// The directory.
+        dir: std::path::PathBuf,
+        /// The holder's pid, as it recorded it.
+        holder: String,
+    },
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
@@ -242,6 +263,21 @@ struct RunState {
     scripted_explorer: Option<Rng>,
     #[serde(default)]
     conditioned_explorer: Option<ConditionedState>,
+    /// The evaluation demo set's fingerprint at the start ([`demo_fingerprint`]);
+    /// absent in checkpoints from before it was recorded.
+    #[serde(default)]
+    demo_fingerprint: Option<String>,
+}
+
+/// A fingerprint of a demo set: CRC-32 over every demo's JSON, in order. A
+/// resumed run refuses a set whose fingerprint changed (resume must equal
+/// an uninterrupted run).
+pub fn demo_fingerprint(demos: &[Demonstration]) -> String {
+    let mut h = crc32fast::Hasher::new();
+    for d in demos {
+        h.update(d.to_json().unwrap_or_default().as_bytes());
+    }
+    format!("{} demos, crc32 {:08x}", demos.len(), h.finalize())
 }
 
 /// A run in memory.
@@ -262,6 +298,7 @@ pub struct Run {
     phase_times: PhaseTimes,
     pending_losses: Vec<f64>,
     last_report: Option<(f64, f64)>,
+    demo_fingerprint: String,
 }
 
 impl Run {
@@ -272,6 +309,10 @@ impl Run {
         let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
+        // The protocol's settings against the demo set, before any training
+        // (evaluation seeds distinct from demo seeds; enough demos per task).
+        onedemo_core::evaluation::eval_seeds(&demos, &config.eval.settings())?;
+        onedemo_core::evaluation::demo_groups(&demos, config.eval.demos)?;
         let seeds = Seeds::new(config.seed);
         let sac = match config.explorer {
             ExplorerKind::Sac | ExplorerKind::GoalSac | ExplorerKind::LatentSac => {
@@ -329,7 +370,9 @@ impl Run {
             phase_times: PhaseTimes::default(),
             pending_losses: vec![],
             last_report: None,
+            demo_fingerprint: String::new(),
         };
+        run.demo_fingerprint = demo_fingerprint(&run.demos);
         run.references = run.evaluate_references(&seeds)?;
         Ok(run)
     }
@@ -401,9 +444,18 @@ impl Run {
         &self.records
     }
 
-    /// Sets the total number of iterations (to extend a resumed run).
-    pub fn set_iterations(&mut self, iterations: usize) {
+    /// Sets the total number of iterations (to extend a resumed run); fewer
+    /// than are done is an error (the run cannot be shortened).
+    pub fn set_iterations(&mut self, iterations: usize) -> Result<(), RunError> {
+        if iterations < self.iteration {
+            return Err(crate::config::ConfigError::Invalid(format!(
+                "iterations = {iterations}, but the run has done {} already; a run can only be extended",
+                self.iteration
+            ))
+            .into());
+        }
         self.config.iterations = iterations;
+        Ok(())
     }
 
     /// Evaluates from now on with the demo set in `dir` (checked against the
@@ -414,6 +466,7 @@ impl Run {
     pub fn use_demos(&mut self, dir: &Path) -> Result<(), RunError> {
         self.config.demos = Some(dir.to_path_buf());
         self.demos = load_demos(&self.config, &self.spec)?;
+        self.demo_fingerprint = demo_fingerprint(&self.demos);
         self.references = self.evaluate_references(&Seeds::new(self.config.seed))?;
         Ok(())
     }
@@ -445,6 +498,19 @@ impl Run {
             source,
         })?;
         self.iteration += 1;
+        let mut checks = vec![
+            ("imitation loss", report.imitation_loss),
+            ("diversity reward (mean)", report.reward_mean),
+            ("diversity reward (max)", report.reward_max),
+        ];
+        checks.extend(self.sac.sac().and_then(Sac::non_finite));
+        if let Some((quantity, value)) = checks.into_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(RunError::NonFinite {
+                iteration: self.iteration,
+                quantity,
+                value,
+            });
+        }
         self.phase_times.add(&report.times);
         self.pending_losses.push(report.imitation_loss);
         self.last_report = Some((report.reward_mean, report.reward_max));
@@ -584,6 +650,7 @@ impl Run {
                         RunExplorer::Conditioned(c) => Some(c.state()),
                         _ => None,
                     },
+                    demo_fingerprint: Some(self.demo_fingerprint.clone()),
                 },
             )
         })?;
@@ -592,14 +659,25 @@ impl Run {
 
     /// Restores a run saved by [`Run::save`]; it continues exactly as the
     /// saved one would have. A checkpoint interrupted between its two
-    /// renames is found under its `.old` name.
+    /// renames is found under its `.old` name; every file is checked against
+    /// the checkpoint's manifest (a corrupt file is a typed error naming it).
     pub fn load(dir: &Path) -> Result<Self, RunError> {
-        let dir = &crate::training::existing_checkpoint(dir);
+        let dir = &onedemo_sac::checkpoint::open_checkpoint(dir)?;
         let state: RunState = read_json(&dir.join("state.json"))?;
         let config = state.config;
         let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
         let demos = load_demos(&config, &spec)?;
+        let fingerprint = demo_fingerprint(&demos);
+        if let Some(saved) = state.demo_fingerprint.filter(|f| *f != fingerprint) {
+            return Err(RunError::Mismatch {
+                path: config.demo_source().to_string(),
+                what: format!(
+                    "the demo set changed since the run started ({saved} then, {fingerprint} now): \
+                     restore it, or start a new run"
+                ),
+            });
+        }
         let sac = match (&config.explorer, state.scripted_explorer) {
             (ExplorerKind::RandomTargets, Some(rng)) => {
                 RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(rng)))
@@ -654,6 +732,7 @@ impl Run {
             phase_times: state.phase_times,
             pending_losses: state.pending_losses,
             last_report: state.last_report,
+            demo_fingerprint: fingerprint,
         })
     }
 }

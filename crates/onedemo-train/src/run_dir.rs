@@ -94,7 +94,9 @@ impl Training for Run {
     type Config = TrainConfig;
 
     fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
-        if dir.checkpoint().exists() {
+        // `.checkpoint.old` counts: it is the last good state of a save
+        // that stopped between its renames.
+        if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
             return Err(RunError::Mismatch {
                 path: dir.root.display().to_string(),
                 what: "already holds a run; resume it or choose another directory".into(),
@@ -114,7 +116,7 @@ impl Training for Run {
     fn resume(dir: &RunDir, total: Option<u64>) -> Result<Self, RunError> {
         let mut run = Run::load(&dir.checkpoint())?;
         if let Some(n) = total {
-            run.set_iterations(usize::try_from(n).unwrap_or(usize::MAX));
+            run.set_iterations(usize::try_from(n).unwrap_or(usize::MAX))?;
             write(&dir.config(), run.config().to_toml().as_bytes())?;
         }
         Ok(run)

@@ -24,7 +24,7 @@
 
 use crate::run::RunError;
 use crate::run_dir::RunDir;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// How far a training process is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +87,8 @@ pub trait Training: Sized {
     fn evaluation_line(&self) -> Option<String>;
 }
 
-/// Trains (or resumes) `T` in `dir` to its configured end: after each unit,
+/// Trains (or resumes) `T` in `dir` to its configured end, holding the
+/// directory's lock ([`crate::lock::RunLock`]): after each unit,
 /// evaluate when due, checkpoint when due, then write the outputs — so the
 /// metrics never get ahead of a resumable state. `on_progress` sees the run
 /// after every unit, and whether it was just evaluated.
@@ -96,6 +97,8 @@ pub fn train<T: Training>(
     start: Start<T::Config>,
     on_progress: &mut dyn FnMut(&T, bool),
 ) -> Result<T, RunError> {
+    // One process per directory, for the whole run (released on return).
+    let _lock = crate::lock::RunLock::acquire(&dir.root)?;
     let mut run = match start {
         Start::Fresh(config) => T::create(*config, dir)?,
         Start::Resume { total } => {
@@ -125,20 +128,4 @@ pub fn train<T: Training>(
     }
     run.write_outputs(dir)?;
     Ok(run)
-}
-
-/// `dir`, or its `.old` sibling when a save was interrupted between renames.
-pub fn existing_checkpoint(dir: &Path) -> PathBuf {
-    if dir.exists() {
-        return dir.to_path_buf();
-    }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let old = dir
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(format!(".{name}.old"));
-    if old.exists() { old } else { dir.to_path_buf() }
 }

@@ -89,6 +89,18 @@ fn an_rl_run_is_deterministic_resumable_and_writes_its_directory() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).expect("run.json"))
             .expect("run.json parses");
     assert_eq!(run.steps, 600);
+    // A total below the steps taken is refused (and run.json kept).
+    let shorter = train(
+        &RunDir::new(&dir),
+        Start::Resume { total: Some(100) },
+        &mut |_: &RlRun, _| {},
+    );
+    assert!(
+        shorter
+            .err()
+            .is_some_and(|e| e.to_string().contains("can only be extended")),
+        "a shorter resume was accepted"
+    );
     // A second fresh run into the same directory is refused.
     let again = train(
         &RunDir::new(&dir),

@@ -22,6 +22,10 @@ pub struct Args {
     /// Demonstration i is reset with seed `seed_base + i`. Evaluation seeds must differ.
     #[arg(long, default_value_t = 1000)]
     seed_base: u64,
+    /// Write into a non-empty --out (replacing the demo files there); without it a
+    /// non-empty directory is refused, so an existing set is never overwritten by accident.
+    #[arg(long)]
+    force: bool,
     /// Simulator backend (default: the env's first backend).
     #[arg(long, value_parser = super::parse_backend)]
     backend: Option<Backend>,
@@ -31,13 +35,20 @@ pub struct Args {
 /// i gets task i mod num_tasks, so every task is demonstrated.
 pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.n > 0, "--n must be at least 1");
+    super::check_seed_range("--seed-base", args.seed_base, args.n)?;
     let entry = onedemo_envs::entry(&args.env)?;
     let mut env = onedemo_envs::make(&args.env, args.backend)?;
     let mut expert = onedemo_envs::expert(&args.env)?;
     let spec = env.spec().clone();
+    let occupied = std::fs::read_dir(&args.out).is_ok_and(|mut d| d.next().is_some());
+    anyhow::ensure!(
+        !occupied || args.force,
+        "--out {} is not empty (it may hold another demo set); choose another directory or pass --force",
+        args.out.display()
+    );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let mut scores = Vec::with_capacity(args.n);
+    let mut scores = vec![];
     for i in 0..args.n {
         let seed = args.seed_base + i as u64;
         let task = (spec.num_tasks > 1).then_some(Task::Goal {

@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub first_seed: u64,
     /// Outer iterations per run; overrides the config's.
-    #[arg(long)]
+    #[arg(long, value_parser = super::toml_usize)]
     pub iterations: Option<usize>,
     /// Any config key, as key.path=value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -37,6 +37,7 @@ pub struct Args {
 /// Runs the experiment and prints the table.
 pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.seeds >= 1, "--seeds must be at least 1");
+    anyhow::ensure!(args.threads != Some(0), "--threads must be at least 1");
     let config = super::train::resolve(
         args.config.as_ref(),
         args.env.as_ref(),

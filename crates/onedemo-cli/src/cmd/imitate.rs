@@ -41,10 +41,11 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let ckpt = args.run.join("checkpoint");
     anyhow::ensure!(
-        ckpt.exists() || args.run.join(".checkpoint.old").exists(),
+        onedemo_sac::checkpoint::last_complete(&ckpt).is_some(),
         "--run: no checkpoint in {}",
         args.run.display()
     );
+    super::check_seed_range("--seed", args.seed, args.episodes)?;
     let run = Run::load(&ckpt)?;
     let demos = load_user_demos(&args.demo, run.spec())?;
     let settings = ImitateSettings {

@@ -19,6 +19,40 @@ pub fn parse_backend(s: &str) -> Result<Backend, String> {
     Backend::from_name(s).ok_or_else(|| format!("unknown backend `{s}` (rapier, analytic, mujoco)"))
 }
 
+/// A flag value that goes into a TOML config: a non-negative integer that
+/// TOML can hold (at most 2^63 − 1).
+pub fn toml_u64(s: &str) -> Result<u64, String> {
+    let v: u64 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a non-negative integer"))?;
+    if v > i64::MAX as u64 {
+        return Err(format!(
+            "{v} is larger than {} (configs are TOML, whose integers are signed 64-bit)",
+            i64::MAX
+        ));
+    }
+    Ok(v)
+}
+
+/// [`toml_u64`] as a count.
+pub fn toml_usize(s: &str) -> Result<usize, String> {
+    toml_u64(s).and_then(|v| usize::try_from(v).map_err(|e| e.to_string()))
+}
+
+/// Checks that seeds `base`, `base + 1`, …, `base + n − 1` fit in a u64
+/// (they would wrap silently otherwise); `flag` names the base's flag.
+pub fn check_seed_range(flag: &str, base: u64, n: usize) -> anyhow::Result<()> {
+    let last = u64::try_from(n.saturating_sub(1))
+        .ok()
+        .and_then(|k| base.checked_add(k));
+    anyhow::ensure!(
+        last.is_some(),
+        "{flag} {base} with {n} episodes runs past the largest seed ({})",
+        u64::MAX
+    );
+    Ok(())
+}
+
 /// A bar with ETA on a terminal; hidden (callers print plain lines instead)
 /// otherwise.
 pub fn progress_bar(total: u64, at: u64, unit: &str) -> indicatif::ProgressBar {

@@ -17,9 +17,10 @@ pub struct Args {
     /// Env id (see `onedemo envs`). Not needed with --resume.
     #[arg(long)]
     env: Option<String>,
-    /// Total environment steps to train for (with --resume: the new total).
-    #[arg(long, default_value_t = 20_000)]
-    steps: usize,
+    /// Total environment steps to train for (default 20 000; with --resume: a new,
+    /// larger total, or the run's own when absent).
+    #[arg(long)]
+    steps: Option<usize>,
     /// Master seed of the run (network init, exploration, replay sampling, episode resets).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -57,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             dir.root.display()
         );
         Start::Resume {
-            total: Some(args.steps as u64),
+            total: args.steps.map(|n| n as u64),
         }
     } else {
         let Some(env) = args.env.clone() else {
@@ -77,7 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Start::Fresh(Box::new(RlConfig {
             env,
             seed: args.seed,
-            steps: args.steps,
+            steps: args.steps.unwrap_or(20_000),
             eval_every: args.eval_every,
             eval_episodes: args.eval_episodes,
             task: args.task.map(|index| Task::Goal { index }),

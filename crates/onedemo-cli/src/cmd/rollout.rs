@@ -37,6 +37,7 @@ pub struct Args {
 /// Runs the episodes and prints the metric's mean, spread and range.
 pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    super::check_seed_range("--seed", args.seed, args.episodes)?;
     let mut env = onedemo_envs::make(&args.env, args.backend)?;
     let mut policy: Box<dyn Policy> = match args.policy {
         PolicyKind::Random => Box::new(RandomPolicy::new(
@@ -45,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         PolicyKind::Expert => onedemo_envs::expert(&args.env)?,
     };
     let metric = env.spec().metric;
-    let mut scores = Vec::with_capacity(args.episodes);
+    let mut scores = vec![];
     for i in 0..args.episodes {
         let ep = rollout(env.as_mut(), &mut policy, args.seed + i as u64, None)?;
         scores.push(ep.trajectory.score(metric));

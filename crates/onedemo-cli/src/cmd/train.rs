@@ -16,11 +16,11 @@ pub struct Args {
     /// Env id (`onedemo envs`); overrides the config's. Default: point-multi-goal.
     #[arg(long)]
     pub env: Option<String>,
-    /// Master seed of the run; overrides the config's.
-    #[arg(long)]
+    /// Master seed of the run; overrides the config's (at most 2^63 − 1: configs are TOML).
+    #[arg(long, value_parser = super::toml_u64)]
     pub seed: Option<u64>,
     /// Outer iterations of Algorithm 1; overrides the config's (with --resume: the new total).
-    #[arg(long)]
+    #[arg(long, value_parser = super::toml_usize)]
     pub iterations: Option<usize>,
     /// Any config key, as key.path=value (repeatable), e.g. --set sac.gamma=0.99 --set loop.reward_scale=5.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     if matches!(start, Start::Resume { .. }) {
         anyhow::ensure!(
-            dir.checkpoint().exists(),
+            onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some(),
             "--resume: no checkpoint in {}",
             dir.root.display()
         );

@@ -1,0 +1,334 @@
+//! Nothing silently wrong, nothing lost (issue 15): each test here failed
+//! before its fix.
+
+use onedemo_core::demo::{Demonstration, demo_file_name, load_demo_dir};
+use onedemo_train::config::{TrainConfig, default_demo_dir};
+use onedemo_train::experiment::run_experiment;
+use onedemo_train::lock::RunLock;
+use onedemo_train::run::{Run, RunError};
+use onedemo_train::run_dir::RunDir;
+use onedemo_train::training::{Start, train};
+use std::path::Path;
+
+mod common;
+use common::{learned, tiny, train_fresh};
+
+fn resume(dir: &Path, total: u64) -> Result<Run, RunError> {
+    train(
+        &RunDir::new(dir),
+        Start::Resume { total: Some(total) },
+        &mut |_: &Run, _| {},
+    )
+}
+
+fn quiet(_: u64, _: &Run, _: bool) {}
+
+/// Item 1: an experiment directory holding other settings is refused,
+/// naming the keys; more iterations of the same settings are a resume.
+#[test]
+fn an_experiment_refuses_seed_directories_of_other_settings() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = tmp.path().join("exp");
+    let mut config = tiny(0);
+    config.iterations = 1;
+    config.eval_every = 1;
+    run_experiment(&config, &[0, 1], &out, 2, &quiet).expect("first");
+    let chase = TrainConfig {
+        env: "point-chase".into(),
+        ..config.clone()
+    };
+    let e = run_experiment(&chase, &[0, 1], &out, 2, &quiet).expect_err("other env");
+    let m = e.to_string();
+    assert!(m.contains("other settings") && m.contains("env"), "{m}");
+    let mut gamma = config.clone();
+    gamma.sac.gamma = 0.9;
+    let m = run_experiment(&gamma, &[0, 1], &out, 2, &quiet)
+        .expect_err("other gamma")
+        .to_string();
+    assert!(m.contains("sac.gamma") && !m.contains("env,"), "{m}");
+    // The results were not overwritten with the wrong experiment's label.
+    let md = std::fs::read_to_string(out.join("results.md")).expect("results");
+    assert!(
+        md.contains("point-multi-goal") && !md.contains("point-chase"),
+        "{md}"
+    );
+    // Growing the iterations is a resume.
+    let mut longer = config.clone();
+    longer.iterations = 2;
+    let r = run_experiment(&longer, &[0, 1], &out, 2, &quiet).expect("longer");
+    assert!(
+        r.seeds
+            .iter()
+            .all(|s| s.records.last().is_some_and(|x| x.iteration == 2))
+    );
+}
+
+/// Item 2: every intermediate state of a checkpoint swap resumes to the
+/// uninterrupted result, and nothing deletes the last good checkpoint.
+#[test]
+fn every_state_of_an_interrupted_checkpoint_swap_resumes_exactly() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let reference = train_fresh(tiny(3), &tmp.path().join("ref"));
+    let want: Vec<_> = reference.records().iter().map(learned).collect();
+    type Break = fn(&Path);
+    let states: [(&str, Break); 4] = [
+        // Stopped while writing the new one: a partial directory beside it.
+        ("partial beside", |d| {
+            std::fs::create_dir_all(d.join(".checkpoint.partial/sac")).expect("partial");
+            std::fs::write(d.join(".checkpoint.partial/state.json"), "{trunc").expect("w");
+        }),
+        // Stopped between the two renames: only `.old` (and the new, complete
+        // but unconfirmed, partial).
+        ("between renames", |d| {
+            std::fs::rename(d.join("checkpoint"), d.join(".checkpoint.old")).expect("mv");
+            copy_dir(&d.join(".checkpoint.old"), &d.join(".checkpoint.partial"));
+        }),
+        // Stopped before dropping `.old`.
+        ("old beside", |d| {
+            copy_dir(&d.join("checkpoint"), &d.join(".checkpoint.old"))
+        }),
+        ("untouched", |_| {}),
+    ];
+    for (name, break_it) in states {
+        let dir = tmp.path().join(name.replace(' ', "-"));
+        let mut c = tiny(3);
+        c.iterations = 2;
+        train_fresh(c, &dir);
+        break_it(&dir);
+        // A fresh run into it is refused, whatever state the swap is in.
+        let fresh = train(
+            &RunDir::new(&dir),
+            Start::Fresh(Box::new(tiny(3))),
+            &mut |_: &Run, _| {},
+        );
+        assert!(
+            fresh.is_err(),
+            "{name}: a fresh run replaced the checkpoint"
+        );
+        let got = resume(&dir, 4).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let got: Vec<_> = got.records().iter().map(learned).collect();
+        assert_eq!(got, want, "{name}: resumed differs from uninterrupted");
+        assert!(dir.join("checkpoint/state.json").is_file(), "{name}");
+        assert!(
+            !dir.join(".checkpoint.old").exists(),
+            "{name}: .old left behind"
+        );
+    }
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for e in std::fs::read_dir(from).expect("read") {
+        let p = e.expect("entry").path();
+        let target = to.join(p.file_name().expect("name"));
+        if p.is_dir() {
+            copy_dir(&p, &target);
+        } else {
+            std::fs::copy(&p, &target).expect("copy");
+        }
+    }
+}
+
+/// Item 4: a flipped byte in any weight file is a typed error naming it.
+#[test]
+fn corrupted_checkpoint_files_are_typed_errors_naming_the_file() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("run");
+    let mut c = tiny(1);
+    c.iterations = 2;
+    train_fresh(c, &dir);
+    for file in ["policy.bpk", "sac/critic.bpk", "buffer.json"] {
+        let path = dir.join("checkpoint").join(file);
+        let good = std::fs::read(&path).expect("read");
+        let mut bad = good.clone();
+        let k = bad.len() / 2;
+        for b in &mut bad[k..(k + 100).min(good.len())] {
+            *b ^= 0x5a;
+        }
+        std::fs::write(&path, &bad).expect("corrupt");
+        let e = Run::load(&dir.join("checkpoint")).err().expect(file);
+        let m = e.to_string();
+        assert!(m.contains(file) && m.contains("corrupt"), "{file}: {m}");
+        assert!(
+            resume(&dir, 4).is_err(),
+            "{file}: resumed from a corrupt checkpoint"
+        );
+        std::fs::write(&path, &good).expect("restore");
+    }
+    assert!(Run::load(&dir.join("checkpoint")).is_ok());
+}
+
+/// Item 5: a second process (here: a held lock) cannot train into a run
+/// directory in use.
+#[test]
+fn a_run_directory_in_use_is_refused() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("run");
+    let held = RunLock::acquire(&dir).expect("lock");
+    let e = train(
+        &RunDir::new(&dir),
+        Start::Fresh(Box::new(tiny(1))),
+        &mut |_: &Run, _| {},
+    )
+    .err()
+    .expect("locked");
+    assert!(matches!(e, RunError::Locked { .. }), "{e}");
+    assert!(
+        e.to_string().contains(&std::process::id().to_string()),
+        "{e}"
+    );
+    drop(held);
+}
+
+/// Item 7: resume checks its inputs — the demo set it started with, and a
+/// total that does not undo work done.
+#[test]
+fn resume_refuses_a_changed_demo_set_and_fewer_iterations_than_done() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let demos = tmp.path().join("demos");
+    let spec = onedemo_envs::entry("point-multi-goal").expect("env").spec;
+    let set = load_demo_dir(&default_demo_dir("point-multi-goal"), Some(&spec)).expect("demos");
+    std::fs::create_dir_all(&demos).expect("mkdir");
+    for (i, d) in set.iter().enumerate() {
+        d.save(&demos.join(demo_file_name(i))).expect("save");
+    }
+    let dir = tmp.path().join("run");
+    let mut c = tiny(2);
+    c.iterations = 2;
+    c.demos = Some(demos.clone());
+    train_fresh(c, &dir);
+    let e = resume(&dir, 1).err().expect("fewer iterations");
+    assert!(e.to_string().contains("can only be extended"), "{e}");
+    let config = TrainConfig::load(&RunDir::new(&dir).config()).expect("config");
+    assert_eq!(
+        config.iterations, 2,
+        "config.toml rewritten by a refused resume"
+    );
+    // Regenerate the set with other demos under the same path.
+    let other: Vec<Demonstration> = set.iter().rev().cloned().collect();
+    for (i, d) in other.iter().enumerate() {
+        d.save(&demos.join(demo_file_name(i))).expect("save");
+    }
+    let e = resume(&dir, 4).err().expect("changed demos");
+    assert!(e.to_string().contains("demo set changed"), "{e}");
+}
+
+/// Item 3: sizes in a file are checked against the data before anything is
+/// allocated (was: "memory allocation of 804000000000 bytes failed").
+#[test]
+fn a_demo_declaring_a_huge_size_is_a_typed_error() {
+    let path = default_demo_dir("point-multi-goal").join("demo_000.json");
+    let text = std::fs::read_to_string(path).expect("demo");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["obs_dim"] = serde_json::json!(1_000_000_000u64);
+    let e = Demonstration::from_json(&v.to_string(), None).expect_err("huge obs_dim");
+    assert!(e.to_string().contains("expected 1000000000"), "{e}");
+}
+
+/// Item 8: every numeric key is range-checked at config time.
+#[test]
+fn every_numeric_key_rejects_nan_infinities_zero_negative_and_huge_values() {
+    let floats = [
+        "sac.lr",
+        "sac.gamma",
+        "sac.tau",
+        "sac.temperature.initial",
+        "loop.reward_scale",
+        "imitation.lr_policy",
+        "imitation.lr_encoder",
+        "baselines.bc_lr",
+        "goal.bandwidth",
+        "latent.var_floor",
+    ];
+    for key in floats {
+        for bad in ["nan", "inf", "-inf", "0.0", "-1.0", "1e300"] {
+            // gamma and tau accept some of these; the others must all fail.
+            let ok_here = matches!(
+                (key, bad),
+                ("sac.gamma", "0.0") | ("loop.reward_scale", "1e300")
+            ) || (bad == "1e300" && key != "sac.gamma" && key != "sac.tau");
+            if ok_here {
+                continue;
+            }
+            let r = TrainConfig::default().with_overrides(&[format!("{key}={bad}")]);
+            assert!(r.is_err(), "{key}={bad} accepted");
+            assert!(
+                r.err().is_some_and(|e| e.to_string().contains(key)),
+                "{key}={bad}"
+            );
+        }
+    }
+    let counts = [
+        "iterations",
+        "eval_every",
+        "checkpoint_every",
+        "loop.trajectories_per_iteration",
+        "loop.imitation_steps",
+        "loop.imitation_batch",
+        "loop.reward_steps",
+        "sac.buffer_capacity",
+        "sac.layers",
+        "sac.hidden",
+        "sac.batch_size",
+        "sac.updates_per_step",
+        "encoder.latent",
+        "encoder.hidden",
+        "encoder.layers",
+        "policy.hidden",
+        "policy.layers",
+        "baselines.bc_steps",
+        "eval.demos",
+    ];
+    for key in counts {
+        for bad in ["0", "-1", "1.5", "nan"] {
+            let r = TrainConfig::default().with_overrides(&[format!("{key}={bad}")]);
+            assert!(r.is_err(), "{key}={bad} accepted");
+        }
+    }
+    // Huge widths would exhaust memory at the first allocation.
+    for key in [
+        "sac.hidden",
+        "sac.layers",
+        "encoder.hidden",
+        "encoder.latent",
+        "policy.hidden",
+    ] {
+        let r = TrainConfig::default().with_overrides(&[format!("{key}=1000000000000")]);
+        assert!(r.is_err(), "{key} huge accepted");
+    }
+    // eval.demos beyond the demos sharing a task: refused before training.
+    let c = TrainConfig::default()
+        .with_overrides(&["eval.demos=9".into()])
+        .expect("parses");
+    let e = Run::new(c).err().expect("too many demos per episode");
+    assert!(e.to_string().contains("share demo"), "{e}");
+}
+
+/// Numerics guard: a diverging critic stops the run with a typed error
+/// naming the quantity, before anything non-finite is written.
+#[test]
+fn a_diverging_run_stops_before_writing_non_finite_numbers() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("run");
+    let mut c = tiny(1);
+    // Rewards of ~1e31: the critic's squared error overflows f32.
+    c.algorithm.reward_scale = 1e30;
+    c.algorithm.normalisation = onedemo_core::diversity::RewardNormalisation::None;
+    let e = train(
+        &RunDir::new(&dir),
+        Start::Fresh(Box::new(c)),
+        &mut |_: &Run, _| {},
+    )
+    .err()
+    .expect("diverges");
+    assert!(matches!(e, RunError::NonFinite { .. }), "{e}");
+    assert!(e.to_string().contains("SAC"), "{e}");
+    assert!(
+        !dir.join("checkpoint").exists(),
+        "a diverged state was checkpointed"
+    );
+    assert!(
+        !dir.join("metrics.jsonl").exists(),
+        "a diverged state reached the metrics"
+    );
+}
