@@ -38,22 +38,22 @@ pub struct Diagnostics {
     pub loss_no_encoder: f64,
     /// Median over the demos of the KL from the demo's posterior to its
     /// nearest buffer trajectory: is the demo inside what π was trained on?
-    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub demo_nearest_kl: f64,
     /// The same for the buffer's own trajectories (nearest other one): the
     /// scale `demo_nearest_kl` compares to.
-    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub buffer_nearest_kl: f64,
     /// Envs with a goal space (`crate::coverage`): median over demos of the
     /// distance from the demo's ending to the nearest ending in B (÷ the
     /// goal box's diagonal). NaN without a goal space.
-    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub demo_nearest_end: f64,
     /// The same for B's own endings (nearest other one): the scale.
-    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub buffer_nearest_end: f64,
     /// Fraction of demos with an ending in B within 5 % of the diagonal.
-    #[serde(default = "nan", deserialize_with = "crate::run::nan_from_null")]
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub demos_covered: f64,
 }
 

@@ -148,12 +148,12 @@ pub struct EvalRecord {
     /// One-Demo's score (mean over demos, the env's metric).
     pub one_demo: f64,
     /// Normalised (NaN when expert ≤ random).
-    #[serde(deserialize_with = "nan_from_null")]
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
     pub one_demo_normalised: f64,
     /// The no-encoder baseline's score.
     pub no_encoder: f64,
     /// Normalised.
-    #[serde(deserialize_with = "nan_from_null")]
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
     pub no_encoder_normalised: f64,
     /// One-Demo's score per demo.
     pub per_demo: Vec<f64>,
@@ -164,7 +164,7 @@ pub struct EvalRecord {
     /// Its maximum.
     pub reward_max: f64,
     /// SAC's temperature α (NaN for the scripted explorer).
-    #[serde(deserialize_with = "nan_from_null")]
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
     pub alpha: f64,
     /// Buffer and encoder statistics.
     pub diagnostics: Diagnostics,
@@ -238,11 +238,6 @@ impl Explorer for RunExplorer {
             RunExplorer::RandomTargets(_) => Ok(()),
         }
     }
-}
-
-/// JSON has no NaN: serde_json writes it as `null`; read that back as NaN.
-pub(crate) fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The scalar state of a checkpoint.
