@@ -105,3 +105,101 @@ pub fn pad_trajectories(
         last_obs: tensor2(&last, b, od, device),
     }
 }
+
+/// Every float parameter of `module` as (shape, row-major values), in burn's
+/// visiting order (declaration order; a `Linear` gives its weight
+/// `[input, output]`, then its bias). The bridge to code that holds the same
+/// network as plain buffers (e.g. SAC's fused engine).
+pub fn parameters<M: burn::module::Module>(module: &M) -> Vec<(Vec<usize>, Vec<f32>)> {
+    struct Gather(Vec<(Vec<usize>, Vec<f32>)>);
+    impl burn::module::ModuleVisitor for Gather {
+        fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+            let t = param.val().detach();
+            self.0.push((t.dims().to_vec(), values(t)));
+        }
+    }
+    let mut gather = Gather(Vec::new());
+    module.visit(&mut gather);
+    gather.0
+}
+
+/// `module` with its float parameters replaced by `values`, in the order of
+/// [`parameters`]. Errors (nothing replaced) when the count or any length
+/// differs: the values belong to another architecture.
+pub fn with_parameters<M: burn::module::Module>(
+    module: M,
+    values: &[Vec<f32>],
+) -> Result<M, String> {
+    let shapes = parameters(&module);
+    if shapes.len() != values.len() {
+        return Err(format!(
+            "{} parameter tensors given, the network has {}",
+            values.len(),
+            shapes.len()
+        ));
+    }
+    for (i, ((shape, _), v)) in shapes.iter().zip(values).enumerate() {
+        let n: usize = shape.iter().product();
+        if n != v.len() {
+            return Err(format!(
+                "parameter {i} {shape:?} needs {n} values, {} given",
+                v.len()
+            ));
+        }
+    }
+    struct Replace<'a>(std::slice::Iter<'a, Vec<f32>>);
+    impl burn::module::ModuleMapper for Replace<'_> {
+        fn map_float<const D: usize>(
+            &mut self,
+            param: burn::module::Param<Tensor<D>>,
+        ) -> burn::module::Param<Tensor<D>> {
+            let Some(v) = self.0.next() else {
+                return param;
+            };
+            param.map(|t| {
+                let fresh =
+                    Tensor::<D>::from_data(TensorData::new(v.clone(), t.dims()), &t.device());
+                if t.is_require_grad() {
+                    fresh.require_grad()
+                } else {
+                    fresh
+                }
+            })
+        }
+    }
+    Ok(module.map(&mut Replace(values.iter())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_round_trip_and_wrong_sizes_are_refused() {
+        let device = Device::flex();
+        let a = crate::mlp::MlpConfig::new(3, 2)
+            .with_layers(1)
+            .init(&device);
+        let p = parameters(&a);
+        assert_eq!(
+            p.iter().map(|(s, _)| s.clone()).collect::<Vec<_>>(),
+            vec![vec![3, 32], vec![32], vec![32, 2], vec![2]]
+        );
+        let doubled: Vec<Vec<f32>> = p
+            .iter()
+            .map(|(_, v)| v.iter().map(|x| 2.0 * x).collect())
+            .collect();
+        let b = with_parameters(a.clone(), &doubled).expect("same architecture");
+        assert_eq!(
+            parameters(&b)
+                .into_iter()
+                .map(|(_, v)| v)
+                .collect::<Vec<_>>(),
+            doubled
+        );
+        assert!(with_parameters(a.clone(), &doubled[..3]).is_err());
+        let mut short = doubled.clone();
+        short[1].pop();
+        assert!(with_parameters(a, &short).is_err());
+    }
+}

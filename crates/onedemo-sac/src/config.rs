@@ -24,6 +24,22 @@ pub struct SacConfig {
     pub updates_per_step: usize,
     /// How the temperature α is set.
     pub temperature: Temperature,
+    /// Which implementation runs the networks (the same function; see [`Engine`]).
+    pub engine: Engine,
+}
+
+/// The implementation of SAC's networks and updates. Both compute the same
+/// losses in the same order from the same weights and noise; they differ in
+/// f32 summation order only (`tests/engines.rs` bounds the difference).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// burn modules, autodiff and optimizer: the reference.
+    #[default]
+    Burn,
+    /// Hand-derived backward passes on contiguous buffers (`crate::fused`),
+    /// a few `gemm` products per layer: no per-operation framework cost.
+    Fused,
 }
 
 /// The entropy temperature α.
@@ -136,6 +152,7 @@ impl Default for SacConfig {
                 initial: 1.0,
                 target_entropy: None,
             },
+            engine: Engine::default(),
         }
     }
 }

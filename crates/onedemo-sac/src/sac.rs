@@ -1,15 +1,16 @@
-//! The SAC agent: acting, and one update split into the paper's steps.
+//! The SAC agent: acting, one update (on the engine the config picks), and
+//! checkpoints.
 
-use crate::config::{SacConfig, Temperature};
-use crate::networks::{Actor, LogAlpha, TwinCritic};
-use crate::polyak::polyak_update;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::prelude::*;
+use crate::burn_engine::BurnSac;
+use crate::checkpoint::CheckpointError;
+use crate::config::{Engine, SacConfig, Temperature};
+use crate::fused::FusedSac;
+use crate::fused::adam::Moments;
 use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::seed::{Rng, Seeds, standard_normal};
-use onedemo_nn::convert::{tensor2, values};
-use onedemo_nn::gaussian_head::SquashedSample;
-use onedemo_nn::init::seeded;
+
+/// The fused engine's optimizer file in a checkpoint.
+const FUSED_OPTIMIZERS: &str = "fused_adam.json";
 
 /// What one update measured.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -28,6 +29,21 @@ pub struct UpdateStats {
     pub q_mean: f32,
 }
 
+/// Every network's parameters, each tensor in burn's order (a `Linear`'s
+/// weight `[input, output]` row-major, then its bias): the same numbers
+/// whichever engine holds them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SacParameters {
+    /// π's trunk, μ head, log σ head.
+    pub actor: Vec<Vec<f32>>,
+    /// Q1's layers, then Q2's.
+    pub critic: Vec<Vec<f32>>,
+    /// Q1' and Q2', as `critic`.
+    pub target: Vec<Vec<f32>>,
+    /// log α.
+    pub log_alpha: f32,
+}
+
 /// The scalar part of a SAC checkpoint.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct SacState {
@@ -38,51 +54,45 @@ struct SacState {
     updates: u64,
 }
 
-/// A batch on the device.
-struct Batch {
-    obs: Tensor<2>,
-    actions: Tensor<2>,
+/// The fused engine's optimizer state (`fused_adam.json`): Adam moments per
+/// parameter tensor in burn's order, and each optimizer's step count.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FusedOptimizers {
+    steps: crate::fused::OptimizerSteps,
+    actor: Vec<Moments>,
+    critic: Vec<Moments>,
+    log_alpha: Moments,
+}
+
+/// The networks and their optimizers, on the engine the config chose.
+enum Networks {
+    Burn(Box<BurnSac>),
+    Fused(Box<FusedSac>),
 }
 
 /// Soft Actor-Critic with twin critics, target critics and automatic
-/// temperature (Haarnoja et al. 2018b).
+/// temperature (Haarnoja et al. 2018b), on either engine
+/// ([`SacConfig::engine`]); the same function and checkpoint files on both.
 pub struct Sac {
-    actor: Actor,
-    critic: TwinCritic,
-    target: TwinCritic,
-    log_alpha: LogAlpha,
-    actor_optim: ModuleOptimizer,
-    critic_optim: ModuleOptimizer,
-    alpha_optim: ModuleOptimizer,
+    networks: Networks,
     config: SacConfig,
     target_entropy: f64,
     obs_dim: usize,
     act_dim: usize,
-    device: Device,
     /// Exploration and update noise come from this host generator (not burn's
-    /// device RNG), so a run's randomness is one checkpointable stream.
+    /// device RNG), so a run's randomness is one checkpointable stream, the
+    /// same on both engines.
     rng: Rng,
     updates: u64,
-    /// A non-autodiff copy of the actor for acting, rebuilt after updates.
-    /// Forward passes on the autodiff actor without a backward leave graph
-    /// nodes that burn's autodiff sweeps on every later backward of any
-    /// network, so acting with it made every update slower over time.
-    inference_actor: Option<Actor>,
     /// The last update's statistics (not checkpointed: a numerics check).
     last_update: Option<UpdateStats>,
 }
 
 impl Sac {
     /// A fresh agent; network initialisation and noise draw from named
-    /// streams of `seeds`.
+    /// streams of `seeds` (the same weights on both engines).
     pub fn new(obs_dim: usize, act_dim: usize, config: SacConfig, seeds: &Seeds) -> Self {
-        let device = Device::flex().autodiff();
-        // Weights come from the run's own "sac-init" stream, not burn's
-        // process-wide generator (see onedemo_nn::init::seeded).
         let mut init = seeds.rng("sac-init");
-        let (h, l) = (config.hidden, config.layers);
-        let actor = seeded(Actor::new(obs_dim, act_dim, h, l, &device), &mut init);
-        let critic = seeded(TwinCritic::new(obs_dim, act_dim, h, l, &device), &mut init);
         let (initial, target_entropy) = match config.temperature {
             Temperature::Auto {
                 initial,
@@ -90,23 +100,22 @@ impl Sac {
             } => (initial, target_entropy.unwrap_or(-(act_dim as f64))),
             Temperature::Fixed { alpha } => (alpha, -(act_dim as f64)),
         };
+        let burn = BurnSac::new(obs_dim, act_dim, &config, initial, &mut init);
+        let networks = match config.engine {
+            Engine::Burn => Networks::Burn(Box::new(burn)),
+            Engine::Fused => Networks::Fused(Box::new(
+                burn.to_fused()
+                    .expect("the fused engine holds every SAC architecture"),
+            )),
+        };
         Self {
-            actor,
-            // The target critics are never trained: held without autodiff.
-            target: critic.valid(),
-            critic,
-            log_alpha: LogAlpha::new(initial, &device),
-            actor_optim: AdamConfig::new().init(),
-            critic_optim: AdamConfig::new().init(),
-            alpha_optim: AdamConfig::new().init(),
+            networks,
             config,
             target_entropy,
             obs_dim,
             act_dim,
-            device,
             rng: seeds.rng("sac-noise"),
             updates: 0,
-            inference_actor: None,
             last_update: None,
         }
     }
@@ -133,73 +142,49 @@ impl Sac {
 
     /// α now.
     pub fn alpha(&self) -> f64 {
-        self.log_alpha.alpha()
+        match &self.networks {
+            Networks::Burn(b) => b.alpha(),
+            Networks::Fused(f) => f.alpha(),
+        }
     }
 
-    fn noise(&mut self, rows: usize, device: &Device) -> Tensor<2> {
-        let n: Vec<f32> = (0..rows * self.act_dim)
+    /// The engine holding the networks.
+    pub fn engine(&self) -> Engine {
+        self.config.engine
+    }
+
+    fn noise(&mut self, rows: usize) -> Vec<f32> {
+        (0..rows * self.act_dim)
             .map(|_| standard_normal(&mut self.rng) as f32)
-            .collect();
-        tensor2(&n, rows, self.act_dim, device)
+            .collect()
     }
 
     /// The action for one observation: a sample of π(·|s) for exploration,
     /// or tanh(μ) for evaluation.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
-        let device = Device::flex();
-        let s = tensor2(obs, 1, self.obs_dim, &device);
-        let noise = (!deterministic).then(|| {
-            let n: Vec<f32> = (0..self.act_dim)
-                .map(|_| standard_normal(&mut self.rng) as f32)
-                .collect();
-            tensor2(&n, 1, self.act_dim, &device)
-        });
-        let actor = self
-            .inference_actor
-            .get_or_insert_with(|| self.actor.valid());
-        let a = match noise {
-            None => actor.deterministic(s),
-            Some(noise) => actor.sample(s, noise).action,
-        };
-        values(a)
-    }
-
-    fn to_device(&self, b: &TransitionBatch) -> Batch {
-        let n = b.rewards.len();
-        Batch {
-            obs: tensor2(&b.obs, n, self.obs_dim, &self.device),
-            actions: tensor2(&b.actions, n, self.act_dim, &self.device),
+        let noise = (!deterministic).then(|| self.noise(1));
+        match &mut self.networks {
+            Networks::Burn(b) => b.act(obs, noise.as_deref()),
+            Networks::Fused(f) => match noise {
+                None => f.actor.deterministic(obs, 1),
+                Some(n) => f.actor.sample(obs, 1, &n).action,
+            },
         }
     }
 
     /// One SAC update on a replay batch, in Stable-Baselines3's order:
     /// temperature, critics, actor, then the Polyak step of the targets.
     pub fn update(&mut self, batch: &TransitionBatch) -> UpdateStats {
-        let b = self.to_device(batch);
         let n = batch.rewards.len();
-        let device = self.device.clone();
-        let eps_pi = self.noise(n, &device);
-        // The target y needs no gradient: it is computed on the inner
-        // (non-autodiff) backend, so no forward-only graph is left behind
-        // (ADR 0004).
-        let eps_next = self.noise(n, &Device::flex());
-        // One reparameterised sample ã ~ π(·|s) serves the temperature step
-        // (detached) and the actor step (with its graph); the actor does not
-        // change in between.
-        let pi = self.actor.sample(b.obs.clone(), eps_pi);
-        let (alpha_loss, entropy) = self.update_temperature(pi.log_prob.clone().detach());
-        let (critic_loss, q_mean) = self.update_critics(&b, batch, eps_next);
-        let actor_loss = self.update_actor(&b, pi);
-        self.target = polyak_update(self.target.clone(), &self.critic.valid(), self.config.tau);
-        self.updates += 1;
-        let stats = UpdateStats {
-            critic_loss,
-            actor_loss,
-            alpha_loss,
-            alpha: self.alpha() as f32,
-            entropy,
-            q_mean,
+        // ε for ã ~ π(·|s), then for a' ~ π(·|s'): one order on both engines.
+        let eps_pi = self.noise(n);
+        let eps_next = self.noise(n);
+        let (config, h) = (&self.config, self.target_entropy);
+        let stats = match &mut self.networks {
+            Networks::Burn(b) => b.update(batch, &eps_pi, &eps_next, config, h),
+            Networks::Fused(f) => f.update(batch, &eps_pi, &eps_next, config, h),
         };
+        self.updates += 1;
         self.last_update = Some(stats);
         stats
     }
@@ -224,92 +209,76 @@ impl Sac {
         checks.into_iter().find(|(_, v)| !v.is_finite())
     }
 
-    /// J(α) = E[−log α · (log π(a|s) + H̄)], H̄ = −dim(A) (Haarnoja et al.
-    /// 2018b, Eq. 18). Returns (loss, entropy estimate).
-    fn update_temperature(&mut self, log_prob: Tensor<2>) -> (f32, f32) {
-        // On the inner backend: an op on a detached autodiff tensor that no
-        // backward consumes is an orphan graph (ADR 0004).
-        let entropy = -log_prob.clone().inner().mean().into_scalar::<f32>();
-        if matches!(self.config.temperature, Temperature::Fixed { .. }) {
-            return (0.0, entropy);
-        }
-        let target = log_prob.add_scalar(self.target_entropy).reshape([-1]);
-        let loss = (self.log_alpha.log_alpha() * target).mean().neg();
-        let value = loss.clone().into_scalar::<f32>();
-        let grads = GradientsParams::from_grads(loss.backward(), &self.log_alpha);
-        self.log_alpha = self
-            .alpha_optim
-            .step(self.config.lr, self.log_alpha.clone(), grads);
-        (value, entropy)
-    }
-
-    /// J(Q) = ½ Σ_i E[(Q_i(s, a) − y)²], y = r + γ (1 − terminated)
-    /// (min_i Q'_i(s', a') − α log π(a'|s')), a' ~ π(·|s') (Eq. 5). Only
-    /// `terminated` stops bootstrapping; truncated transitions bootstrap.
-    fn update_critics(
-        &mut self,
-        b: &Batch,
-        host: &TransitionBatch,
-        noise: Tensor<2>,
-    ) -> (f32, f32) {
-        let alpha = self.alpha();
-        let inner = Device::flex();
-        let n = host.rewards.len();
-        let next_obs = tensor2(&host.next_obs, n, self.obs_dim, &inner);
-        let rewards = tensor2(&host.rewards, n, 1, &inner);
-        let not_done: Vec<f32> = host.terminated.iter().map(|d| 1.0 - d).collect();
-        let not_done = tensor2(&not_done, n, 1, &inner);
-        let next = self.actor.valid().sample(next_obs.clone(), noise);
-        let q_next = self.target.min_q(next_obs, next.action);
-        let soft = q_next - next.log_prob.mul_scalar(alpha);
-        let y = Tensor::from_inner(rewards + not_done * soft.mul_scalar(self.config.gamma));
-        let (q1, q2) = self.critic.forward(b.obs.clone(), b.actions.clone());
-        let q_mean = q1.clone().mean().into_scalar::<f32>();
-        let loss = ((q1 - y.clone()).powf_scalar(2.0).mean() + (q2 - y).powf_scalar(2.0).mean())
-            .mul_scalar(0.5);
-        let value = loss.clone().into_scalar::<f32>();
-        let mut grads = loss.backward();
-        let grads = GradientsParams::from_module(&mut grads, &self.critic);
-        self.critic = self
-            .critic_optim
-            .step(self.config.lr, self.critic.clone(), grads);
-        (value, q_mean)
-    }
-
-    /// J(π) = E[α log π(ã|s) − min_i Q_i(s, ã)], ã = tanh(μ + σ ε) (Eq. 7,
-    /// reparameterised). Only the actor's parameters are stepped.
-    fn update_actor(&mut self, b: &Batch, sample: SquashedSample) -> f32 {
-        let alpha = self.alpha();
-        let q = self.critic.min_q(b.obs.clone(), sample.action);
-        let loss = (sample.log_prob.mul_scalar(alpha) - q).mean();
-        let value = loss.clone().into_scalar::<f32>();
-        let mut grads = loss.backward();
-        let grads = GradientsParams::from_module(&mut grads, &self.actor);
-        self.inference_actor = None;
-        self.actor = self
-            .actor_optim
-            .step(self.config.lr, self.actor.clone(), grads);
-        value
-    }
-
-    /// Writes every network, target and optimizer (burnpack) and the scalar
     /// The deterministic policy tanh(μ(s)) as plain numbers (see
     /// [`onedemo_core::mlp_policy::MlpPolicy`]); `source` records its origin.
     pub fn export_policy(&self, source: String) -> onedemo_core::mlp_policy::MlpPolicy {
-        self.actor.valid().export(source)
+        match &self.networks {
+            Networks::Burn(b) => b.export_policy(source),
+            Networks::Fused(f) => {
+                let mut layers: Vec<_> = f.actor.trunk.layers.iter().map(dense_layer).collect();
+                layers.push(dense_layer(&f.actor.mean));
+                onedemo_core::mlp_policy::MlpPolicy { source, layers }
+            }
+        }
     }
 
-    /// state (JSON) into `dir`, each file atomically.
-    pub fn save(&self, dir: &std::path::Path) -> Result<(), crate::checkpoint::CheckpointError> {
+    /// Every network's parameters (the same layout on both engines).
+    pub fn parameters(&self) -> SacParameters {
+        match &self.networks {
+            Networks::Burn(b) => b.parameters(),
+            Networks::Fused(f) => {
+                let twin = |t: &[crate::fused::stack::Stack; 2]| {
+                    let mut v = t[0].parameter_values();
+                    v.extend(t[1].parameter_values());
+                    v
+                };
+                SacParameters {
+                    actor: f.actor.parameter_values(),
+                    critic: twin(&f.critics),
+                    target: twin(&f.targets),
+                    log_alpha: f.log_alpha,
+                }
+            }
+        }
+    }
+
+    /// Writes the checkpoint into `dir`, each file atomically: the networks
+    /// as burnpack modules (`actor.bpk`, `critic.bpk`, `target.bpk`,
+    /// `log_alpha.bpk`, the same files from both engines), the optimizers'
+    /// state (burn: `*_optim.bpk`; fused: `fused_adam.json`) and the scalar
+    /// state (`sac.json`).
+    pub fn save(&self, dir: &std::path::Path) -> Result<(), CheckpointError> {
         use onedemo_nn::checkpoint::{save_module, save_optimizer};
         std::fs::create_dir_all(dir).map_err(|e| crate::checkpoint::io_err(dir, e))?;
-        save_module(&self.actor, &dir.join("actor.bpk"))?;
-        save_module(&self.critic, &dir.join("critic.bpk"))?;
-        save_module(&self.target, &dir.join("target.bpk"))?;
-        save_module(&self.log_alpha, &dir.join("log_alpha.bpk"))?;
-        save_optimizer(&self.actor_optim, &dir.join("actor_optim.bpk"))?;
-        save_optimizer(&self.critic_optim, &dir.join("critic_optim.bpk"))?;
-        save_optimizer(&self.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+        let converted;
+        let burn = match &self.networks {
+            Networks::Burn(b) => b.as_ref(),
+            Networks::Fused(f) => {
+                converted = self.blank_burn().with_networks_of(f).map_err(|what| {
+                    CheckpointError::Json {
+                        path: dir.to_path_buf(),
+                        what,
+                    }
+                })?;
+                let state = FusedOptimizers {
+                    steps: f.steps,
+                    actor: f.actor.moments(),
+                    critic: f.critics.iter().flat_map(|q| q.moments()).collect(),
+                    log_alpha: f.log_alpha_moments.clone(),
+                };
+                crate::checkpoint::write_json(&dir.join(FUSED_OPTIMIZERS), &state)?;
+                &converted
+            }
+        };
+        save_module(&burn.actor, &dir.join("actor.bpk"))?;
+        save_module(&burn.critic, &dir.join("critic.bpk"))?;
+        save_module(&burn.target, &dir.join("target.bpk"))?;
+        save_module(&burn.log_alpha, &dir.join("log_alpha.bpk"))?;
+        if let Networks::Burn(b) = &self.networks {
+            save_optimizer(&b.actor_optim, &dir.join("actor_optim.bpk"))?;
+            save_optimizer(&b.critic_optim, &dir.join("critic_optim.bpk"))?;
+            save_optimizer(&b.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+        }
         let state = SacState {
             config: self.config.clone(),
             obs_dim: self.obs_dim,
@@ -320,9 +289,20 @@ impl Sac {
         crate::checkpoint::write_json(&dir.join("sac.json"), &state)
     }
 
+    /// Burn networks of this agent's sizes (placeholders to load into).
+    fn blank_burn(&self) -> BurnSac {
+        BurnSac::new(
+            self.obs_dim,
+            self.act_dim,
+            &self.config,
+            1.0,
+            &mut Seeds::new(0).rng("sac-init"),
+        )
+    }
+
     /// Restores an agent written by [`Sac::save`]; it continues exactly as
-    /// the saved one would have.
-    pub fn load(dir: &std::path::Path) -> Result<Self, crate::checkpoint::CheckpointError> {
+    /// the saved one would have, on the engine its config names.
+    pub fn load(dir: &std::path::Path) -> Result<Self, CheckpointError> {
         use onedemo_nn::checkpoint::{load_module, load_optimizer};
         let path = dir.join("sac.json");
         let state: SacState = crate::checkpoint::read_json(&path)?;
@@ -337,16 +317,50 @@ impl Sac {
             Ok(()) => None,
         };
         if let Some(what) = invalid {
-            return Err(crate::checkpoint::CheckpointError::Json { path, what });
+            return Err(CheckpointError::Json { path, what });
         }
-        let mut sac = Sac::new(state.obs_dim, state.act_dim, state.config, &Seeds::new(0));
-        sac.actor = load_module(sac.actor, &dir.join("actor.bpk"))?;
-        sac.critic = load_module(sac.critic, &dir.join("critic.bpk"))?;
-        sac.target = load_module(sac.target, &dir.join("target.bpk"))?;
-        sac.log_alpha = load_module(sac.log_alpha, &dir.join("log_alpha.bpk"))?;
-        sac.actor_optim = load_optimizer(sac.actor_optim, &dir.join("actor_optim.bpk"))?;
-        sac.critic_optim = load_optimizer(sac.critic_optim, &dir.join("critic_optim.bpk"))?;
-        sac.alpha_optim = load_optimizer(sac.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+        let config = SacConfig {
+            engine: Engine::Burn,
+            ..state.config.clone()
+        };
+        let mut sac = Sac::new(state.obs_dim, state.act_dim, config, &Seeds::new(0));
+        let Networks::Burn(mut b) = sac.networks else {
+            unreachable!("built on the burn engine")
+        };
+        b.actor = load_module(b.actor, &dir.join("actor.bpk"))?;
+        b.critic = load_module(b.critic, &dir.join("critic.bpk"))?;
+        b.target = load_module(b.target, &dir.join("target.bpk"))?;
+        b.log_alpha = load_module(b.log_alpha, &dir.join("log_alpha.bpk"))?;
+        sac.networks = match state.config.engine {
+            Engine::Burn => {
+                b.actor_optim = load_optimizer(b.actor_optim, &dir.join("actor_optim.bpk"))?;
+                b.critic_optim = load_optimizer(b.critic_optim, &dir.join("critic_optim.bpk"))?;
+                b.alpha_optim = load_optimizer(b.alpha_optim, &dir.join("alpha_optim.bpk"))?;
+                Networks::Burn(b)
+            }
+            Engine::Fused => {
+                let path = dir.join(FUSED_OPTIMIZERS);
+                let bad = |what: String| CheckpointError::Json {
+                    path: path.clone(),
+                    what,
+                };
+                let optim: FusedOptimizers = crate::checkpoint::read_json(&path)?;
+                let mut f = b.to_fused().map_err(bad)?;
+                f.steps = optim.steps;
+                f.actor.set_moments(optim.actor).map_err(bad)?;
+                let per_critic = optim.critic.len() / 2;
+                let mut critic = optim.critic;
+                let second = critic.split_off(per_critic);
+                f.critics[0].set_moments(critic).map_err(bad)?;
+                f.critics[1].set_moments(second).map_err(bad)?;
+                if optim.log_alpha.m.len() != 1 || optim.log_alpha.v.len() != 1 {
+                    return Err(bad("log α needs one moment each".into()));
+                }
+                f.log_alpha_moments = optim.log_alpha;
+                Networks::Fused(Box::new(f))
+            }
+        };
+        sac.config = state.config;
         sac.rng = state.rng;
         sac.updates = state.updates;
         Ok(sac)
@@ -354,12 +368,22 @@ impl Sac {
 
     /// Q1(s, a) for rows of observations and actions (diagnostics, tests).
     pub fn q_values(&self, obs: &[f32], actions: &[f32]) -> Vec<f32> {
-        let n = obs.len() / self.obs_dim;
-        let device = Device::flex();
-        let (q1, _) = self.critic.valid().forward(
-            tensor2(obs, n, self.obs_dim, &device),
-            tensor2(actions, n, self.act_dim, &device),
-        );
-        values(q1)
+        match &self.networks {
+            Networks::Burn(b) => b.q_values(obs, actions),
+            Networks::Fused(f) => {
+                let [q1, _] = f.q_values(obs, actions);
+                q1
+            }
+        }
+    }
+}
+
+/// A fused layer as core's plain [`DenseLayer`](onedemo_core::mlp_policy::DenseLayer).
+fn dense_layer(l: &crate::fused::dense::Dense) -> onedemo_core::mlp_policy::DenseLayer {
+    onedemo_core::mlp_policy::DenseLayer {
+        input: l.input,
+        output: l.output,
+        weights: l.w.clone(),
+        bias: l.b.clone(),
     }
 }

@@ -1,16 +1,33 @@
-//! SAC validated by learning (thresholds, not "it ran").
+//! SAC validated by learning (thresholds, not "it ran"), each test on both
+//! engines (`sac.engine = "burn" | "fused"`).
 
 use onedemo_core::buffer::TrajectoryBuffer;
 use onedemo_core::prelude::*;
-use onedemo_sac::{RlTrainer, Sac, SacConfig, Temperature};
+use onedemo_sac::{Engine, RlTrainer, Sac, SacConfig, Temperature};
+
+/// Runs the test function `$name(engine)` as `$name::burn` and `$name::fused`.
+macro_rules! on_both_engines {
+    ($name:ident) => {
+        mod $name {
+            #[test]
+            fn burn() {
+                super::$name(onedemo_sac::Engine::Burn)
+            }
+            #[test]
+            fn fused() {
+                super::$name(onedemo_sac::Engine::Fused)
+            }
+        }
+    };
+}
 
 /// Evaluation seeds, apart from the training streams and the demos (≥ 1000).
 fn eval_seeds() -> Vec<u64> {
     (500..510).collect()
 }
 
-#[test]
-fn pendulum_reaches_minus_250_within_20k_steps() {
+on_both_engines!(pendulum_reaches_minus_250_within_20k_steps);
+fn pendulum_reaches_minus_250_within_20k_steps(engine: Engine) {
     let mut env = onedemo_envs::make("pendulum", None).expect("env");
     let spec = env.spec().clone();
     let seeds = Seeds::new(0);
@@ -19,6 +36,7 @@ fn pendulum_reaches_minus_250_within_20k_steps() {
         spec.act_dim,
         SacConfig {
             gamma: 0.99,
+            engine,
             ..SacConfig::default()
         },
         &seeds,
@@ -45,7 +63,7 @@ fn pendulum_reaches_minus_250_within_20k_steps() {
 /// Trains SAC's critic on 20 terminated 10-step trajectories whose only
 /// reward, `terminal_reward`, sits on the last transition; returns the mean
 /// Q1 at the terminal (s, a) and whether a sampled batch ever held it.
-fn critic_after_training(terminal_reward: f32) -> (f32, bool) {
+fn critic_after_training(terminal_reward: f32, engine: Engine) -> (f32, bool) {
     let mut buffer = TrajectoryBuffer::new(10_000);
     let mut rng = Seeds::new(3).rng("data");
     for _ in 0..20 {
@@ -75,6 +93,7 @@ fn critic_after_training(terminal_reward: f32) -> (f32, bool) {
     let config = SacConfig {
         lr: 1e-3,
         temperature: Temperature::Fixed { alpha: 1e-6 },
+        engine,
         ..SacConfig::default()
     };
     let mut sac = Sac::new(2, 1, config, &seeds);
@@ -97,24 +116,25 @@ fn critic_after_training(terminal_reward: f32) -> (f32, bool) {
     (q.iter().sum::<f32>() / q.len() as f32, saw_reward)
 }
 
-#[test]
-fn a_reward_only_on_the_last_transition_reaches_the_critic() {
+on_both_engines!(a_reward_only_on_the_last_transition_reaches_the_critic);
+fn a_reward_only_on_the_last_transition_reaches_the_critic(engine: Engine) {
     // Regression test for docs/reference-code.md item 1: the authors' code dropped
     // the terminal transition, so SAC saw only zeros.
-    let (q_with, saw) = critic_after_training(10.0);
-    let (q_without, _) = critic_after_training(0.0);
+    let (q_with, saw) = critic_after_training(10.0, engine);
+    let (q_without, _) = critic_after_training(0.0, engine);
     eprintln!("Q at terminal steps: {q_with:.2} with the reward, {q_without:.2} without");
     assert!(saw, "the terminal reward never reached a sampled batch");
     assert!(q_with > 5.0, "critic ignores the terminal reward: {q_with}");
     assert!(q_without.abs() < 1.0, "{q_without}");
 }
 
-#[test]
-fn resuming_continues_exactly_as_if_uninterrupted() {
+on_both_engines!(resuming_continues_exactly_as_if_uninterrupted);
+fn resuming_continues_exactly_as_if_uninterrupted(engine: Engine) {
     let mut env = onedemo_envs::make("pendulum", None).expect("env");
     let spec = env.spec().clone();
     let config = SacConfig {
         buffer_capacity: 600,
+        engine,
         ..SacConfig::default()
     };
     let fresh = || {
@@ -173,15 +193,19 @@ fn resuming_continues_exactly_as_if_uninterrupted() {
     assert!(RlTrainer::load(&ckpt).is_err());
 }
 
-#[test]
-fn point_multi_goal_with_the_true_reward_reaches_the_goal() {
+on_both_engines!(point_multi_goal_with_the_true_reward_reaches_the_goal);
+fn point_multi_goal_with_the_true_reward_reaches_the_goal(engine: Engine) {
     // The goal index is hidden from the observation, so SAC on the true
     // reward is trained and evaluated on one fixed task (goal 0).
     let mut env = onedemo_envs::make("point-multi-goal", None).expect("env");
     let spec = env.spec().clone();
     let seeds = Seeds::new(4);
     // The paper's Table 1 settings, unchanged.
-    let sac = Sac::new(spec.obs_dim, spec.act_dim, SacConfig::default(), &seeds);
+    let config = SacConfig {
+        engine,
+        ..SacConfig::default()
+    };
+    let sac = Sac::new(spec.obs_dim, spec.act_dim, config, &seeds);
     let task = Some(Task::Goal { index: 0 });
     let mut trainer = RlTrainer::new(sac, seeds).with_task(task);
     let mut best = f64::NEG_INFINITY;
@@ -203,14 +227,15 @@ fn point_multi_goal_with_the_true_reward_reaches_the_goal() {
     assert!(best >= -0.1, "best mean final distance {}", -best);
 }
 
-/// The exported plain-numbers policy acts exactly like the SAC actor's
-/// deterministic action (up to f32 summation order), on a network that has
-/// been trained a little so no parameter is at its initial value.
-#[test]
-fn the_exported_policy_matches_the_deterministic_actor() {
+// The exported plain-numbers policy acts exactly like the SAC actor's
+// deterministic action (up to f32 summation order), on a network that has
+// been trained a little so no parameter is at its initial value.
+on_both_engines!(the_exported_policy_matches_the_deterministic_actor);
+fn the_exported_policy_matches_the_deterministic_actor(engine: Engine) {
     let seeds = Seeds::new(3);
     let config = SacConfig {
         random_steps: 50,
+        engine,
         ..SacConfig::default()
     };
     let mut env = onedemo_envs::make("pendulum", None).expect("env");

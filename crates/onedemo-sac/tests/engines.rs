@@ -1,0 +1,165 @@
+//! The fused engine against the burn reference: the same weights and noise
+//! give the same parameters after identical updates (issue 13), and the
+//! fused engine's checkpoints resume exactly.
+
+use onedemo_core::buffer::TransitionBatch;
+use onedemo_core::seed::{Rng, Seeds, uniform};
+use onedemo_sac::{Engine, Sac, SacConfig, SacParameters, Temperature};
+
+/// A replay-like batch: Hopper's sizes (obs 11, act 3), some terminal rows.
+fn batch(rows: usize, obs: usize, act: usize, rng: &mut Rng) -> TransitionBatch {
+    let mut u =
+        |n: usize, s: f64| -> Vec<f32> { (0..n).map(|_| uniform(rng, -s, s) as f32).collect() };
+    TransitionBatch {
+        obs: u(rows * obs, 2.0),
+        actions: u(rows * act, 1.0),
+        rewards: u(rows, 3.0),
+        next_obs: u(rows * obs, 2.0),
+        terminated: u(rows, 1.0)
+            .into_iter()
+            .map(|x| if x > 0.7 { 1.0 } else { 0.0 })
+            .collect(),
+    }
+}
+
+fn max_abs_diff(a: &SacParameters, b: &SacParameters) -> f32 {
+    let flat = |p: &SacParameters| -> Vec<f32> {
+        p.actor
+            .iter()
+            .chain(&p.critic)
+            .chain(&p.target)
+            .flatten()
+            .copied()
+            .chain([p.log_alpha])
+            .collect()
+    };
+    let (x, y) = (flat(a), flat(b));
+    assert_eq!(x.len(), y.len(), "same layout");
+    x.iter()
+        .zip(&y)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f32::max)
+}
+
+fn pair(config: SacConfig, seed: u64) -> (Sac, Sac) {
+    let make = |engine| {
+        Sac::new(
+            11,
+            3,
+            SacConfig {
+                engine,
+                ..config.clone()
+            },
+            &Seeds::new(seed),
+        )
+    };
+    (make(Engine::Burn), make(Engine::Fused))
+}
+
+/// Runs `updates` identical updates on both engines; returns the largest
+/// parameter difference after each.
+fn drift(config: SacConfig, updates: usize) -> Vec<f32> {
+    let (mut burn, mut fused) = pair(config, 5);
+    assert_eq!(
+        burn.parameters(),
+        fused.parameters(),
+        "same initial weights"
+    );
+    let mut rng = Seeds::new(6).rng("batches");
+    (0..updates)
+        .map(|_| {
+            let b = batch(64, 11, 3, &mut rng);
+            let (sb, sf) = (burn.update(&b), fused.update(&b));
+            let close = |x: f32, y: f32| (x - y).abs() <= 1e-4 * (1.0 + x.abs());
+            assert!(close(sb.critic_loss, sf.critic_loss), "{sb:?} vs {sf:?}");
+            assert!(close(sb.actor_loss, sf.actor_loss), "{sb:?} vs {sf:?}");
+            assert!(close(sb.alpha_loss, sf.alpha_loss), "{sb:?} vs {sf:?}");
+            assert!(close(sb.entropy, sf.entropy), "{sb:?} vs {sf:?}");
+            assert!(close(sb.q_mean, sf.q_mean), "{sb:?} vs {sf:?}");
+            assert!(close(sb.alpha, sf.alpha), "{sb:?} vs {sf:?}");
+            max_abs_diff(&burn.parameters(), &fused.parameters())
+        })
+        .collect()
+}
+
+#[test]
+fn one_update_gives_the_same_parameters_on_both_engines() {
+    let d = drift(SacConfig::default(), 1);
+    assert!(d[0] <= 1e-5, "max |Δθ| = {}", d[0]);
+}
+
+#[test]
+fn twenty_updates_stay_within_summation_order_of_each_other() {
+    // After the first step Adam's moments carry gradient magnitudes, so a
+    // wrong gradient (not only a wrong sign) shows here.
+    let d = drift(SacConfig::default(), 20);
+    eprintln!("max |Δθ| per update: {d:?}");
+    assert!(d.iter().all(|&x| x <= 1e-5), "{d:?}");
+}
+
+#[test]
+fn fixed_temperature_and_a_larger_lr_agree_too() {
+    let config = SacConfig {
+        lr: 3e-3,
+        temperature: Temperature::Fixed { alpha: 0.2 },
+        ..SacConfig::default()
+    };
+    let d = drift(config, 10);
+    assert!(d.iter().all(|&x| x <= 1e-4), "{d:?}");
+}
+
+#[test]
+fn acting_is_the_same_on_both_engines() {
+    let (mut burn, mut fused) = pair(SacConfig::default(), 8);
+    let obs: Vec<f32> = (0..11).map(|k| (k as f32 * 0.6).sin()).collect();
+    for deterministic in [true, false, false] {
+        let (a, b) = (
+            burn.act(&obs, deterministic),
+            fused.act(&obs, deterministic),
+        );
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6),
+            "{a:?} vs {b:?}"
+        );
+    }
+    let acts = vec![0.1f32, -0.5, 0.9];
+    let (qa, qb) = (burn.q_values(&obs, &acts), fused.q_values(&obs, &acts));
+    assert!((qa[0] - qb[0]).abs() < 1e-5, "{qa:?} vs {qb:?}");
+}
+
+#[test]
+fn a_fused_checkpoint_resumes_exactly() {
+    let config = SacConfig {
+        engine: Engine::Fused,
+        ..SacConfig::default()
+    };
+    let mut rng = Seeds::new(2).rng("batches");
+    let batches: Vec<_> = (0..6).map(|_| batch(32, 11, 3, &mut rng)).collect();
+    let mut straight = Sac::new(11, 3, config.clone(), &Seeds::new(3));
+    let mut first = Sac::new(11, 3, config, &Seeds::new(3));
+    for b in &batches[..3] {
+        straight.update(b);
+        first.update(b);
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    first.save(dir.path()).expect("save");
+    let mut resumed = Sac::load(dir.path()).expect("load");
+    assert_eq!(resumed.engine(), Engine::Fused);
+    for b in &batches[3..] {
+        assert_eq!(straight.update(b), resumed.update(b));
+    }
+    assert_eq!(straight.parameters(), resumed.parameters());
+    // The networks are the same burnpack files the burn engine writes.
+    for f in [
+        "actor.bpk",
+        "critic.bpk",
+        "target.bpk",
+        "log_alpha.bpk",
+        "fused_adam.json",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    // Damaged optimizer state is a typed error, not a panic.
+    std::fs::write(dir.path().join("fused_adam.json"), r#"{"steps":{"actor":1,"critic":1,"alpha":1},"actor":[],"critic":[],"log_alpha":{"m":[0],"v":[0]}}"#).expect("write");
+    assert!(Sac::load(dir.path()).is_err());
+}
