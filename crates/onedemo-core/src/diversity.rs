@@ -21,7 +21,8 @@ use num_traits::Float;
 #[derive(Debug, Clone)]
 pub struct KlStats<T> {
     count: usize,
-    sum_log_var: Vec<T>,
+    /// Σ_j Σ_k ln σ²_jk: only the total over dimensions enters Σ_k.
+    sum_log_var: T,
     sum_precision: Vec<T>,
     weighted_mean: Vec<T>,
     centred_spread: Vec<T>,
@@ -34,14 +35,17 @@ impl<T: Float> KlStats<T> {
             return Err(GaussianError::Empty);
         }
         let d = reference.dim();
-        let mut sum_log_var = vec![T::zero(); d];
+        let mut sum_log_var = T::zero();
         let mut sum_precision = vec![T::zero(); d];
         let mut sum_weighted = vec![T::zero(); d];
+        // 1/σ², kept for the second pass (one division per entry, not two).
+        let mut precision = Vec::with_capacity(reference.len() * d);
         for j in 0..reference.len() {
             let (m, v) = (reference.mean(j), reference.var(j));
+            sum_log_var = sum_log_var + sum_ln(v);
             for k in 0..d {
                 let w = v[k].recip();
-                sum_log_var[k] = sum_log_var[k] + v[k].ln();
+                precision.push(w);
                 sum_precision[k] = sum_precision[k] + w;
                 sum_weighted[k] = sum_weighted[k] + w * m[k];
             }
@@ -52,11 +56,11 @@ impl<T: Float> KlStats<T> {
             .map(|(c, b)| *c / *b)
             .collect();
         let mut centred_spread = vec![T::zero(); d];
-        for j in 0..reference.len() {
-            let (m, v) = (reference.mean(j), reference.var(j));
+        for (j, w) in precision.chunks_exact(d).enumerate() {
+            let m = reference.mean(j);
             for k in 0..d {
                 let e = m[k] - weighted_mean[k];
-                centred_spread[k] = centred_spread[k] + e * e / v[k];
+                centred_spread[k] = centred_spread[k] + e * e * w[k];
             }
         }
         Ok(Self {
@@ -72,19 +76,43 @@ impl<T: Float> KlStats<T> {
     pub fn sum_kl_from(&self, mean: &[T], var: &[T]) -> T {
         let half = T::from(0.5).unwrap_or_else(T::one);
         let m = T::from(self.count).unwrap_or_else(T::zero);
-        let mut acc = T::zero();
+        let d = T::from(mean.len()).unwrap_or_else(T::zero);
+        let mut acc = self.sum_log_var - m * sum_ln(var) - m * d;
         for k in 0..mean.len() {
             let e = mean[k] - self.weighted_mean[k];
-            acc = acc + self.sum_log_var[k] - m * var[k].ln()
+            acc = acc
                 + var[k] * self.sum_precision[k]
                 + self.sum_precision[k] * e * e
-                + self.centred_spread[k]
-                - m;
+                + self.centred_spread[k];
         }
         // Each term of the sum is ≥ 0; clamp the rounding error of a
         // query that equals every reference (R = 0 exactly in theory).
         (half * acc).max(T::zero())
     }
+}
+
+/// Σ_k ln x_k as the log of running products: one `ln` per ~d entries
+/// instead of one per entry (the `ln` calls were most of Eq. 6's cost). The
+/// product is taken while it stays within [q⁻¹, q], q = max^¼ of the type,
+/// so it never overflows or loses precision to subnormals; a factor outside
+/// that range gets its own `ln`. The result differs from the plain sum by a
+/// few ulps of the product (relative ~1e-15 in f64).
+fn sum_ln<T: Float>(x: &[T]) -> T {
+    let q = T::max_value().sqrt().sqrt();
+    let lo = q.recip();
+    let (mut total, mut product) = (T::zero(), T::one());
+    for &v in x {
+        if !(v >= lo && v <= q) {
+            total = total + v.ln();
+            continue;
+        }
+        product = product * v;
+        if !(product >= lo && product <= q) {
+            total = total + product.ln();
+            product = T::one();
+        }
+    }
+    total + product.ln()
 }
 
 fn check_dims<T: Float>(a: &GaussianBatch<T>, b: &GaussianBatch<T>) -> Result<(), GaussianError> {
@@ -345,6 +373,19 @@ mod tests {
             &kl_diversity_pairwise(&q, &r).expect("slow"),
             1e-9,
         );
+    }
+
+    #[test]
+    fn sum_ln_matches_the_plain_sum_over_extreme_ranges() {
+        let xs: Vec<f64> = vec![
+            1e-300, 3.0, 1e290, 0.5, 1e-20, 7e10, 2.0, 1e150, 1e-160, 4.5,
+        ];
+        let want: f64 = xs.iter().map(|x| x.ln()).sum();
+        assert!((super::sum_ln(&xs) - want).abs() < 1e-12 * want.abs().max(1.0));
+        let fs: Vec<f32> = vec![1e-30, 3.0, 1e30, 0.5, 1e-20, 7e10, 2.0];
+        let want: f32 = fs.iter().map(|x| x.ln()).sum();
+        assert!((super::sum_ln(&fs) - want).abs() < 1e-4);
+        assert_eq!(super::sum_ln::<f64>(&[]), 0.0);
     }
 
     #[test]

@@ -148,6 +148,19 @@ impl Sim {
         if bytes.contains(&0) {
             return Err(MjError::Nul);
         }
+        // MuJoCo 2.2.2's mj_makeEmptyFileVFS calls mju_error, which exits the
+        // process, for a size of 0 (found by the `mjcf` fuzz target).
+        if bytes.is_empty() {
+            return Err(MjError::Load {
+                origin: name.into(),
+                message: "empty MJCF text".into(),
+            });
+        }
+        // The VFS takes the size as a C int.
+        let size = i32::try_from(bytes.len()).map_err(|_| MjError::Load {
+            origin: name.into(),
+            message: format!("MJCF text of {} bytes is too large", bytes.len()),
+        })?;
         // The 2.2.2 mjVFS is ~2 MB: allocated zeroed on the heap, never built
         // on the stack (`Box::default()` would build it there first and
         // overflow a 2 MiB thread stack, e.g. a rayon worker's).
@@ -158,7 +171,7 @@ impl Sim {
         // the file is created with exactly bytes.len() bytes before copying.
         let model = unsafe {
             sys::mj_defaultVFS(vfs.as_mut());
-            if sys::mj_makeEmptyFileVFS(vfs.as_mut(), file.as_ptr(), bytes.len() as i32) != 0 {
+            if sys::mj_makeEmptyFileVFS(vfs.as_mut(), file.as_ptr(), size) != 0 {
                 sys::mj_deleteVFS(vfs.as_mut());
                 return Err(MjError::Load {
                     origin: name.into(),
@@ -504,6 +517,18 @@ mod tests {
         sim.reset();
         assert_eq!(sim.qpos(), &[0.0, 0.0]);
         assert_eq!(sim.steps(), 0);
+    }
+
+    /// Regression (fuzz/regressions/mjcf/empty): the empty text made
+    /// MuJoCo exit the process from mj_makeEmptyFileVFS.
+    #[test]
+    fn empty_text_is_a_typed_error_not_an_exit() {
+        let e = Sim::from_xml_str("", "empty").err().expect("empty text");
+        assert!(
+            matches!(&e, MjError::Load { origin, .. } if origin == "empty"),
+            "{e}"
+        );
+        assert!(Sim::from_xml_str(" \n", "blank").is_err());
     }
 
     #[test]
