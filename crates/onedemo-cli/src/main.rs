@@ -4,6 +4,13 @@
 
 mod cmd;
 
+/// mimalloc keeps freed memory for reuse; glibc's malloc hands each
+/// multi-megabyte tensor of an encoder pass back to the kernel and
+/// page-faults it in again on the next one (a third of the encoder's time,
+/// docs/benchmarks.md).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 

@@ -5,6 +5,11 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
+/// The allocator of the `onedemo` binary (crates/onedemo-cli/src/main.rs),
+/// so the benches time what a run does.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

@@ -6,6 +6,11 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items.
 
+/// The allocator of the `onedemo` binary (crates/onedemo-cli/src/main.rs),
+/// so the benches time what a run does.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use onedemo_core::buffer::TrajectoryBuffer;
 use onedemo_core::prelude::*;
