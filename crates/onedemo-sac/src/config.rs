@@ -34,11 +34,13 @@ pub struct SacConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Engine {
-    /// burn modules, autodiff and optimizer: the reference.
-    #[default]
+    /// burn modules, autodiff and optimizer: the reference (and the only
+    /// engine before issue 13; checkpoints that name no engine are its).
     Burn,
     /// Hand-derived backward passes on contiguous buffers (`crate::fused`),
-    /// a few `gemm` products per layer: no per-operation framework cost.
+    /// a few `gemm` products per layer: no per-operation framework cost,
+    /// ~3.5× the burn engine's updates per second (docs/benchmarks.md).
+    #[default]
     Fused,
 }
 

@@ -179,10 +179,34 @@ impl Sac {
         // ε for ã ~ π(·|s), then for a' ~ π(·|s'): one order on both engines.
         let eps_pi = self.noise(n);
         let eps_next = self.noise(n);
+        self.update_with_noise(batch, &eps_pi, &eps_next)
+    }
+
+    /// [`Sac::update`] with the caller's standard-normal draws for ã ~ π(·|s)
+    /// (`eps_pi`) and a' ~ π(·|s') (`eps_next`), rows × act each, instead of
+    /// the agent's own stream (which is left untouched): for tests and
+    /// reproductions that control every random number.
+    ///
+    /// Panics if a size does not match the batch (a programmer error).
+    pub fn update_with_noise(
+        &mut self,
+        batch: &TransitionBatch,
+        eps_pi: &[f32],
+        eps_next: &[f32],
+    ) -> UpdateStats {
+        let n = batch.rewards.len() * self.act_dim;
+        assert!(
+            eps_pi.len() == n && eps_next.len() == n,
+            "noise of {} and {} values for {} rows of {} actions",
+            eps_pi.len(),
+            eps_next.len(),
+            batch.rewards.len(),
+            self.act_dim
+        );
         let (config, h) = (&self.config, self.target_entropy);
         let stats = match &mut self.networks {
-            Networks::Burn(b) => b.update(batch, &eps_pi, &eps_next, config, h),
-            Networks::Fused(f) => f.update(batch, &eps_pi, &eps_next, config, h),
+            Networks::Burn(b) => b.update(batch, eps_pi, eps_next, config, h),
+            Networks::Fused(f) => f.update(batch, eps_pi, eps_next, config, h),
         };
         self.updates += 1;
         self.last_update = Some(stats);
@@ -305,7 +329,18 @@ impl Sac {
     pub fn load(dir: &std::path::Path) -> Result<Self, CheckpointError> {
         use onedemo_nn::checkpoint::{load_module, load_optimizer};
         let path = dir.join("sac.json");
-        let state: SacState = crate::checkpoint::read_json(&path)?;
+        let raw: serde_json::Value = crate::checkpoint::read_json(&path)?;
+        // A checkpoint from before engines existed names none: it is burn's
+        // (its optimizer files are), whatever today's default is.
+        let legacy = raw.pointer("/config/engine").is_none();
+        let mut state: SacState =
+            serde_json::from_value(raw).map_err(|e| CheckpointError::Json {
+                path: path.clone(),
+                what: e.to_string(),
+            })?;
+        if legacy {
+            state.config.engine = Engine::Burn;
+        }
         // Sizes from the file are checked before anything is allocated.
         let dims_ok = |d: usize| (1..=crate::config::MAX_WIDTH).contains(&d);
         let invalid = match state.config.validate() {

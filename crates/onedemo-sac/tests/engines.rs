@@ -163,3 +163,83 @@ fn a_fused_checkpoint_resumes_exactly() {
     std::fs::write(dir.path().join("fused_adam.json"), r#"{"steps":{"actor":1,"critic":1,"alpha":1},"actor":[],"critic":[],"log_alpha":{"m":[0],"v":[0]}}"#).expect("write");
     assert!(Sac::load(dir.path()).is_err());
 }
+
+#[test]
+fn a_checkpoint_from_before_engines_loads_on_burn() {
+    let config = SacConfig {
+        engine: Engine::Burn,
+        ..SacConfig::default()
+    };
+    let mut rng = Seeds::new(4).rng("batches");
+    let b = batch(32, 11, 3, &mut rng);
+    let mut sac = Sac::new(11, 3, config, &Seeds::new(4));
+    sac.update(&b);
+    let dir = tempfile::tempdir().expect("tempdir");
+    sac.save(dir.path()).expect("save");
+    // Remove the key, as a checkpoint written before it existed.
+    let path = dir.path().join("sac.json");
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&path).expect("read")).expect("json");
+    json["config"]
+        .as_object_mut()
+        .expect("config")
+        .remove("engine")
+        .expect("engine key");
+    std::fs::write(&path, serde_json::to_vec(&json).expect("json")).expect("write");
+    let mut old = Sac::load(dir.path()).expect("load");
+    assert_eq!(old.engine(), Engine::Burn);
+    assert_eq!(old.update(&b), sac.update(&b));
+}
+
+/// The rows of a row-major matrix of width `w` in `order`.
+fn rows(v: &[f32], w: usize, order: &[usize]) -> Vec<f32> {
+    order
+        .iter()
+        .flat_map(|&i| v[i * w..(i + 1) * w].to_vec())
+        .collect()
+}
+
+#[test]
+fn over_many_updates_the_engines_drift_apart_no_faster_than_rounding_does() {
+    // Adam divides by √v, so parameters whose gradient is near zero turn
+    // rounding differences into ±lr steps: any two f32 orders of the same
+    // computation drift apart over many updates. The control is burn against
+    // itself on row-reversed batches with row-reversed noise (the same
+    // update in exact arithmetic, another summation order).
+    let (n, rows_per, act) = (1000, 64, 3);
+    let (mut burn, mut fused) = pair(SacConfig::default(), 5);
+    let (mut control, _) = pair(SacConfig::default(), 5);
+    let mut rng = Seeds::new(6).rng("batches");
+    let mut noise = Seeds::new(6).rng("noise");
+    let reversed: Vec<usize> = (0..rows_per).rev().collect();
+    for _ in 0..n {
+        let b = batch(rows_per, 11, act, &mut rng);
+        let mut eps = || -> Vec<f32> {
+            (0..rows_per * act)
+                .map(|_| onedemo_core::seed::standard_normal(&mut noise) as f32)
+                .collect()
+        };
+        let (e1, e2) = (eps(), eps());
+        burn.update_with_noise(&b, &e1, &e2);
+        fused.update_with_noise(&b, &e1, &e2);
+        let flipped = TransitionBatch {
+            obs: rows(&b.obs, 11, &reversed),
+            actions: rows(&b.actions, act, &reversed),
+            rewards: rows(&b.rewards, 1, &reversed),
+            next_obs: rows(&b.next_obs, 11, &reversed),
+            terminated: rows(&b.terminated, 1, &reversed),
+        };
+        control.update_with_noise(
+            &flipped,
+            &rows(&e1, act, &reversed),
+            &rows(&e2, act, &reversed),
+        );
+    }
+    let engines = max_abs_diff(&burn.parameters(), &fused.parameters());
+    let rounding = max_abs_diff(&burn.parameters(), &control.parameters());
+    eprintln!(
+        "after {n} updates: burn vs fused {engines:e}, burn vs reversed-rows burn {rounding:e}"
+    );
+    assert!(rounding > 0.0, "the control must differ in rounding");
+    assert!(engines <= 10.0 * rounding, "{engines} vs {rounding}");
+}
