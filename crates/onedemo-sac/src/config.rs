@@ -34,13 +34,16 @@ pub struct SacConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Engine {
-    /// burn modules, autodiff and optimizer: the reference (and the only
-    /// engine before issue 13; checkpoints that name no engine are its).
+    /// burn modules, autodiff and optimizer: the reference and the default
+    /// (the engine every result in docs/results.md was computed on;
+    /// checkpoints that name no engine are its).
+    #[default]
     Burn,
     /// Hand-derived backward passes on contiguous buffers (`crate::fused`),
     /// a few `gemm` products per layer: no per-operation framework cost,
-    /// ~3.5× the burn engine's updates per second (docs/benchmarks.md).
-    #[default]
+    /// ~3.4× the burn engine's updates per second (docs/benchmarks.md).
+    /// Not the default yet: on the default One-Demo config its 10-seed
+    /// result is below burn's (docs/results.md §6), unexplained so far.
     Fused,
 }
 
