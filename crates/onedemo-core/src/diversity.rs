@@ -17,15 +17,22 @@
 use crate::gaussian::{GaussianBatch, GaussianError, kl_diag_unchecked};
 use num_traits::Float;
 
+/// Independent accumulators per sum. The compiler may not reorder
+/// floating-point additions, so a sum with one accumulator is a serial chain
+/// of dependent adds (~4 cycles each, most of Eq. 6's time at d = 16); four
+/// chains run in parallel and map onto one 256-bit vector of f64.
+const LANES: usize = 4;
+
 /// Per-dimension sufficient statistics of a comparison set for Eq. 6.
 #[derive(Debug, Clone)]
 pub struct KlStats<T> {
     count: usize,
     /// Σ_j Σ_k ln σ²_jk: only the total over dimensions enters Σ_k.
     sum_log_var: T,
+    /// Σ_k D_k: enters every query's sum unchanged.
+    total_spread: T,
     sum_precision: Vec<T>,
     weighted_mean: Vec<T>,
-    centred_spread: Vec<T>,
 }
 
 impl<T: Float> KlStats<T> {
@@ -35,19 +42,28 @@ impl<T: Float> KlStats<T> {
             return Err(GaussianError::Empty);
         }
         let d = reference.dim();
-        let mut sum_log_var = T::zero();
+        // Σ ln σ² over the whole set: one product chain, a few `ln` in all.
+        let mut sum_log_var = LnSum::new();
+        sum_log_var.push(reference.vars());
         let mut sum_precision = vec![T::zero(); d];
         let mut sum_weighted = vec![T::zero(); d];
-        // 1/σ², kept for the second pass (one division per entry, not two).
-        let mut precision = Vec::with_capacity(reference.len() * d);
-        for j in 0..reference.len() {
-            let (m, v) = (reference.mean(j), reference.var(j));
-            sum_log_var = sum_log_var + sum_ln(v);
-            for k in 0..d {
-                let w = v[k].recip();
-                precision.push(w);
-                sum_precision[k] = sum_precision[k] + w;
-                sum_weighted[k] = sum_weighted[k] + w * m[k];
+        // Per-dimension accumulators are already d independent chains; zips
+        // instead of indices so the loops have no bounds checks and vectorise.
+        let rows = || {
+            reference
+                .means()
+                .chunks_exact(d)
+                .zip(reference.vars().chunks_exact(d))
+        };
+        for (m, v) in rows() {
+            for ((b, c), (&m, &v)) in sum_precision
+                .iter_mut()
+                .zip(&mut sum_weighted)
+                .zip(m.iter().zip(v))
+            {
+                let w = v.recip();
+                *b = *b + w;
+                *c = *c + w * m;
             }
         }
         let weighted_mean: Vec<T> = sum_weighted
@@ -55,20 +71,25 @@ impl<T: Float> KlStats<T> {
             .zip(&sum_precision)
             .map(|(c, b)| *c / *b)
             .collect();
+        // Second pass: D_k = Σ_j w_jk (μ_jk − m_k)². Recomputing 1/σ² costs
+        // less than storing M·d of them (a vectorised divide against a
+        // buffer's allocation, fill and reload).
         let mut centred_spread = vec![T::zero(); d];
-        for (j, w) in precision.chunks_exact(d).enumerate() {
-            let m = reference.mean(j);
-            for k in 0..d {
-                let e = m[k] - weighted_mean[k];
-                centred_spread[k] = centred_spread[k] + e * e * w[k];
+        for (m, v) in rows() {
+            for (s, ((&m, &v), &c)) in centred_spread
+                .iter_mut()
+                .zip(m.iter().zip(v).zip(&weighted_mean))
+            {
+                let e = m - c;
+                *s = *s + e * e / v;
             }
         }
         Ok(Self {
             count: reference.len(),
-            sum_log_var,
+            sum_log_var: sum_log_var.finish(),
+            total_spread: lane_sum(&centred_spread),
             sum_precision,
             weighted_mean,
-            centred_spread,
         })
     }
 
@@ -77,42 +98,150 @@ impl<T: Float> KlStats<T> {
         let half = T::from(0.5).unwrap_or_else(T::one);
         let m = T::from(self.count).unwrap_or_else(T::zero);
         let d = T::from(mean.len()).unwrap_or_else(T::zero);
-        let mut acc = self.sum_log_var - m * sum_ln(var) - m * d;
-        for k in 0..mean.len() {
-            let e = mean[k] - self.weighted_mean[k];
-            acc = acc
-                + var[k] * self.sum_precision[k]
-                + self.sum_precision[k] * e * e
-                + self.centred_spread[k];
+        // Σ_k B_k (σ²_ik + (μ_ik − m_k)²), in LANES independent chains.
+        let term = |mu: T, v: T, c: T, b: T| {
+            let e = mu - c;
+            b * (v + e * e)
+        };
+        let (mu4, mu_tail) = mean.as_chunks::<LANES>();
+        let (v4, v_tail) = var.as_chunks::<LANES>();
+        let (c4, c_tail) = self.weighted_mean.as_chunks::<LANES>();
+        let (b4, b_tail) = self.sum_precision.as_chunks::<LANES>();
+        let mut lanes = [T::zero(); LANES];
+        for ((mu, v), (c, b)) in mu4.iter().zip(v4).zip(c4.iter().zip(b4)) {
+            for l in 0..LANES {
+                lanes[l] = lanes[l] + term(mu[l], v[l], c[l], b[l]);
+            }
         }
+        let mut acc = lane_sum(&lanes);
+        for ((&mu, &v), (&c, &b)) in mu_tail.iter().zip(v_tail).zip(c_tail.iter().zip(b_tail)) {
+            acc = acc + term(mu, v, c, b);
+        }
+        acc = acc + self.total_spread + (self.sum_log_var - m * sum_ln(var) - m * d);
         // Each term of the sum is ≥ 0; clamp the rounding error of a
         // query that equals every reference (R = 0 exactly in theory).
         (half * acc).max(T::zero())
     }
 }
 
-/// Σ_k ln x_k as the log of running products: one `ln` per ~d entries
-/// instead of one per entry (the `ln` calls were most of Eq. 6's cost). The
-/// product is taken while it stays within [q⁻¹, q], q = max^¼ of the type,
-/// so it never overflows or loses precision to subnormals; a factor outside
-/// that range gets its own `ln`. The result differs from the plain sum by a
-/// few ulps of the product (relative ~1e-15 in f64).
-fn sum_ln<T: Float>(x: &[T]) -> T {
-    let q = T::max_value().sqrt().sqrt();
-    let lo = q.recip();
-    let (mut total, mut product) = (T::zero(), T::one());
-    for &v in x {
-        if !(v >= lo && v <= q) {
-            total = total + v.ln();
-            continue;
-        }
-        product = product * v;
-        if !(product >= lo && product <= q) {
-            total = total + product.ln();
-            product = T::one();
+/// Σ x in LANES independent chains (pairwise at the end).
+fn lane_sum<T: Float>(x: &[T]) -> T {
+    let mut lanes = [T::zero(); LANES];
+    let mut chunks = x.chunks_exact(LANES);
+    for c in &mut chunks {
+        for l in 0..LANES {
+            lanes[l] = lanes[l] + c[l];
         }
     }
-    total + product.ln()
+    let tail = chunks.remainder().iter().fold(T::zero(), |a, &v| a + v);
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
+/// Σ_k ln x_k (see [`LnSum`]).
+fn sum_ln<T: Float>(x: &[T]) -> T {
+    let mut sum = LnSum::new();
+    sum.push(x);
+    sum.finish()
+}
+
+/// Σ ln x over any number of slices as the log of running products: a
+/// handful of `ln` calls in all instead of one per entry (the `ln` calls were
+/// most of Eq. 6's cost), in LANES independent product chains. A factor
+/// within [r⁻¹, r], r = max^(1/16) of the type, joins a lane's product; one
+/// outside (or NaN, or ≤ 0) gets its own `ln`, which propagates NaN. Each
+/// lane is checked every BLOCK factors and folded into the total by one `ln`
+/// once it leaves [q⁻¹, q], q = max^(1/4): it starts a block within [q⁻¹, q]
+/// and gains at most r^BLOCK = q in it, so it stays within max^(±1/2) —
+/// never an overflow, never a subnormal. The result differs from the plain
+/// sum by a few ulps of the products (relative ~1e-15 in f64).
+struct LnSum<T> {
+    total: T,
+    product: [T; LANES],
+    chunks: usize,
+    /// (q⁻¹, q) and (r⁻¹, r), computed once.
+    q: (T, T),
+    r: (T, T),
+}
+
+impl<T: Float> LnSum<T> {
+    const BLOCK: usize = 4;
+
+    fn new() -> Self {
+        let q = T::max_value().sqrt().sqrt();
+        let r = q.sqrt().sqrt();
+        Self {
+            total: T::zero(),
+            product: [T::one(); LANES],
+            chunks: 0,
+            q: (q.recip(), q),
+            r: (r.recip(), r),
+        }
+    }
+
+    fn in_range(v: T, (lo, hi): (T, T)) -> bool {
+        v >= lo && v <= hi
+    }
+
+    #[inline]
+    fn push(&mut self, x: &[T]) {
+        let (r_lo, r_hi) = self.r;
+        let (quads, rest) = x.as_chunks::<LANES>();
+        for c in quads {
+            // `&` not `&&`: four compares, one branch, and the common case
+            // (every factor in range) is four independent multiplies.
+            let all_in = c.iter().fold(true, |ok, &v| ok & (v >= r_lo) & (v <= r_hi));
+            if all_in {
+                for (p, &v) in self.product.iter_mut().zip(c) {
+                    *p = *p * v;
+                }
+            } else {
+                for (p, &v) in self.product.iter_mut().zip(c) {
+                    if Self::in_range(v, self.r) {
+                        *p = *p * v;
+                    } else {
+                        self.total = self.total + v.ln();
+                    }
+                }
+            }
+            self.chunks += 1;
+            if self.chunks.is_multiple_of(Self::BLOCK) {
+                self.fold_out_of_range();
+            }
+        }
+        // Fewer than LANES left: into lane 0, checked after each factor.
+        for &v in rest {
+            if Self::in_range(v, self.r) {
+                self.product[0] = self.product[0] * v;
+                if !Self::in_range(self.product[0], self.q) {
+                    self.total = self.total + self.product[0].ln();
+                    self.product[0] = T::one();
+                }
+            } else {
+                self.total = self.total + v.ln();
+            }
+        }
+    }
+
+    fn fold_out_of_range(&mut self) {
+        for p in &mut self.product {
+            if !Self::in_range(*p, self.q) {
+                self.total = self.total + p.ln();
+                *p = T::one();
+            }
+        }
+    }
+
+    fn finish(mut self) -> T {
+        self.fold_out_of_range();
+        // Each lane within [q⁻¹, q], so each pair within max^(±1/2).
+        let [p0, p1, p2, p3] = self.product;
+        let (a, b) = (p0 * p1, p2 * p3);
+        if Self::in_range(a, self.q) && Self::in_range(b, self.q) {
+            self.total + (a * b).ln()
+        } else {
+            self.total + a.ln() + b.ln()
+        }
+    }
 }
 
 fn check_dims<T: Float>(a: &GaussianBatch<T>, b: &GaussianBatch<T>) -> Result<(), GaussianError> {
@@ -386,6 +515,53 @@ mod tests {
         let want: f32 = fs.iter().map(|x| x.ln()).sum();
         assert!((super::sum_ln(&fs) - want).abs() < 1e-4);
         assert_eq!(super::sum_ln::<f64>(&[]), 0.0);
+    }
+
+    /// The lanes, blocks and remainder of `LnSum`: every length 0–70, runs
+    /// of factors at the edge of the in-lane range (r = 2^64 in f64) that
+    /// would overflow a product not folded in time, subnormals, and the
+    /// same data pushed in uneven pieces.
+    #[test]
+    fn ln_sum_lanes_blocks_and_pieces_match_the_plain_sum() {
+        let mut rng = Seeds::new(9).rng("ln");
+        let kinds = [1.0e19, 1.0e-19, 1.8e19, 5.0e-20, 1e300, 1e-310, 3.0, 0.01];
+        for (n, every) in (0..=70).flat_map(|n| [(n, 1), (n, 3)]) {
+            for pattern in 0..kinds.len() {
+                let xs: Vec<f64> = (0..n)
+                    .map(|i| {
+                        if i % every == 0 {
+                            kinds[pattern]
+                        } else {
+                            10f64.powf(uniform(&mut rng, -19.0, 19.0))
+                        }
+                    })
+                    .collect();
+                let want: f64 = xs.iter().map(|x| x.ln()).sum();
+                let tol = 1e-12 * want.abs().max(1.0);
+                let got = super::sum_ln(&xs);
+                assert!(
+                    (got - want).abs() < tol,
+                    "n {n} kind {pattern}: {got} vs {want}"
+                );
+                let mut pieces = LnSum::new();
+                let cut = (n / 3, n / 3 + n / 5);
+                pieces.push(&xs[..cut.0]);
+                pieces.push(&xs[cut.0..cut.1]);
+                pieces.push(&xs[cut.1..]);
+                let got = pieces.finish();
+                assert!((got - want).abs() < tol, "pieces n {n}: {got} vs {want}");
+            }
+        }
+        // NaN and non-positive entries propagate whatever lane they land in.
+        for at in 0..9 {
+            let mut xs = vec![2.0f64; 9];
+            xs[at] = f64::NAN;
+            assert!(super::sum_ln(&xs).is_nan());
+            xs[at] = 0.0;
+            assert_eq!(super::sum_ln(&xs), f64::NEG_INFINITY);
+            xs[at] = -1.0;
+            assert!(super::sum_ln(&xs).is_nan());
+        }
     }
 
     #[test]

@@ -271,6 +271,16 @@ impl<T: Float> GaussianBatch<T> {
         &self.var[i * self.dim..(i + 1) * self.dim]
     }
 
+    /// Every μ, row-major (N × d).
+    pub fn means(&self) -> &[T] {
+        &self.mean
+    }
+
+    /// Every σ², row-major (N × d).
+    pub fn vars(&self) -> &[T] {
+        &self.var
+    }
+
     /// Gaussian i as an owned value.
     pub fn get(&self, i: usize) -> DiagGaussian<T> {
         DiagGaussian {
