@@ -57,7 +57,30 @@ fn goal_spaces_name_distinct_bounded_observation_entries() {
                 "{id}: goal entry {k} is constant"
             );
         }
+        // A moving reference (`goal.relative`) pairs one bounded, non-goal
+        // entry with each goal entry, or is absent.
+        let r = &spec.goal_reference;
+        assert!(
+            r.is_empty() || r.len() == spec.goal_space.len(),
+            "{id}: reference length"
+        );
+        for &k in r {
+            assert!(
+                k < spec.obs_dim && !spec.goal_space.contains(&k),
+                "{id}: reference {k}"
+            );
+            assert!(
+                spec.obs_low[k] < spec.obs_high[k],
+                "{id}: reference {k} is constant"
+            );
+        }
     }
+    // The one env that declares one: point-chase, agent − target.
+    let chase = make("point-chase", Backend::Rapier).spec().clone();
+    assert_eq!(
+        (chase.goal_space, chase.goal_reference),
+        (vec![0, 1], vec![4, 5])
+    );
 }
 
 #[test]

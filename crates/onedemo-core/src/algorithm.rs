@@ -521,6 +521,7 @@ mod tests {
                     obs_low: vec![-10.0],
                     obs_high: vec![10.0],
                     goal_space: vec![0],
+                    goal_reference: vec![],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,

@@ -96,6 +96,14 @@ pub struct EnvSpec {
     /// task information: it is a fixed selection of entries.
     #[serde(default)]
     pub goal_space: Vec<usize>,
+    /// The observation entries of a moving reference that the goal space
+    /// can be taken relative to (`goal.relative = true`): entry by entry,
+    /// φ(s) = s[goal_space] − s[goal_reference] — point-chase's target
+    /// position, so that a goal is an offset from the target and reaching it
+    /// means pursuit. Empty when the env declares none; else as long as
+    /// `goal_space`. Like `goal_space` it is a fixed selection of entries.
+    #[serde(default)]
+    pub goal_reference: Vec<usize>,
 }
 
 impl EnvSpec {
@@ -119,6 +127,19 @@ impl EnvSpec {
     /// The goal space's box, from the observation bounds: (low, high).
     pub fn goal_bounds(&self) -> (Vec<f32>, Vec<f32>) {
         (self.goal_of(&self.obs_low), self.goal_of(&self.obs_high))
+    }
+
+    /// The box of s[goal_space] − s[goal_reference], from the observation
+    /// bounds: [low_g − high_r, high_g − low_r] (empty when no reference is
+    /// declared).
+    pub fn relative_goal_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        let pick = |v: &[f32]| -> Vec<f32> { self.goal_reference.iter().map(|&i| v[i]).collect() };
+        let (gl, gh) = self.goal_bounds();
+        let (rl, rh) = (pick(&self.obs_low), pick(&self.obs_high));
+        (
+            gl.iter().zip(&rh).map(|(g, r)| g - r).collect(),
+            gh.iter().zip(&rl).map(|(g, r)| g - r).collect(),
+        )
     }
 
     /// The error for stepping an env that was never reset.

@@ -258,6 +258,7 @@ mod tests {
                     obs_low: vec![-5.0],
                     obs_high: vec![5.0],
                     goal_space: vec![],
+                    goal_reference: vec![],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,

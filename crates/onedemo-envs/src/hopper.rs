@@ -87,6 +87,7 @@ impl Hopper {
             // Where a hopper "ends up" is its x position, which the
             // observation omits: no goal space.
             goal_space: vec![],
+            goal_reference: vec![],
         }
     }
 

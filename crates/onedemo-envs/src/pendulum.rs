@@ -63,6 +63,7 @@ impl Pendulum {
             obs_high: vec![1.0, 1.0, MAX_SPEED as f32],
             // The pole's angle (cos, sin).
             goal_space: vec![0, 1],
+            goal_reference: vec![],
         }
     }
 

@@ -78,7 +78,11 @@ impl PointChase {
     /// The env's spec.
     pub fn spec_for() -> EnvSpec {
         use Dim::{Pos, Vel};
-        point_spec("point-chase", &[Pos, Pos, Vel, Vel, Pos, Pos], 200, 1)
+        let mut spec = point_spec("point-chase", &[Pos, Pos, Vel, Vel, Pos, Pos], 200, 1);
+        // The target moves: with `goal.relative` a goal is the agent's
+        // offset from it (agent − target), so reaching one is pursuit.
+        spec.goal_reference = vec![4, 5];
+        spec
     }
 
     /// A new env (rapier).

@@ -96,6 +96,7 @@ pub(crate) fn point_spec(id: &str, layout: &[Dim], horizon: usize, num_tasks: us
         // The agent's position (every point task's obs 0, 1); tasks with
         // an object override it.
         goal_space: vec![0, 1],
+        goal_reference: vec![],
     }
 }
 

@@ -80,6 +80,7 @@ impl Reacher {
             // The arm's configuration (cos θ, sin θ of both joints): the
             // fingertip's place without the target.
             goal_space: vec![0, 1, 2, 3],
+            goal_reference: vec![],
         }
     }
 

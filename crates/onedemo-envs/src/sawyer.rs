@@ -153,6 +153,7 @@ impl Sawyer {
                 SawyerTask::Reach => vec![0, 1, 2],
                 SawyerTask::Pick => vec![0, 1, 2, 9, 10, 11],
             },
+            goal_reference: vec![],
         }
     }
 

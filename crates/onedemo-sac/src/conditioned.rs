@@ -14,7 +14,10 @@
 //!
 //! ## The goal explorer's formulas (docs/algorithm.md § goal_sac)
 //! * Goal space: φ(s) = s[goal_space]; D = ‖high − low‖ the diagonal of its
-//!   declared box (so distances are dimensionless).
+//!   declared box (so distances are dimensionless). With `relative`,
+//!   φ(s) = s[goal_space] − s[goal_reference] (the env's declared moving
+//!   reference, e.g. point-chase's target), its box [low_g − high_r,
+//!   high_g − low_r].
 //! * Goal proposal (Skew-Fit, Pong et al. 2020; MEGA, Pitis et al. 2020):
 //!   candidates are the final achieved goals φ(s_T) of B's trajectories;
 //!   each gets weight p_i ∝ (ρ̂(g_i) + ε)^α with the Gaussian kernel density
@@ -84,6 +87,11 @@ pub struct GoalConfig {
     pub smoothness_cost: f64,
     /// Collect with the policy's mean action instead of a sample.
     pub deterministic: bool,
+    /// Goals relative to the env's declared moving reference:
+    /// φ(s) = s[goal_space] − s[goal_reference] (point-chase: the agent's
+    /// offset from the target, so reaching a goal is pursuit). An env that
+    /// declares no reference makes this a config error.
+    pub relative: bool,
 }
 
 impl Default for GoalConfig {
@@ -95,6 +103,7 @@ impl Default for GoalConfig {
             action_cost: 0.0,
             smoothness_cost: 0.0,
             deterministic: false,
+            relative: false,
         }
     }
 }
@@ -216,6 +225,10 @@ pub struct ConditionedInputs {
 pub struct GoalSpace {
     /// Observation entries.
     pub entries: Vec<usize>,
+    /// Entries subtracted from them, one by one (`goal.relative`); empty
+    /// for absolute goals.
+    #[serde(default)]
+    pub reference: Vec<usize>,
     /// The box's diagonal D.
     pub diameter: f64,
     /// Proposal and relabelling settings.
@@ -240,7 +253,22 @@ impl ConditionedInputs {
                         spec.id
                     ));
                 }
-                let (low, high) = spec.goal_bounds();
+                let reference = if config.relative {
+                    if spec.goal_reference.len() != spec.goal_space.len() {
+                        return Err(format!(
+                            "goal.relative = true needs a moving reference of the goal space, and env `{}` declares none",
+                            spec.id
+                        ));
+                    }
+                    spec.goal_reference.clone()
+                } else {
+                    Vec::new()
+                };
+                let (low, high) = if config.relative {
+                    spec.relative_goal_bounds()
+                } else {
+                    spec.goal_bounds()
+                };
                 let diameter = low
                     .iter()
                     .zip(&high)
@@ -249,6 +277,7 @@ impl ConditionedInputs {
                     .sqrt();
                 Some(GoalSpace {
                     entries: spec.goal_space.clone(),
+                    reference,
                     diameter,
                     config,
                 })
@@ -298,7 +327,15 @@ impl ConditionedInputs {
 
 impl GoalSpace {
     fn phi(&self, obs: &[f32]) -> Vec<f32> {
-        self.entries.iter().map(|&i| obs[i]).collect()
+        if self.reference.is_empty() {
+            self.entries.iter().map(|&i| obs[i]).collect()
+        } else {
+            self.entries
+                .iter()
+                .zip(&self.reference)
+                .map(|(&i, &r)| obs[i] - obs[r])
+                .collect()
+        }
     }
 
     fn distance(&self, a: &[f32], b: &[f32]) -> f64 {
@@ -646,6 +683,7 @@ mod tests {
             obs_low: vec![-1.0, -1.0, -5.0],
             obs_high: vec![1.0, 1.0, 5.0],
             goal_space,
+            goal_reference: vec![],
         }
     }
 
@@ -711,6 +749,42 @@ mod tests {
             ..space.clone()
         };
         assert!((costly.reward(&[0.5, 0.5, 3.0], &[0.5, 0.5], &[1.0, 0.0]) - 0.75).abs() < 1e-6);
+    }
+
+    /// `goal.relative`: φ(s) = s[goal_space] − s[goal_reference], the box
+    /// and D from the difference's bounds, hindsight goals and endings in
+    /// the same relative space; an env without a reference is a config error.
+    #[test]
+    fn relative_goals_are_offsets_from_the_declared_reference() {
+        let relative = GoalConfig {
+            relative: true,
+            ..GoalConfig::default()
+        };
+        let e = ConditionedInputs::new(&spec(vec![0]), false, Some(relative.clone()))
+            .expect_err("no reference");
+        assert!(e.contains("goal.relative") && e.contains("plane"), "{e}");
+        let with_reference = EnvSpec {
+            goal_reference: vec![1],
+            ..spec(vec![0])
+        };
+        let space = ConditionedInputs::new(&with_reference, false, Some(relative))
+            .expect("inputs")
+            .goal
+            .expect("goal space");
+        // obs 0 − obs 1 ranges over [−1 − 1, 1 + 1] = [−2, 2]: D = 4.
+        assert_eq!(space.diameter, 4.0);
+        assert_eq!(space.phi(&[0.25, -0.5, 7.0]), vec![0.75]);
+        // At offset 0.75 from the reference, wherever both are.
+        assert_eq!(space.reward(&[0.25, -0.5, 7.0], &[0.75], &[0.0]), 1.0);
+        assert_eq!(space.reward(&[-0.25, -1.0, 0.0], &[0.75], &[0.0]), 1.0);
+        assert!((space.reward(&[0.5, 0.5, 0.0], &[1.0], &[0.0]) - 0.75).abs() < 1e-6);
+        // The absolute space of the same env is unchanged by the declaration.
+        let absolute = ConditionedInputs::new(&with_reference, false, Some(GoalConfig::default()))
+            .expect("inputs")
+            .goal
+            .expect("goal space");
+        assert_eq!(absolute.phi(&[0.25, -0.5, 7.0]), vec![0.25]);
+        assert_eq!(absolute.diameter, 2.0);
     }
 
     #[test]

@@ -440,6 +440,15 @@ impl TrainConfig {
                     self.env
                 ));
             }
+            if self.explorer == ExplorerKind::GoalSac
+                && self.goal.relative
+                && spec.goal_reference.len() != spec.goal_space.len()
+            {
+                return bad(&format!(
+                    "goal.relative = true needs a moving reference of the goal space, and env `{}` declares none",
+                    self.env
+                ));
+            }
         }
         Ok(())
     }

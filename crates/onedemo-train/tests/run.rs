@@ -169,8 +169,14 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 6] = [
+    let variants: [&[&str]; 7] = [
         &["explorer=\"goal_sac\""],
+        // Goals relative to point-chase's moving target.
+        &[
+            "env=\"point-chase\"",
+            "explorer=\"goal_sac\"",
+            "goal.relative=true",
+        ],
         &[
             "explorer=\"latent_sac\"",
             "loop.normalisation=\"standardise\"",
@@ -209,7 +215,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -230,6 +236,11 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
         ),
         (&["explorer=\"latent_sac\""], "divide_by_mean"),
         (&["explorer=\"goal_sac\"", "goal.skew=2.0"], "goal.skew"),
+        // point-multi-goal's goals are absolute: it declares no reference.
+        (
+            &["explorer=\"goal_sac\"", "goal.relative=true"],
+            "goal.relative",
+        ),
     ];
     for (overrides, key) in cases {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
