@@ -57,6 +57,19 @@ pub trait Explorer {
         None
     }
 
+    /// The latent c each trajectory of `ids` was collected with, when the
+    /// explorer asks E to learn to recover it (the latent explorer with
+    /// `latent.recovery_weight > 0`, DIAYN's discriminator loss); the
+    /// imitation steps then call [`Imitator::imitation_step_with_latents`].
+    /// Default: `Ok(None)`. An id without a recorded c is an error.
+    fn latent_targets(
+        &self,
+        ids: &[TrajectoryId],
+    ) -> Result<Option<Vec<Vec<f32>>>, ComponentError> {
+        let _ = ids;
+        Ok(None)
+    }
+
     /// One exploration update (Alg. 1's SAC step). The default samples
     /// `batch` transitions of B with the relabelled diversity rewards and
     /// calls [`Explorer::update`]; explorers with their own objective
@@ -86,6 +99,21 @@ pub trait Imitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError>;
+    /// [`Imitator::imitation_step`] with an extra term training E to
+    /// recover `targets` (one latent per id, [`Explorer::latent_targets`]).
+    /// Default: an error, so an imitator that cannot use them never
+    /// silently ignores them.
+    fn imitation_step_with_latents(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        targets: &[Vec<f32>],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        let _ = (buffer, ids, targets, rng);
+        Err("this imitator cannot train E to recover the explorer's latents".into())
+    }
+
     /// The posterior N(μ_τ, σ²_τ) of each trajectory (Eq. 4).
     fn encode(
         &mut self,
@@ -180,6 +208,9 @@ pub enum LoopError {
     /// The imitator failed.
     #[error("imitator: {0}")]
     Imitator(ComponentError),
+    /// The explorer could not say what its trajectories pursued.
+    #[error("explorer: {0}")]
+    Explorer(ComponentError),
     /// The kNN reward could not be computed.
     #[error("kNN reward: {0}")]
     Knn(#[from] KnnError),
@@ -289,7 +320,7 @@ pub fn iteration(
     let mut clock = Stopwatch::start();
     let (new_ids, env_steps) = collect(env, explorer, buffer, streams, config, schedule)?;
     let collect_s = clock.lap();
-    let imitation_loss = imitate(imitator, buffer, streams, config)?;
+    let imitation_loss = imitate(imitator, explorer, buffer, streams, config)?;
     let imitate_s = clock.lap();
     let rewards = relabel(imitator, explorer, buffer, &new_ids, config)?;
     let relabel_s = clock.lap();
@@ -360,8 +391,11 @@ fn collect(
 }
 
 /// Alg. 1 lines 5–10: imitation steps on minibatches of B.
+/// The explorer is asked only for the latents its trajectories pursued (the
+/// DIAYN term of the latent explorer, off by default).
 fn imitate(
     imitator: &mut dyn Imitator,
+    explorer: &dyn Explorer,
     buffer: &TrajectoryBuffer,
     streams: &mut LoopStreams,
     config: &LoopConfig,
@@ -369,9 +403,12 @@ fn imitate(
     let mut total = 0.0;
     for _ in 0..config.imitation_steps {
         let ids = buffer.sample_ids(config.imitation_batch, &mut streams.minibatch)?;
-        total += imitator
-            .imitation_step(buffer, &ids, &mut streams.minibatch)
-            .map_err(LoopError::Imitator)?;
+        let rng = &mut streams.minibatch;
+        total += match explorer.latent_targets(&ids).map_err(LoopError::Explorer)? {
+            None => imitator.imitation_step(buffer, &ids, rng),
+            Some(targets) => imitator.imitation_step_with_latents(buffer, &ids, &targets, rng),
+        }
+        .map_err(LoopError::Imitator)?;
     }
     Ok(total / config.imitation_steps.max(1) as f64)
 }

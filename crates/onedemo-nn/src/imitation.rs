@@ -5,6 +5,7 @@
 use crate::context::ContextEncoder;
 use crate::context_policy::{BcPolicy, ContextPolicy};
 use crate::convert::{PaddedSteps, pad_trajectories, tensor2};
+use crate::encoder::{GaussianEncoder, Posterior};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
@@ -103,6 +104,33 @@ pub fn euclidean_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
     (pred - target).powf_scalar(2.0).sum_dim(1).mean()
 }
 
+/// The latent explorer's DIAYN-faithful term (`latent.recovery_weight`,
+/// docs/algorithm.md § latent_sac): E also learns to recover the latent c
+/// the explorer pursued from the trajectory it produced — DIAYN's
+/// discriminator loss with E as the discriminator, its likelihood the one the
+/// explorer is rewarded by (σ²_min the same `latent.var_floor`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatentRecovery {
+    /// λ.
+    pub weight: f32,
+    /// σ²_min.
+    pub var_floor: f32,
+}
+
+impl LatentRecovery {
+    /// λ · mean_i (1/d) Σ_k ½[(c_ik − μ_ik)²/(σ²_ik + σ²_min) + ln(σ²_ik + σ²_min)]
+    /// (−log N(c; μ, σ² + σ²_min) per dimension, without ½ ln 2π), with
+    /// `targets` c `[n, d]`.
+    pub fn loss(&self, posterior: &Posterior, targets: Tensor<2>) -> Tensor<1> {
+        let [_, d] = posterior.mean.dims();
+        let s = posterior.var.clone() + self.var_floor;
+        let nll = ((targets - posterior.mean.clone()).powf_scalar(2.0) / s.clone() + s.log())
+            .sum_dim(1)
+            .mean();
+        nll * (0.5 * self.weight / d.max(1) as f32)
+    }
+}
+
 /// E and π trained jointly by the Euclidean BC loss, each with its own Adam.
 pub struct ImitationLearner<E: ContextEncoder> {
     /// The trajectory encoder.
@@ -158,6 +186,11 @@ impl<E: ContextEncoder> ImitationLearner<E> {
     /// One gradient step of both networks; returns the loss before the step.
     pub fn step(&mut self, batch: &ImitationBatch) -> f32 {
         let loss = self.loss(batch);
+        self.descend(loss)
+    }
+
+    /// Backward through `loss` and one Adam step of each network.
+    fn descend(&mut self, loss: Tensor<1>) -> f32 {
         let value = loss.clone().into_scalar::<f32>();
         let mut grads = loss.backward();
         let g_policy = GradientsParams::from_module(&mut grads, &self.policy);
@@ -180,6 +213,23 @@ impl<E: ContextEncoder> ImitationLearner<E> {
     pub fn set_optimizers(&mut self, encoder: ModuleOptimizer, policy: ModuleOptimizer) {
         self.encoder_optim = encoder;
         self.policy_optim = policy;
+    }
+}
+
+impl ImitationLearner<GaussianEncoder> {
+    /// [`ImitationLearner::step`] on the BC loss plus `recovery` with the
+    /// latents c the batch's trajectories were collected with (`targets`,
+    /// `[n, d]`, one row per trajectory of the batch); returns the total.
+    pub fn step_with_recovery(
+        &mut self,
+        batch: &ImitationBatch,
+        targets: Tensor<2>,
+        recovery: LatentRecovery,
+    ) -> f32 {
+        let t = &batch.trajectories;
+        let posterior = self.encoder.encode(t.steps.clone(), t.mask.clone());
+        let loss = self.loss(batch) + recovery.loss(&posterior, targets);
+        self.descend(loss)
     }
 }
 

@@ -1,9 +1,10 @@
 //! The Gaussian-factor encoder and context policy as core's [`Imitator`]
 //! behaviour, so Algorithm 1 (`onedemo_core::algorithm`) can train them.
 
+use crate::convert::tensor2;
 use crate::convert::values;
 use crate::encoder::GaussianEncoder;
-use crate::imitation::{ImitationBatch, ImitationLearner};
+use crate::imitation::{ImitationBatch, ImitationLearner, LatentRecovery};
 use burn::prelude::*;
 use onedemo_core::algorithm::{ComponentError, Imitator};
 use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
@@ -58,6 +59,33 @@ impl GaussianImitator {
         let steps = buffer.sample_steps(ids, rng)?;
         let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
         Ok((f64::from(self.learner.step(&batch)), batch))
+    }
+
+    /// [`GaussianImitator::step_on_sample`] with E also trained to recover
+    /// `targets`, the latent c of each trajectory of `ids` (same order).
+    pub fn step_on_sample_with_recovery(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        targets: &[Vec<f32>],
+        recovery: LatentRecovery,
+        rng: &mut Rng,
+    ) -> Result<(f64, ImitationBatch), ComponentError> {
+        let d = self.learner.encoder.latent();
+        if targets.len() != ids.len() || targets.iter().any(|c| c.len() != d) {
+            return Err(format!(
+                "{} latents for {} trajectories, each must have the encoder's {d} entries",
+                targets.len(),
+                ids.len()
+            )
+            .into());
+        }
+        let steps = buffer.sample_steps(ids, rng)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
+        let flat: Vec<f32> = targets.concat();
+        let c = tensor2(&flat, ids.len(), d, &self.device);
+        let loss = self.learner.step_with_recovery(&batch, c, recovery);
+        Ok((f64::from(loss), batch))
     }
 
     /// Every prefix posterior of each trajectory (row j: steps 0..=j; Eqs.

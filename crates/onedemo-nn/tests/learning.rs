@@ -190,3 +190,91 @@ fn every_baseline_encoder_learns_the_hidden_variable() {
     assert!(vae < 0.08, "VAE loss {vae}");
     assert!(last < 0.1, "last-obs loss {last}");
 }
+
+/// The latent explorer's DIAYN term (`LatentRecovery`): its value is the
+/// per-dimension Gaussian negative log-likelihood it documents, and
+/// training with it makes E's posterior mean recover each trajectory's
+/// latent (here c_τ = [2c, −2c, 0, …] from the hidden c), which the
+/// imitation loss alone has no reason to do.
+#[test]
+fn the_recovery_term_teaches_e_the_explorers_latent() {
+    use onedemo_nn::convert::{tensor2, values};
+    use onedemo_nn::encoder::Posterior;
+    use onedemo_nn::imitation::LatentRecovery;
+    let dev = Device::flex();
+    let post = Posterior {
+        mean: tensor2(&[0.0, 1.0], 1, 2, &dev),
+        var: tensor2(&[0.5, 1.9], 1, 2, &dev),
+    };
+    let rec = LatentRecovery {
+        weight: 2.0,
+        var_floor: 0.1,
+    };
+    let got = rec
+        .loss(&post, tensor2(&[1.0, 1.0], 1, 2, &dev))
+        .into_scalar::<f32>();
+    // λ/d · ½ Σ_k [(c − μ)²/s + ln s], s = σ² + σ²_min = 0.6, 2.0.
+    let want = 2.0 / 2.0 * 0.5 * (1.0 / 0.6 + 0.6f32.ln() + 0.0 + 2.0f32.ln());
+    assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+
+    let buffer = synthetic_buffer();
+    // The hidden c of each trajectory, read back from its first step.
+    let latent = |tr: &Trajectory| {
+        // a_0 = c + 0.3 s_0 (|c| ≤ 0.8, |0.3 s| ≤ 0.15: never clipped).
+        let c = tr.action(0)[0] - 0.3 * tr.obs(0)[0];
+        let mut z = vec![0.0f32; 16];
+        (z[0], z[1]) = (2.0 * c, -2.0 * c);
+        z
+    };
+    let recovery_error = |weight: f32| -> f32 {
+        let device = Device::flex().autodiff();
+        let mut init = Seeds::new(11).rng("init");
+        let encoder = seeded(gaussian(3), &mut init);
+        let policy = seeded(
+            ContextPolicyConfig::new(OBS, 16, ACT).init(&device),
+            &mut init,
+        );
+        let mut learner = ImitationLearner::new(
+            encoder,
+            policy,
+            ImitationConfig::new(),
+            Seeds::new(12).rng("z"),
+        );
+        let rec = LatentRecovery {
+            weight,
+            var_floor: 0.1,
+        };
+        let mut rng = Seeds::new(1).rng("minibatch");
+        for _ in 0..400 {
+            let ids = buffer.sample_ids(20, &mut rng).expect("ids");
+            let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
+            let b = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &device).expect("batch");
+            let c: Vec<f32> = ids
+                .iter()
+                .flat_map(|id| latent(buffer.get(*id).expect("stored")))
+                .collect();
+            learner.step_with_recovery(&b, tensor2(&c, ids.len(), 16, &device), rec);
+        }
+        let all: Vec<&Trajectory> = buffer.iter().map(|(_, t)| t).collect();
+        let mean = values(
+            learner
+                .encoder
+                .valid()
+                .encode_trajectories(&all, None, &dev)
+                .mean,
+        );
+        let sq: f32 = all
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let c = latent(t);
+                (mean[i * 16] - c[0]).powi(2) + (mean[i * 16 + 1] - c[1]).powi(2)
+            })
+            .sum();
+        sq / all.len() as f32
+    };
+    let (with, without) = (recovery_error(1.0), recovery_error(0.0));
+    eprintln!("recovery error: with the term {with:.4}, without {without:.4}");
+    assert!(with < 0.05, "with the term {with}");
+    assert!(with < 0.2 * without, "{with} vs {without}");
+}

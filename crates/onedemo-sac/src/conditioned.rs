@@ -161,6 +161,11 @@ pub struct LatentConfig {
     pub source: LatentSource,
     /// σ²_min added to the posterior variance in the reward.
     pub var_floor: f64,
+    /// λ of the DIAYN-faithful term that also trains E to recover c from
+    /// the trajectory (docs/algorithm.md § latent_sac): the imitation loss
+    /// gains λ · mean_i (1/d) Σ_k ½[(c_ik − μ_ik)²/(σ²_ik + σ²_min) +
+    /// ln(σ²_ik + σ²_min)]. 0 (the default): E learns only from imitation.
+    pub recovery_weight: f64,
 }
 
 impl Default for LatentConfig {
@@ -168,6 +173,7 @@ impl Default for LatentConfig {
         Self {
             source: LatentSource::Normal,
             var_floor: 0.1,
+            recovery_weight: 0.0,
         }
     }
 }
@@ -177,6 +183,12 @@ impl LatentConfig {
     pub fn validate(&self) -> Result<(), String> {
         if !(self.var_floor.is_finite() && self.var_floor > 0.0) {
             return Err(format!("latent.var_floor = {} must be > 0", self.var_floor));
+        }
+        if !(self.recovery_weight.is_finite() && self.recovery_weight >= 0.0) {
+            return Err(format!(
+                "latent.recovery_weight = {} must be ≥ 0",
+                self.recovery_weight
+            ));
         }
         Ok(())
     }
@@ -619,6 +631,24 @@ impl Explorer for ConditionedSac {
                 None => self.draw_latent(&latent),
             };
             self.state.latents.insert(id.0, c);
+        }
+    }
+
+    fn latent_targets(
+        &self,
+        ids: &[TrajectoryId],
+    ) -> Result<Option<Vec<Vec<f32>>>, onedemo_core::algorithm::ComponentError> {
+        match &self.inputs.latent {
+            Some(latent) if latent.config.recovery_weight > 0.0 => ids
+                .iter()
+                .map(|id| {
+                    self.state.latents.get(&id.0).cloned().ok_or_else(|| {
+                        format!("trajectory {} has no recorded latent c", id.0).into()
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+            _ => Ok(None),
         }
     }
 

@@ -9,7 +9,7 @@ use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
 use onedemo_core::trajectory::Trajectory;
 use onedemo_nn::encoder::GaussianEncoder;
-use onedemo_nn::imitation::BcLearner;
+use onedemo_nn::imitation::{BcLearner, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 
 /// E + π(s, z), and π(s) on the same batches.
@@ -20,6 +20,8 @@ pub struct RunImitator {
     pub no_encoder: BcLearner,
     /// The no-encoder loss of the last step.
     pub last_no_encoder_loss: f64,
+    /// The latent explorer's DIAYN term (`latent.recovery_weight > 0`).
+    pub recovery: Option<LatentRecovery>,
 }
 
 impl Imitator for RunImitator {
@@ -30,6 +32,23 @@ impl Imitator for RunImitator {
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
         let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
+        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
+        Ok(loss)
+    }
+
+    fn imitation_step_with_latents(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        targets: &[Vec<f32>],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        let recovery = self
+            .recovery
+            .ok_or("latents given, but latent.recovery_weight is 0")?;
+        let (loss, batch) = self
+            .main
+            .step_on_sample_with_recovery(buffer, ids, targets, recovery, rng)?;
         self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
         Ok(loss)
     }

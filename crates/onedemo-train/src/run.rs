@@ -25,7 +25,7 @@ use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
-use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner};
+use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
 use onedemo_sac::Sac;
@@ -222,6 +222,16 @@ impl Explorer for RunExplorer {
         match self {
             RunExplorer::Conditioned(c) => c.own_rewards(ids, encodings),
             _ => None,
+        }
+    }
+
+    fn latent_targets(
+        &self,
+        ids: &[TrajectoryId],
+    ) -> Result<Option<Vec<Vec<f32>>>, onedemo_core::algorithm::ComponentError> {
+        match self {
+            RunExplorer::Conditioned(c) => c.latent_targets(ids),
+            _ => Ok(None),
         }
     }
 
@@ -809,6 +819,13 @@ fn build_imitator(
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,
+        // The DIAYN term, only for the latent explorer that asks for it.
+        recovery: (config.explorer == ExplorerKind::LatentSac
+            && config.latent.recovery_weight > 0.0)
+            .then_some(LatentRecovery {
+                weight: config.latent.recovery_weight as f32,
+                var_floor: config.latent.var_floor as f32,
+            }),
     }
 }
 

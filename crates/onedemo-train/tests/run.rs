@@ -169,8 +169,14 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 7] = [
+    let variants: [&[&str]; 8] = [
         &["explorer=\"goal_sac\""],
+        // The DIAYN term: E also trained to recover the explorer's latents.
+        &[
+            "explorer=\"latent_sac\"",
+            "loop.normalisation=\"standardise\"",
+            "latent.recovery_weight=1.0",
+        ],
         // Goals relative to point-chase's moving target.
         &[
             "env=\"point-chase\"",
@@ -215,7 +221,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 9] = [
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -241,6 +247,10 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             &["explorer=\"goal_sac\"", "goal.relative=true"],
             "goal.relative",
         ),
+        (
+            &["explorer=\"latent_sac\"", "latent.recovery_weight=-1.0"],
+            "latent.recovery_weight",
+        ),
     ];
     for (overrides, key) in cases {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -264,4 +274,27 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             .expect_err("hopper declares no goal space");
         assert!(e.to_string().contains("goal space"), "{e}");
     }
+}
+
+/// `latent.recovery_weight` reaches the imitation steps: the same tiny
+/// latent-explorer run with and without the DIAYN term learns differently.
+#[test]
+fn the_recovery_term_changes_what_the_run_learns() {
+    let run = |extra: &[&str]| {
+        let o: Vec<String> = [
+            "explorer=\"latent_sac\"",
+            "loop.normalisation=\"standardise\"",
+        ]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
+        let tmp = tempfile::tempdir().expect("tmp");
+        let config = tiny(5).with_overrides(&o).expect("config");
+        let r = train_fresh(config, &tmp.path().join("run"));
+        r.records().iter().map(learned).collect::<Vec<_>>()
+    };
+    let (without, with) = (run(&[]), run(&["latent.recovery_weight=1.0"]));
+    assert_eq!(without.len(), with.len());
+    assert_ne!(without, with, "the recovery term changed nothing");
 }
