@@ -476,8 +476,16 @@ fn relabel(
                     found: encodings.len(),
                 });
             }
-            let rows: Vec<_> = comparison.iter().map(|&i| encodings.get(i)).collect();
-            let reference = GaussianBatch::from_gaussians(&rows)?;
+            // The comparison set is all of B by default: then it is the
+            // encodings themselves (no copy, and Eq. 6 shares one pass).
+            let subset;
+            let reference = if comparison.iter().copied().eq(0..all.len()) {
+                &encodings
+            } else {
+                let rows: Vec<_> = comparison.iter().map(|&i| encodings.get(i)).collect();
+                subset = GaussianBatch::from_gaussians(&rows)?;
+                &subset
+            };
             let own = explorer.own_rewards(&ids, &encodings);
             let mut totals = match config.reward {
                 _ if own.is_some() => own.unwrap_or_default(),
@@ -490,10 +498,10 @@ fn relabel(
                     if k == 0 {
                         vec![0.0; all.len()]
                     } else {
-                        knn_diversity(&encodings, &reference, &self_index, k, distance)?
+                        knn_diversity(&encodings, reference, &self_index, k, distance)?
                     }
                 }
-                _ => kl_diversity(&encodings, &reference)?,
+                _ => kl_diversity(&encodings, reference)?,
             };
             normalise_rewards(&mut totals, config.normalisation, config.reward_scale);
             let steps: Vec<Vec<f32>> = totals

@@ -38,13 +38,18 @@ pub struct KlStats<T> {
 impl<T: Float> KlStats<T> {
     /// Two passes over the comparison set: O(M·d).
     pub fn new(reference: &GaussianBatch<T>) -> Result<Self, GaussianError> {
+        Self::build(reference, None)
+    }
+
+    /// As [`KlStats::new`], with Σ_j Σ_k ln σ²_jk given (when the caller
+    /// already has it) or computed (`None`).
+    fn build(reference: &GaussianBatch<T>, sum_log_var: Option<T>) -> Result<Self, GaussianError> {
         if reference.is_empty() {
             return Err(GaussianError::Empty);
         }
         let d = reference.dim();
         // Σ ln σ² over the whole set: one product chain, a few `ln` in all.
-        let mut sum_log_var = LnSum::new();
-        sum_log_var.push(reference.vars());
+        let sum_log_var = sum_log_var.unwrap_or_else(|| sum_ln(reference.vars()));
         let mut sum_precision = vec![T::zero(); d];
         let mut sum_weighted = vec![T::zero(); d];
         // Per-dimension accumulators are already d independent chains; zips
@@ -86,7 +91,7 @@ impl<T: Float> KlStats<T> {
         }
         Ok(Self {
             count: reference.len(),
-            sum_log_var: sum_log_var.finish(),
+            sum_log_var,
             total_spread: lane_sum(&centred_spread),
             sum_precision,
             weighted_mean,
@@ -95,6 +100,11 @@ impl<T: Float> KlStats<T> {
 
     /// Σ_j KL(N(mean, var) ‖ N_j) over the comparison set, in O(d).
     pub fn sum_kl_from(&self, mean: &[T], var: &[T]) -> T {
+        self.sum_kl_given_log_var(mean, var, sum_ln(var))
+    }
+
+    /// [`KlStats::sum_kl_from`] with the query's Σ_k ln σ²_k given.
+    fn sum_kl_given_log_var(&self, mean: &[T], var: &[T], log_var: T) -> T {
         let half = T::from(0.5).unwrap_or_else(T::one);
         let m = T::from(self.count).unwrap_or_else(T::zero);
         let d = T::from(mean.len()).unwrap_or_else(T::zero);
@@ -117,7 +127,7 @@ impl<T: Float> KlStats<T> {
         for ((&mu, &v), (&c, &b)) in mu_tail.iter().zip(v_tail).zip(c_tail.iter().zip(b_tail)) {
             acc = acc + term(mu, v, c, b);
         }
-        acc = acc + self.total_spread + (self.sum_log_var - m * sum_ln(var) - m * d);
+        acc = acc + self.total_spread + (self.sum_log_var - m * log_var - m * d);
         // Each term of the sum is ≥ 0; clamp the rounding error of a
         // query that equals every reference (R = 0 exactly in theory).
         (half * acc).max(T::zero())
@@ -261,9 +271,14 @@ pub fn kl_diversity<T: Float>(
     reference: &GaussianBatch<T>,
 ) -> Result<Vec<T>, GaussianError> {
     check_dims(queries, reference)?;
-    let stats = KlStats::new(reference)?;
+    let log_var: Vec<T> = (0..queries.len()).map(|i| sum_ln(queries.var(i))).collect();
+    // When the comparison set is the query set itself (Alg. 1's default,
+    // the whole of B: the caller passes the same batch twice), its Σ ln σ²
+    // is the sum of the queries' own: one pass over the set saved.
+    let shared = std::ptr::eq(queries, reference).then(|| lane_sum(&log_var));
+    let stats = KlStats::build(reference, shared)?;
     Ok((0..queries.len())
-        .map(|i| stats.sum_kl_from(queries.mean(i), queries.var(i)))
+        .map(|i| stats.sum_kl_given_log_var(queries.mean(i), queries.var(i), log_var[i]))
         .collect())
 }
 
@@ -489,6 +504,10 @@ mod tests {
             let fast = kl_diversity(&b, &b).expect("fast");
             let slow = kl_diversity_pairwise(&b, &b).expect("slow");
             assert_close(&fast, &slow, 1e-9);
+            // The same set passed twice shares its Σ ln σ²; an equal copy
+            // takes the separate pass: the same rewards either way.
+            let copy = kl_diversity(&b, &b.clone()).expect("copy");
+            assert_close(&fast, &copy, 1e-12);
             assert!(fast.iter().all(|r| *r >= 0.0));
         }
     }
