@@ -31,8 +31,10 @@ enum Command {
     Imitate(cmd::imitate::Args),
     /// Re-evaluate a run's checkpoint (optionally with several demos per episode).
     Eval(cmd::eval::Args),
-    /// Run a configuration over several seeds in parallel; write a results table (mean ± 95% CI) and plots.
+    /// Run a configuration over several seeds in parallel, or a manifest of experiments (--manifest, shardable); write results tables (mean ± 95% CI) and plots.
     Experiment(cmd::experiment::Args),
+    /// Merge the runs of a manifest (any number of shard directories) into its tables and curves.
+    Report(cmd::report::Args),
     /// List the registered environments: ids, backends, sizes, horizon, metric.
     Envs(cmd::envs::Args),
     /// Record expert demonstrations of an env into a directory.
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
         Command::Imitate(a) => cmd::imitate::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Report(a) => cmd::report::run(a),
         Command::Envs(a) => cmd::envs::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::Rollout(a) => cmd::rollout::run(a),

@@ -162,24 +162,8 @@ pub fn run_experiment(
             .par_iter()
             .map(|&seed| {
                 let dir = RunDir::new(out.join(format!("seed-{seed}")));
-                let start = if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
-                    Start::Resume {
-                        total: Some(config.iterations as u64),
-                    }
-                } else {
-                    Start::Fresh(Box::new(TrainConfig {
-                        seed,
-                        ..config.clone()
-                    }))
-                };
-                let run: Run = train(&dir, start, &mut |run: &Run, evaluated| {
+                train_seed(config, seed, &dir, &|run, evaluated| {
                     on_progress(seed, run, evaluated)
-                })?;
-                Ok(SeedResult {
-                    seed,
-                    references: run.references().clone(),
-                    records: run.records().to_vec(),
-                    wall_s: run.wall_s(),
                 })
             })
             .collect()
@@ -195,9 +179,47 @@ pub fn run_experiment(
     Ok(result)
 }
 
+/// Trains `config` with `seed` into `dir`, or resumes the run already there
+/// (to `config.iterations`), and returns its outcome.
+pub(crate) fn train_seed(
+    config: &TrainConfig,
+    seed: u64,
+    dir: &RunDir,
+    on_progress: &(dyn Fn(&Run, bool) + Sync),
+) -> Result<SeedResult, RunError> {
+    let start = if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
+        Start::Resume {
+            total: Some(config.iterations as u64),
+        }
+    } else {
+        Start::Fresh(Box::new(TrainConfig {
+            seed,
+            ..config.clone()
+        }))
+    };
+    let run: Run = train(dir, start, &mut |run: &Run, evaluated| {
+        on_progress(run, evaluated)
+    })?;
+    Ok(seed_result(seed, &run))
+}
+
+/// A finished run's outcome.
+pub(crate) fn seed_result(seed: u64, run: &Run) -> SeedResult {
+    SeedResult {
+        seed,
+        references: run.references().clone(),
+        records: run.records().to_vec(),
+        wall_s: run.wall_s(),
+    }
+}
+
 /// Whether the run in `dir` (if any) is `config` with `seed`, except for
 /// its number of iterations, which may only grow.
-fn check_reusable(dir: &RunDir, config: &TrainConfig, seed: u64) -> Result<(), RunError> {
+pub(crate) fn check_reusable(
+    dir: &RunDir,
+    config: &TrainConfig,
+    seed: u64,
+) -> Result<(), RunError> {
     if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
         return Ok(());
     }

@@ -36,6 +36,7 @@ pub mod experiment;
 pub mod imitate;
 pub mod imitator;
 pub mod lock;
+pub mod manifest;
 pub mod nan_json;
 pub mod plot;
 pub mod rl_run;

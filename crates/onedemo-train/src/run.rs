@@ -97,6 +97,14 @@ pub enum RunError {
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// A directory of runs could not be listed (`onedemo report`).
+    #[error("reading {}: {source}", path.display())]
+    Input {
+        /// The directory.
+        path: std::path::PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
     /// An output file (metrics, plots, summaries) could not be written.
     #[error("writing {}: {source}", path.display())]
     Output {

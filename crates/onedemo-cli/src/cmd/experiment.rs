@@ -2,22 +2,35 @@
 //! aggregated into a results table (mean ± 95% CI over seeds) and a plot.
 
 use onedemo_train::experiment::{results_markdown, run_experiment};
+use onedemo_train::manifest::{Manifest, Shard, run_planned};
 use std::path::PathBuf;
 
 /// Arguments of `onedemo experiment`.
 #[derive(clap::Args)]
 pub struct Args {
     /// TOML config (see configs/). Default: configs/<env>.toml when it exists, else the paper's defaults.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "manifest")]
     pub config: Option<PathBuf>,
-    /// Env id; overrides the config's.
+    /// Run a manifest of experiments instead (e.g. experiments/paper.toml): every
+    /// entry's settings × envs × seeds into OUT/<entry>/<setting>/<env>/seed-<s>/;
+    /// `onedemo report OUT` makes the tables. --set and --iterations apply to every run.
     #[arg(long)]
+    pub manifest: Option<PathBuf>,
+    /// With --manifest: only these entries (comma-separated names).
+    #[arg(long, value_delimiter = ',', requires = "manifest")]
+    pub only: Vec<String>,
+    /// With --manifest: run only shard I of N (0 ≤ I < N; run k of the plan goes to
+    /// shard k mod N). Shards write disjoint run directories and can run anywhere.
+    #[arg(long, requires = "manifest")]
+    pub shard: Option<String>,
+    /// Env id; overrides the config's.
+    #[arg(long, conflicts_with = "manifest")]
     pub env: Option<String>,
     /// Number of seeds: 0, 1, …, N−1 (docs/evaluation.md: at least 5).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, conflicts_with = "manifest")]
     pub seeds: u64,
     /// First seed (seeds are first, first+1, …).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "manifest")]
     pub first_seed: u64,
     /// Outer iterations per run; overrides the config's.
     #[arg(long, value_parser = super::toml_usize)]
@@ -28,8 +41,9 @@ pub struct Args {
     /// Runs at a time. Default: one per core.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Experiment directory: seed-<s>/ per run, results.md, results.json, curves.png, curves.svg.
-    /// Re-running the same command resumes unfinished seeds.
+    /// Experiment directory: seed-<s>/ per run, results.md, results.json, curves.png, curves.svg
+    /// (with --manifest: <entry>/<setting>/<env>/seed-<s>/). Re-running the same command resumes
+    /// unfinished seeds.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -38,6 +52,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(args.seeds >= 1, "--seeds must be at least 1");
     anyhow::ensure!(args.threads != Some(0), "--threads must be at least 1");
+    if let Some(path) = &args.manifest {
+        return run_manifest(path, &args);
+    }
     let config = super::train::resolve(
         args.config.as_ref(),
         args.env.as_ref(),
@@ -46,9 +63,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &args.overrides,
     )?;
     let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = threads(&args);
     std::fs::create_dir_all(&args.out)?;
     println!(
         "{}: {} seeds, {} iterations each, {threads} at a time, into {}",
@@ -79,6 +94,59 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("\n{}", results_markdown(&result));
     println!(
         "written: {}/results.md, results.json, curves.png, curves.svg",
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn threads(args: &Args) -> usize {
+    args.threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// `--manifest`: plan, select the shard, run (resuming what is done).
+fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
+    let manifest = Manifest::load(path)?;
+    let mut extra = vec![];
+    if let Some(n) = args.iterations {
+        extra.push(format!("iterations={n}"));
+    }
+    extra.extend(args.overrides.iter().cloned());
+    let plan = manifest.plan(&args.only, &extra)?;
+    let runs = match &args.shard {
+        Some(s) => s.parse::<Shard>()?.select(&plan),
+        None => plan.clone(),
+    };
+    std::fs::create_dir_all(&args.out)?;
+    println!(
+        "{}: {} of {} runs{}, {} at a time, into {}",
+        path.display(),
+        runs.len(),
+        plan.len(),
+        args.shard
+            .as_ref()
+            .map_or(String::new(), |s| format!(" (shard {s})")),
+        threads(args),
+        args.out.display()
+    );
+    run_planned(&runs, &args.out, threads(args), &|r, run, evaluated| {
+        if let Some(e) = run.records().last().filter(|_| evaluated) {
+            println!(
+                "{}/{}/{} seed {}: iteration {}/{}: one-demo normalised {:.2}",
+                r.entry,
+                r.setting,
+                r.env,
+                r.seed,
+                e.iteration,
+                run.config().iterations,
+                e.one_demo_normalised
+            );
+        }
+    })?;
+    println!(
+        "done: {} runs; `onedemo report --manifest {} {}` writes the tables",
+        runs.len(),
+        path.display(),
         args.out.display()
     );
     Ok(())

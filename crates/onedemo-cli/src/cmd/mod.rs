@@ -5,6 +5,7 @@ pub mod envs;
 pub mod eval;
 pub mod experiment;
 pub mod imitate;
+pub mod report;
 pub mod rl;
 pub mod rollout;
 pub mod train;

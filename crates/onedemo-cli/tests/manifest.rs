@@ -1,0 +1,178 @@
+//! `onedemo experiment --manifest` and `onedemo report` as separate
+//! processes: three shards report exactly what one unsharded process
+//! reports; and the cluster files (SLURM, Kubernetes) are well formed and
+//! run what the README says.
+
+use std::path::Path;
+use std::process::Command;
+
+fn onedemo(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_onedemo"))
+        .args(args)
+        .output()
+        .expect("run onedemo");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "onedemo {args:?}: {err}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+const MANIFEST: &str = r#"
+[[entry]]
+name = "a"
+title = "A"
+envs = ["point-multi-goal"]
+seeds = 2
+[[entry.setting]]
+label = "paper"
+preset = "paper"
+[[entry.setting]]
+label = "cbn"
+overrides = ['policy.conditioning = "cbn"']
+
+[[entry]]
+name = "b"
+title = "B"
+envs = ["point-chase"]
+seeds = 1
+[[entry.setting]]
+label = "default"
+"#;
+
+const TINY: [&str; 11] = [
+    "eval_every=2",
+    "checkpoint_every=2",
+    "loop.trajectories_per_iteration=2",
+    "loop.imitation_steps=3",
+    "sac.batch_size=16",
+    "sac.hidden=16",
+    "sac.layers=2",
+    "encoder.hidden=16",
+    "encoder.latent=4",
+    "policy.hidden=16",
+    "baselines.bc_steps=5",
+];
+
+fn experiment(manifest: &Path, out: &Path, shard: Option<&str>) {
+    let (m, o) = (
+        manifest.to_str().expect("utf-8"),
+        out.to_str().expect("utf-8"),
+    );
+    let mut args = vec![
+        "experiment",
+        "--manifest",
+        m,
+        "--iterations",
+        "2",
+        "--out",
+        o,
+    ];
+    if let Some(s) = shard {
+        args.extend(["--shard", s]);
+    }
+    for t in TINY {
+        args.extend(["--set", t]);
+    }
+    onedemo(&args);
+}
+
+#[test]
+fn three_shard_processes_report_what_one_process_reports() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let manifest = tmp.path().join("m.toml");
+    std::fs::write(&manifest, MANIFEST).expect("write");
+    let whole = tmp.path().join("whole");
+    experiment(&manifest, &whole, None);
+    let shards: Vec<_> = (0..3)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
+    for (i, dir) in shards.iter().enumerate() {
+        experiment(&manifest, dir, Some(&format!("{i}/3")));
+    }
+    // Each shard holds only its runs: run k goes to shard k mod 3.
+    assert!(shards[0].join("a/paper/point-multi-goal/seed-0").exists());
+    assert!(!shards[0].join("a/paper/point-multi-goal/seed-1").exists());
+    assert!(shards[2].join("a/cbn/point-multi-goal/seed-0").exists());
+    assert!(shards[0].join("a/cbn/point-multi-goal/seed-1").exists());
+    assert!(shards[1].join("b/default/point-chase/seed-0").exists());
+    let m = manifest.to_str().expect("utf-8");
+    let (r1, r2) = (tmp.path().join("r1"), tmp.path().join("r2"));
+    onedemo(&[
+        "report",
+        "--manifest",
+        m,
+        "--out",
+        r1.to_str().expect("utf-8"),
+        whole.to_str().expect("utf-8"),
+    ]);
+    let mut merged = vec![
+        "report",
+        "--manifest",
+        m,
+        "--out",
+        r2.to_str().expect("utf-8"),
+    ];
+    merged.extend(shards.iter().map(|p| p.to_str().expect("utf-8")));
+    onedemo(&merged);
+    let read = |d: &Path| std::fs::read_to_string(d.join("report.md")).expect("report.md");
+    assert_eq!(read(&r1), read(&r2));
+    assert!(
+        read(&r1).starts_with("# Report: 5 runs in 3 cells"),
+        "{}",
+        read(&r1)
+    );
+    assert!(r2.join("a/cbn--point-multi-goal.svg").exists());
+}
+
+fn repo(path: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn the_slurm_array_script_is_valid_bash_and_runs_one_shard_per_task() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../deploy/slurm/paper.sbatch");
+    let check = Command::new("bash")
+        .arg("-n")
+        .arg(&path)
+        .output()
+        .expect("bash");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let text = repo("deploy/slurm/paper.sbatch");
+    for needed in [
+        "#SBATCH --cpus-per-task=2",
+        "--manifest experiments/paper.toml",
+        "--shard \"$INDEX/$COUNT\"",
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "onedemo report",
+    ] {
+        assert!(text.contains(needed), "paper.sbatch lacks {needed}");
+    }
+}
+
+#[test]
+fn the_kubernetes_indexed_job_runs_shard_index_of_completions() {
+    let job: serde_yaml::Value =
+        serde_yaml::from_str(&repo("deploy/k8s/paper-job.yaml")).expect("valid YAML");
+    assert_eq!(job["kind"], "Job");
+    assert_eq!(job["apiVersion"], "batch/v1");
+    let spec = &job["spec"];
+    assert_eq!(spec["completionMode"], "Indexed");
+    let n = spec["completions"].as_u64().expect("completions");
+    let c = &spec["template"]["spec"]["containers"][0];
+    let args = c["args"][0].as_str().expect("args");
+    assert!(
+        args.contains(&format!("--shard \"${{JOB_COMPLETION_INDEX}}/{n}\"")),
+        "{args}"
+    );
+    assert!(args.contains("--manifest experiments/paper.toml"), "{args}");
+    assert_eq!(c["resources"]["requests"]["cpu"], "2");
+    let mount = c["volumeMounts"][0]["mountPath"].as_str().expect("mount");
+    assert!(args.contains(&format!("--out \"{mount}/shard-")), "{args}");
+}

@@ -1,0 +1,667 @@
+//! The paper's experiments as one manifest (`experiments/paper.toml`, issue
+//! 12): each entry is a figure or table — settings × envs × seeds — run on
+//! one machine or split into independent shards, and reported by merging any
+//! set of shard directories.
+//!
+//! * **Plan.** [`Manifest::plan`] expands the selected entries into runs in
+//!   one fixed order (entry, setting, env, seed, as written). Each run's
+//!   config is the env's built-in config (`preset = "default"`, the config
+//!   `onedemo train` uses) or its paper preset (`preset = "paper"`), then the
+//!   setting's overrides, then the caller's.
+//! * **Shards.** Run k of the plan belongs to shard k mod N ([`Shard`]), so
+//!   the assignment depends only on the manifest and N. A run writes only
+//!   its own directory, `OUT/<entry>/<setting>/<env>/seed-<s>/`, so shards can
+//!   share an output volume or not.
+//! * **Resume.** A run directory that already holds this run is resumed (a
+//!   finished one is only re-read); one that holds another run is refused
+//!   before anything trains, naming the differing keys.
+//! * **Report.** [`collect`] reads every finished run under any number of
+//!   directories, [`report_markdown`] writes one table per entry (normalised
+//!   final scores, mean ± 95% CI over seeds) — the same bytes whether the
+//!   runs came from one process or from N shards.
+//!
+//! ```
+//! use onedemo_train::manifest::{Manifest, Shard};
+//! let m = Manifest::from_toml(
+//!     r#"
+//!     [[entry]]
+//!     name = "fig9"
+//!     title = "Fig. 9: how π is conditioned on z"
+//!     envs = ["point-multi-goal"]
+//!     seeds = 2
+//!     [[entry.setting]]
+//!     label = "concat"
+//!     [[entry.setting]]
+//!     label = "cbn"
+//!     overrides = ['policy.conditioning = "cbn"']
+//!     "#,
+//!     "example",
+//! )
+//! .expect("valid manifest");
+//! let runs = m.plan(&[], &[]).expect("plan");
+//! assert_eq!(runs.len(), 4);
+//! let shard: Shard = "1/3".parse().expect("shard");
+//! assert_eq!(shard.select(&runs).len(), 1); // runs 1 of 0..4
+//! ```
+
+use crate::config::{ConfigError, TrainConfig};
+use crate::experiment::{
+    AgentRow, ExperimentResult, Interval, SeedResult, aggregate, check_reusable, seed_result,
+    train_seed,
+};
+use crate::run::{Run, RunError};
+use crate::run_dir::RunDir;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A manifest: its entries, in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// `[[entry]]` tables.
+    #[serde(rename = "entry")]
+    pub entries: Vec<Entry>,
+}
+
+/// One figure or table of the paper.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Entry {
+    /// Its directory name and `--only` key (letters, digits, `-`, `_`, `.`).
+    pub name: String,
+    /// The heading of its report section.
+    pub title: String,
+    /// The paper's claim the entry tests (printed under the heading).
+    #[serde(default)]
+    pub claim: String,
+    /// The envs it runs on.
+    pub envs: Vec<String>,
+    /// Seeds first_seed, …, first_seed + seeds − 1 (docs/evaluation.md: 5).
+    #[serde(default = "five")]
+    pub seeds: u64,
+    /// The first seed.
+    #[serde(default)]
+    pub first_seed: u64,
+    /// Outer iterations per run (default: the config's).
+    #[serde(default)]
+    pub iterations: Option<usize>,
+    /// `[[entry.setting]]`: the agents or settings compared.
+    #[serde(rename = "setting")]
+    pub settings: Vec<Setting>,
+}
+
+fn five() -> u64 {
+    5
+}
+
+/// Which built-in config a setting starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// `configs/<env>.toml` (what `onedemo train` uses), or the paper's
+    /// Table 1 defaults for an env without one.
+    #[default]
+    Default,
+    /// `configs/paper/<env>.toml`: the paper's exact setting.
+    Paper,
+}
+
+/// One compared agent or setting of an entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Setting {
+    /// Its directory name and table label (letters, digits, `-`, `_`, `.`).
+    pub label: String,
+    /// The config it starts from.
+    #[serde(default)]
+    pub preset: Preset,
+    /// Config overrides, `key.path = value` as for `--set`.
+    #[serde(default)]
+    pub overrides: Vec<String>,
+}
+
+/// Errors of a manifest: each names the file, entry or key.
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    /// The file could not be read.
+    #[error("manifest {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// Malformed TOML, an unknown key or a value of the wrong type.
+    #[error("manifest {origin}: {message}")]
+    Parse {
+        /// The file.
+        origin: String,
+        /// The parser's message (it names the key).
+        message: String,
+    },
+    /// An entry is inconsistent or one of its configs is invalid.
+    #[error("manifest entry `{entry}`: {message}")]
+    Entry {
+        /// The entry's name.
+        entry: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// `--only` names no entry.
+    #[error("manifest has no entry `{name}` (entries: {available})")]
+    UnknownEntry {
+        /// The name asked for.
+        name: String,
+        /// The names it has.
+        available: String,
+    },
+    /// A malformed `--shard`.
+    #[error("--shard {0}: expected I/N with 0 ≤ I < N (e.g. 0/4)")]
+    Shard(String),
+}
+
+fn is_slug(s: &str) -> bool {
+    !s.is_empty()
+        && s != "."
+        && s != ".."
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+impl Manifest {
+    /// Parses and checks a manifest's text (`origin` names it in errors).
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ManifestError> {
+        let m: Manifest = toml::from_str(text).map_err(|e| ManifestError::Parse {
+            origin: origin.into(),
+            message: e.message().to_string() + &key_hint(&e, text),
+        })?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Reads and checks a manifest file.
+    pub fn load(path: &Path) -> Result<Self, ManifestError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Read {
+            path: path.into(),
+            source,
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    fn validate(&self) -> Result<(), ManifestError> {
+        if self.entries.is_empty() {
+            return Err(ManifestError::Parse {
+                origin: "manifest".into(),
+                message: "no [[entry]]".into(),
+            });
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for e in &self.entries {
+            let bad = |message: String| ManifestError::Entry {
+                entry: e.name.clone(),
+                message,
+            };
+            if !is_slug(&e.name) {
+                return Err(bad("name must be letters, digits, '-', '_' or '.'".into()));
+            }
+            if !names.insert(e.name.as_str()) {
+                return Err(bad("name appears twice".into()));
+            }
+            if e.envs.is_empty() {
+                return Err(bad("envs is empty".into()));
+            }
+            if e.settings.is_empty() {
+                return Err(bad("no [[entry.setting]]".into()));
+            }
+            if !(1..=1000).contains(&e.seeds) || e.first_seed.checked_add(e.seeds).is_none() {
+                return Err(bad(format!("seeds = {} must be in 1..=1000", e.seeds)));
+            }
+            if e.iterations == Some(0) {
+                return Err(bad("iterations must be at least 1".into()));
+            }
+            let mut labels = std::collections::BTreeSet::new();
+            for s in &e.settings {
+                if !is_slug(&s.label) {
+                    return Err(bad(format!(
+                        "setting label `{}` must be letters, digits, '-', '_' or '.'",
+                        s.label
+                    )));
+                }
+                if !labels.insert(s.label.as_str()) {
+                    return Err(bad(format!("setting label `{}` appears twice", s.label)));
+                }
+            }
+            let mut envs = std::collections::BTreeSet::new();
+            for env in &e.envs {
+                if !envs.insert(env.as_str()) {
+                    return Err(bad(format!("env `{env}` appears twice")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The entries named in `only` (all when empty), in manifest order.
+    pub fn select(&self, only: &[String]) -> Result<Vec<&Entry>, ManifestError> {
+        for name in only {
+            if !self.entries.iter().any(|e| &e.name == name) {
+                return Err(ManifestError::UnknownEntry {
+                    name: name.clone(),
+                    available: self
+                        .entries
+                        .iter()
+                        .map(|e| e.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+        }
+        Ok(self
+            .entries
+            .iter()
+            .filter(|e| only.is_empty() || only.contains(&e.name))
+            .collect())
+    }
+
+    /// Every run of the selected entries, in the manifest's order; each
+    /// config resolved (preset, the setting's overrides, then `extra`) and
+    /// validated, so a bad key fails here, before anything trains.
+    pub fn plan(
+        &self,
+        only: &[String],
+        extra: &[String],
+    ) -> Result<Vec<PlannedRun>, ManifestError> {
+        let mut runs = vec![];
+        for e in self.select(only)? {
+            for s in &e.settings {
+                for env in &e.envs {
+                    let config = resolve(e, s, env, extra).map_err(|err| ManifestError::Entry {
+                        entry: e.name.clone(),
+                        message: format!("setting `{}`, env `{env}`: {err}", s.label),
+                    })?;
+                    for seed in e.first_seed..e.first_seed + e.seeds {
+                        runs.push(PlannedRun {
+                            entry: e.name.clone(),
+                            setting: s.label.clone(),
+                            env: env.clone(),
+                            seed,
+                            config: TrainConfig {
+                                seed,
+                                ..config.clone()
+                            },
+                        });
+                    }
+                }
+            }
+        }
+        Ok(runs)
+    }
+}
+
+/// The TOML error's key path, when the parser's message lacks it.
+fn key_hint(e: &toml::de::Error, text: &str) -> String {
+    e.span()
+        .and_then(|s| text.get(s))
+        .map(|t| t.lines().next().unwrap_or("").trim())
+        .filter(|t| !t.is_empty())
+        .map(|t| format!(" (at `{t}`)"))
+        .unwrap_or_default()
+}
+
+fn resolve(
+    entry: &Entry,
+    setting: &Setting,
+    env: &str,
+    extra: &[String],
+) -> Result<TrainConfig, String> {
+    let base = match setting.preset {
+        Preset::Default => crate::config::default_config(env)
+            .map_err(|e| e.to_string())?
+            .unwrap_or_default(),
+        Preset::Paper => {
+            let name = format!("paper/{env}.toml");
+            let text = crate::builtin::config(&name)
+                .ok_or_else(|| format!("preset = \"paper\": no built-in configs/{name}"))?;
+            TrainConfig::from_toml(text, &format!("{}/configs/{name}", crate::builtin::PREFIX))
+                .map_err(|e: ConfigError| e.to_string())?
+        }
+    };
+    let mut all = vec![format!("env=\"{env}\"")];
+    if let Some(n) = entry.iterations {
+        all.push(format!("iterations={n}"));
+    }
+    all.extend(setting.overrides.iter().cloned());
+    all.extend(extra.iter().cloned());
+    let config = base.with_overrides(&all).map_err(|e| e.to_string())?;
+    onedemo_envs::entry(&config.env).map_err(|e| e.to_string())?;
+    Ok(config)
+}
+
+/// One run of a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedRun {
+    /// Its entry.
+    pub entry: String,
+    /// Its setting's label.
+    pub setting: String,
+    /// Its env.
+    pub env: String,
+    /// Its master seed.
+    pub seed: u64,
+    /// Its resolved config (seed included).
+    pub config: TrainConfig,
+}
+
+impl PlannedRun {
+    /// `out/<entry>/<setting>/<env>/seed-<s>`.
+    pub fn dir(&self, out: &Path) -> RunDir {
+        RunDir::new(
+            out.join(&self.entry)
+                .join(&self.setting)
+                .join(&self.env)
+                .join(format!("seed-{}", self.seed)),
+        )
+    }
+}
+
+/// Shard `index` of `count` (`--shard I/N`, 0 ≤ I < N).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// I.
+    pub index: usize,
+    /// N.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = ManifestError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || ManifestError::Shard(s.into());
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl Shard {
+    /// Runs k with k mod N = I, in plan order.
+    pub fn select(&self, runs: &[PlannedRun]) -> Vec<PlannedRun> {
+        runs.iter()
+            .enumerate()
+            .filter(|(k, _)| k % self.count == self.index)
+            .map(|(_, r)| r.clone())
+            .collect()
+    }
+}
+
+/// Trains (or resumes, or re-reads) `runs` into `out`, `threads` at a time.
+/// Every run directory is checked first: one that holds a different run
+/// stops everything before any training.
+pub fn run_planned(
+    runs: &[PlannedRun],
+    out: &Path,
+    threads: usize,
+    on_progress: &(dyn Fn(&PlannedRun, &Run, bool) + Sync),
+) -> Result<(), RunError> {
+    for r in runs {
+        check_reusable(&r.dir(out), &r.config, r.seed)?;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| RunError::Diagnostics(format!("thread pool: {e}")))?;
+    pool.install(|| {
+        runs.par_iter().try_for_each(|r| {
+            train_seed(&r.config, r.seed, &r.dir(out), &|run, evaluated| {
+                on_progress(r, run, evaluated)
+            })
+            .map(|_| ())
+        })
+    })
+}
+
+/// The finished runs of one (entry, setting, env), seeds in order.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    /// The entry.
+    pub entry: String,
+    /// The setting.
+    pub setting: String,
+    /// The env.
+    pub env: String,
+    /// The config of its first seed (seed aside, every seed's is the same).
+    pub config: TrainConfig,
+    /// The seeds' outcomes.
+    pub seeds: Vec<SeedResult>,
+}
+
+impl Cell {
+    /// Its table rows (final evaluation of each seed).
+    pub fn rows(&self) -> Vec<AgentRow> {
+        aggregate(&self.seeds)
+    }
+
+    /// As an experiment (for [`crate::experiment::curves`]).
+    pub fn as_experiment(&self) -> ExperimentResult {
+        ExperimentResult {
+            config: self.config.clone(),
+            rows: self.rows(),
+            seeds: self.seeds.clone(),
+            wall_s: f64::NAN,
+        }
+    }
+}
+
+/// Every finished run under `dirs` (each an `--out` of the manifest runner,
+/// e.g. one per shard), grouped into cells. The same run found twice (two
+/// shard directories that overlap) is an error naming both.
+pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
+    type Key = (String, String, String);
+    /// Each seed's result and where it was found.
+    type Seeds = BTreeMap<u64, (PathBuf, SeedResult)>;
+    let mut cells: BTreeMap<Key, (TrainConfig, Seeds)> = BTreeMap::new();
+    for root in dirs {
+        for entry in subdirs(root)? {
+            for setting in subdirs(&entry)? {
+                for env in subdirs(&setting)? {
+                    for seed_dir in subdirs(&env)? {
+                        let Some(seed) = seed_of(&seed_dir) else {
+                            continue;
+                        };
+                        let dir = RunDir::new(&seed_dir);
+                        if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
+                            continue;
+                        }
+                        let run = Run::load(&dir.checkpoint())?;
+                        let key = (name(&entry), name(&setting), name(&env));
+                        let cell = cells
+                            .entry(key.clone())
+                            .or_insert_with(|| (run.config().clone(), BTreeMap::new()));
+                        if let Some((other, _)) = cell.1.get(&seed) {
+                            return Err(RunError::Mismatch {
+                                path: seed_dir.display().to_string(),
+                                what: format!(
+                                    "is the same run as {} ({} / {} / {} seed {seed}): report each run once",
+                                    other.display(),
+                                    key.0,
+                                    key.1,
+                                    key.2
+                                ),
+                            });
+                        }
+                        cell.1
+                            .insert(seed, (seed_dir.clone(), seed_result(seed, &run)));
+                    }
+                }
+            }
+        }
+    }
+    Ok(cells
+        .into_iter()
+        .map(|((entry, setting, env), (config, seeds))| Cell {
+            entry,
+            setting,
+            env,
+            config,
+            seeds: seeds.into_values().map(|(_, s)| s).collect(),
+        })
+        .collect())
+}
+
+fn name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+fn seed_of(p: &Path) -> Option<u64> {
+    name(p).strip_prefix("seed-")?.parse().ok()
+}
+
+/// The subdirectories of `dir`, sorted (none when `dir` does not exist).
+fn subdirs(dir: &Path) -> Result<Vec<PathBuf>, RunError> {
+    let read = match std::fs::read_dir(dir) {
+        Ok(r) => r,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
+        Err(source) => {
+            return Err(RunError::Input {
+                path: dir.into(),
+                source,
+            });
+        }
+    };
+    let mut out = vec![];
+    for item in read {
+        let item = item.map_err(|source| RunError::Input {
+            path: dir.into(),
+            source,
+        })?;
+        let path = item.path();
+        if path.is_dir() && !name(&path).starts_with('.') {
+            out.push(path);
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+fn fmt(i: &Interval) -> String {
+    if i.half_width.is_finite() {
+        format!("{:.3} ± {:.3}", i.mean, i.half_width)
+    } else {
+        format!("{:.3}", i.mean)
+    }
+}
+
+/// One section per entry: its title and claim (from `manifest`, when
+/// given; entries, settings and envs then in its order), and a table of
+/// the normalised final scores, mean ± 95% CI over seeds. Nothing in it
+/// depends on wall time or on which directory a run was found in.
+pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
+    let order = |c: &Cell| -> (usize, usize, usize) {
+        let Some(m) = manifest else {
+            return (0, 0, 0);
+        };
+        let e = m.entries.iter().position(|e| e.name == c.entry);
+        let entry = e.map(|i| &m.entries[i]);
+        (
+            e.unwrap_or(usize::MAX),
+            entry
+                .and_then(|e| e.settings.iter().position(|s| s.label == c.setting))
+                .unwrap_or(usize::MAX),
+            entry
+                .and_then(|e| e.envs.iter().position(|v| *v == c.env))
+                .unwrap_or(usize::MAX),
+        )
+    };
+    let mut sorted: Vec<&Cell> = cells.iter().collect();
+    // Stable: cells arrive sorted by name, so ties keep that order.
+    sorted.sort_by_key(|c| order(c));
+    let mut s = String::new();
+    let mut current: Option<&str> = None;
+    for c in sorted {
+        if current != Some(c.entry.as_str()) {
+            current = Some(&c.entry);
+            let entry = manifest.and_then(|m| m.entries.iter().find(|e| e.name == c.entry));
+            let title = entry.map_or(c.entry.as_str(), |e| e.title.as_str());
+            s.push_str(&format!("\n## {title} (`{}`)\n\n", c.entry));
+            if let Some(claim) = entry.map(|e| e.claim.as_str()).filter(|c| !c.is_empty()) {
+                s.push_str(&format!("Claim: {claim}\n\n"));
+            }
+            s.push_str(
+                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) | no encoder | criterion |\n\
+                 |---|---|---|---:|---:|---:|---:|---|\n",
+            );
+        }
+        let rows = c.rows();
+        let get = |agent: &str| {
+            rows.iter()
+                .find(|r| r.agent == agent)
+                .map(|r| &r.normalised)
+        };
+        let (od, bc, ne) = (get("One-Demo"), get("BC (1 demo)"), get("no encoder"));
+        let met = match (od, bc, ne) {
+            (Some(o), Some(b), Some(n))
+                if o.separated_from(b)
+                    && o.separated_from(n)
+                    && o.mean > b.mean
+                    && o.mean > n.mean =>
+            {
+                "met"
+            }
+            _ => "not met",
+        };
+        let seeds: Vec<String> = c.seeds.iter().map(|s| s.seed.to_string()).collect();
+        let steps = c
+            .seeds
+            .first()
+            .and_then(|s| s.records.last())
+            .map_or(0, |r| r.env_steps);
+        s.push_str(&format!(
+            "| {} | {} | {} | {steps} | {} | {} | {} | {met} |\n",
+            c.setting,
+            c.env,
+            seeds.join(", "),
+            od.map_or("—".into(), fmt),
+            bc.map_or("—".into(), fmt),
+            ne.map_or("—".into(), fmt),
+        ));
+    }
+    s
+}
+
+/// Writes `report.md` and one curve per cell (`<entry>/<setting>--<env>.svg`
+/// and `.png`) under `out`.
+pub fn write_report(
+    cells: &[Cell],
+    manifest: Option<&Manifest>,
+    out: &Path,
+) -> Result<(), RunError> {
+    let text = format!(
+        "# Report: {} runs in {} cells\n{}",
+        cells.iter().map(|c| c.seeds.len()).sum::<usize>(),
+        cells.len(),
+        report_markdown(cells, manifest)
+    );
+    crate::run_dir::write(&out.join("report.md"), text.as_bytes())?;
+    for c in cells {
+        let chart = crate::experiment::curves(&c.as_experiment());
+        let base = out.join(&c.entry).join(format!("{}--{}", c.setting, c.env));
+        std::fs::create_dir_all(out.join(&c.entry)).map_err(|source| RunError::Output {
+            path: out.join(&c.entry),
+            source,
+        })?;
+        crate::run_dir::write(&base.with_extension("svg"), chart.to_svg()?.as_bytes())?;
+        crate::run_dir::write(&base.with_extension("png"), &chart.to_png()?)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,238 @@
+//! The experiment manifest (issue 12): every entry of experiments/paper.toml
+//! runs (tiny), shards partition the plan and report exactly what the
+//! unsharded run reports, and bad manifests are one-line errors naming the
+//! entry or key.
+
+use onedemo_train::manifest::{Manifest, PlannedRun, Shard, collect, report_markdown, run_planned};
+use std::path::{Path, PathBuf};
+
+/// Seconds-long runs: the sizes of tests/common's `tiny`.
+fn tiny() -> Vec<String> {
+    [
+        "iterations=2",
+        "eval_every=2",
+        "checkpoint_every=2",
+        "loop.trajectories_per_iteration=2",
+        "loop.imitation_steps=3",
+        "sac.batch_size=16",
+        "sac.hidden=16",
+        "sac.layers=2",
+        "encoder.hidden=16",
+        "encoder.latent=4",
+        "policy.hidden=16",
+        "baselines.bc_steps=5",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn paper() -> Manifest {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/paper.toml");
+    Manifest::load(&path).expect("experiments/paper.toml is valid")
+}
+
+const SMALL: &str = r#"
+[[entry]]
+name = "a"
+title = "A"
+envs = ["point-multi-goal"]
+seeds = 2
+[[entry.setting]]
+label = "paper"
+preset = "paper"
+[[entry.setting]]
+label = "cbn"
+overrides = ['policy.conditioning = "cbn"']
+
+[[entry]]
+name = "b"
+title = "B"
+envs = ["point-chase"]
+seeds = 1
+first_seed = 7
+[[entry.setting]]
+label = "default"
+"#;
+
+#[test]
+fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
+    let m = paper();
+    let mut skipped = vec![];
+    let mut cells = vec![];
+    for e in &m.entries {
+        // MuJoCo envs exist only in builds with the `mujoco` feature.
+        let available: Vec<&String> = e
+            .envs
+            .iter()
+            .filter(|env| onedemo_envs::entry(env).is_ok())
+            .collect();
+        skipped.extend(e.envs.iter().filter(|v| !available.contains(v)).cloned());
+        if available.is_empty() {
+            continue;
+        }
+        let only_available = Manifest {
+            entries: vec![onedemo_train::manifest::Entry {
+                envs: available.into_iter().cloned().collect(),
+                ..e.clone()
+            }],
+        };
+        let plan = only_available.plan(&[], &tiny()).expect("plan");
+        // One seed per (setting, env).
+        let first: Vec<PlannedRun> = plan
+            .into_iter()
+            .filter(|r| r.seed == e.first_seed)
+            .collect();
+        assert_eq!(
+            first.len(),
+            e.settings.len() * only_available.entries[0].envs.len()
+        );
+        cells.extend(first);
+    }
+    eprintln!("not built here, skipped: {skipped:?}");
+    let tmp = tempfile::tempdir().expect("tmp");
+    run_planned(&cells, tmp.path(), 2, &|_, _, _| {}).expect("every entry runs");
+    let found = collect(&[tmp.path().to_path_buf()]).expect("collect");
+    assert_eq!(found.len(), cells.len());
+    for c in &found {
+        let last = c.seeds[0].records.last().expect("evaluated");
+        assert!(
+            last.one_demo.is_finite(),
+            "{}/{}/{}",
+            c.entry,
+            c.setting,
+            c.env
+        );
+    }
+    let text = report_markdown(&found, Some(&m));
+    for e in &m.entries {
+        if e.envs.iter().any(|v| onedemo_envs::entry(v).is_ok()) {
+            assert!(
+                text.contains(&e.title),
+                "{} missing from the report",
+                e.name
+            );
+        }
+    }
+}
+
+#[test]
+fn shards_partition_the_plan_and_report_what_one_process_reports() {
+    let m = Manifest::from_toml(SMALL, "small").expect("manifest");
+    let plan = m.plan(&[], &tiny()).expect("plan");
+    // (2 settings × 1 env × 2 seeds) + 1 run, in manifest order.
+    let names: Vec<String> = plan
+        .iter()
+        .map(|r| format!("{}/{}/{}/{}", r.entry, r.setting, r.env, r.seed))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "a/paper/point-multi-goal/0",
+            "a/paper/point-multi-goal/1",
+            "a/cbn/point-multi-goal/0",
+            "a/cbn/point-multi-goal/1",
+            "b/default/point-chase/7"
+        ]
+    );
+    let shards: Vec<Vec<PlannedRun>> = (0..3)
+        .map(|i| Shard { index: i, count: 3 }.select(&plan))
+        .collect();
+    assert_eq!(shards.iter().map(Vec::len).collect::<Vec<_>>(), [2, 2, 1]);
+    let tmp = tempfile::tempdir().expect("tmp");
+    let whole = tmp.path().join("whole");
+    run_planned(&plan, &whole, 2, &|_, _, _| {}).expect("unsharded");
+    let parts: Vec<PathBuf> = (0..3)
+        .map(|i| tmp.path().join(format!("shard-{i}")))
+        .collect();
+    for (s, dir) in shards.iter().zip(&parts) {
+        run_planned(s, dir, 1, &|_, _, _| {}).expect("shard");
+    }
+    let one = report_markdown(&collect(std::slice::from_ref(&whole)).expect("collect"), Some(&m));
+    let merged = report_markdown(&collect(&parts).expect("collect"), Some(&m));
+    assert_eq!(one, merged);
+    assert!(one.contains("| cbn | point-multi-goal | 0, 1 |"), "{one}");
+    // Running again resumes (re-reads) and changes nothing.
+    run_planned(&plan, &whole, 2, &|_, _, _| {}).expect("re-run");
+    assert_eq!(
+        one,
+        report_markdown(&collect(std::slice::from_ref(&whole)).expect("collect"), Some(&m))
+    );
+    // A run reported twice (overlapping directories) is refused.
+    let e = collect(&[whole.clone(), parts[0].clone()]).expect_err("duplicate");
+    assert!(e.to_string().contains("report each run once"), "{e}");
+    // A run directory holding another run is refused before any training.
+    let other = m
+        .plan(&[], &[tiny(), vec!["sac.gamma=0.9".into()]].concat())
+        .expect("plan");
+    let e = run_planned(&other, &whole, 1, &|_, _, _| {}).expect_err("other settings");
+    assert!(e.to_string().contains("sac.gamma"), "{e}");
+}
+
+#[test]
+fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
+    let cases: &[(&str, &str)] = &[
+        ("", "entry"),
+        ("entry = []", "no [[entry]]"),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\ncolor = 1\n[[entry.setting]]\nlabel = \"s\"\n",
+            "color",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n",
+            "setting",
+        ),
+        (
+            "[[entry]]\nname = \"x/y\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n[[entry.setting]]\nlabel = \"s\"\n",
+            "entry `x/y`",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = []\n[[entry.setting]]\nlabel = \"s\"\n",
+            "envs is empty",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\nseeds = 0\n[[entry.setting]]\nlabel = \"s\"\n",
+            "seeds",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n[[entry.setting]]\nlabel = \"s\"\n[[entry.setting]]\nlabel = \"s\"\n",
+            "appears twice",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n[[entry.setting]]\nlabel = \"s\"\npreset = \"best\"\n",
+            "best",
+        ),
+    ];
+    for (text, key) in cases {
+        let e = Manifest::from_toml(text, "m.toml")
+            .expect_err(key)
+            .to_string();
+        assert!(e.contains(key), "{key}: {e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    // Errors found while planning name the entry, the setting and the key.
+    let bad_key = SMALL.replace("policy.conditioning = \\\"cbn\\\"", "policy.colour = 2");
+    let bad_key = bad_key.replace("'policy.conditioning = \"cbn\"'", "'policy.colour = 2'");
+    let m = Manifest::from_toml(&bad_key, "m.toml").expect("parses");
+    let e = m.plan(&[], &[]).expect_err("unknown key").to_string();
+    assert!(
+        e.contains("entry `a`") && e.contains("cbn") && e.contains("colour"),
+        "{e}"
+    );
+    let unknown_env = SMALL.replace("point-chase", "no-such-env");
+    let e = Manifest::from_toml(&unknown_env, "m.toml")
+        .expect("parses")
+        .plan(&[], &[])
+        .expect_err("env")
+        .to_string();
+    assert!(e.contains("entry `b`") && e.contains("no-such-env"), "{e}");
+    let m = Manifest::from_toml(SMALL, "m.toml").expect("manifest");
+    let e = m.plan(&["c".into()], &[]).expect_err("only").to_string();
+    assert!(e.contains("no entry `c`") && e.contains("a, b"), "{e}");
+    for bad in ["3/3", "1", "a/2", "0/0", "-1/2"] {
+        assert!(bad.parse::<Shard>().is_err(), "{bad}");
+    }
+    assert_eq!(
+        "2/5".parse::<Shard>().expect("shard"),
+        Shard { index: 2, count: 5 }
+    );
+}
