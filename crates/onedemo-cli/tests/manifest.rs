@@ -16,28 +16,6 @@ fn onedemo(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-const MANIFEST: &str = r#"
-[[entry]]
-name = "a"
-title = "A"
-envs = ["point-multi-goal"]
-seeds = 2
-[[entry.setting]]
-label = "paper"
-preset = "paper"
-[[entry.setting]]
-label = "cbn"
-overrides = ['policy.conditioning = "cbn"']
-
-[[entry]]
-name = "b"
-title = "B"
-envs = ["point-chase"]
-seeds = 1
-[[entry.setting]]
-label = "default"
-"#;
-
 const TINY: [&str; 11] = [
     "eval_every=2",
     "checkpoint_every=2",
@@ -78,8 +56,9 @@ fn experiment(manifest: &Path, out: &Path, shard: Option<&str>) {
 #[test]
 fn three_shard_processes_report_what_one_process_reports() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let manifest = tmp.path().join("m.toml");
-    std::fs::write(&manifest, MANIFEST).expect("write");
+    // Entries `a` (2 settings × 2 seeds) and `b` (1 run, seed 7).
+    let manifest =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/examples/small.toml");
     let whole = tmp.path().join("whole");
     experiment(&manifest, &whole, None);
     let shards: Vec<_> = (0..3)
@@ -93,7 +72,7 @@ fn three_shard_processes_report_what_one_process_reports() {
     assert!(!shards[0].join("a/paper/point-multi-goal/seed-1").exists());
     assert!(shards[2].join("a/cbn/point-multi-goal/seed-0").exists());
     assert!(shards[0].join("a/cbn/point-multi-goal/seed-1").exists());
-    assert!(shards[1].join("b/default/point-chase/seed-0").exists());
+    assert!(shards[1].join("b/default/point-chase/seed-7").exists());
     let m = manifest.to_str().expect("utf-8");
     let (r1, r2) = (tmp.path().join("r1"), tmp.path().join("r2"));
     onedemo(&[

@@ -31,28 +31,12 @@ fn paper() -> Manifest {
     Manifest::load(&path).expect("experiments/paper.toml is valid")
 }
 
-const SMALL: &str = r#"
-[[entry]]
-name = "a"
-title = "A"
-envs = ["point-multi-goal"]
-seeds = 2
-[[entry.setting]]
-label = "paper"
-preset = "paper"
-[[entry.setting]]
-label = "cbn"
-overrides = ['policy.conditioning = "cbn"']
-
-[[entry]]
-name = "b"
-title = "B"
-envs = ["point-chase"]
-seeds = 1
-first_seed = 7
-[[entry.setting]]
-label = "default"
-"#;
+/// experiments/examples/small.toml: entries `a` (2 settings × 2 seeds on
+/// point-multi-goal) and `b` (1 run on point-chase, seed 7).
+fn small_text() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/examples/small.toml");
+    std::fs::read_to_string(path).expect("experiments/examples/small.toml")
+}
 
 #[test]
 fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
@@ -117,7 +101,7 @@ fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
 
 #[test]
 fn shards_partition_the_plan_and_report_what_one_process_reports() {
-    let m = Manifest::from_toml(SMALL, "small").expect("manifest");
+    let m = Manifest::from_toml(&small_text(), "small").expect("manifest");
     let plan = m.plan(&[], &tiny()).expect("plan");
     // (2 settings × 1 env × 2 seeds) + 1 run, in manifest order.
     let names: Vec<String> = plan
@@ -147,7 +131,10 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
     for (s, dir) in shards.iter().zip(&parts) {
         run_planned(s, dir, 1, &|_, _, _| {}).expect("shard");
     }
-    let one = report_markdown(&collect(std::slice::from_ref(&whole)).expect("collect"), Some(&m));
+    let one = report_markdown(
+        &collect(std::slice::from_ref(&whole)).expect("collect"),
+        Some(&m),
+    );
     let merged = report_markdown(&collect(&parts).expect("collect"), Some(&m));
     assert_eq!(one, merged);
     assert!(one.contains("| cbn | point-multi-goal | 0, 1 |"), "{one}");
@@ -155,7 +142,10 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
     run_planned(&plan, &whole, 2, &|_, _, _| {}).expect("re-run");
     assert_eq!(
         one,
-        report_markdown(&collect(std::slice::from_ref(&whole)).expect("collect"), Some(&m))
+        report_markdown(
+            &collect(std::slice::from_ref(&whole)).expect("collect"),
+            Some(&m)
+        )
     );
     // A run reported twice (overlapping directories) is refused.
     let e = collect(&[whole.clone(), parts[0].clone()]).expect_err("duplicate");
@@ -210,7 +200,7 @@ fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
         assert_eq!(e.lines().count(), 1, "{e}");
     }
     // Errors found while planning name the entry, the setting and the key.
-    let bad_key = SMALL.replace("policy.conditioning = \\\"cbn\\\"", "policy.colour = 2");
+    let bad_key = small_text().replace("policy.conditioning = \\\"cbn\\\"", "policy.colour = 2");
     let bad_key = bad_key.replace("'policy.conditioning = \"cbn\"'", "'policy.colour = 2'");
     let m = Manifest::from_toml(&bad_key, "m.toml").expect("parses");
     let e = m.plan(&[], &[]).expect_err("unknown key").to_string();
@@ -218,14 +208,14 @@ fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
         e.contains("entry `a`") && e.contains("cbn") && e.contains("colour"),
         "{e}"
     );
-    let unknown_env = SMALL.replace("point-chase", "no-such-env");
+    let unknown_env = small_text().replace("point-chase", "no-such-env");
     let e = Manifest::from_toml(&unknown_env, "m.toml")
         .expect("parses")
         .plan(&[], &[])
         .expect_err("env")
         .to_string();
     assert!(e.contains("entry `b`") && e.contains("no-such-env"), "{e}");
-    let m = Manifest::from_toml(SMALL, "m.toml").expect("manifest");
+    let m = Manifest::from_toml(&small_text(), "m.toml").expect("manifest");
     let e = m.plan(&["c".into()], &[]).expect_err("only").to_string();
     assert!(e.contains("no entry `c`") && e.contains("a, b"), "{e}");
     for bad in ["3/3", "1", "a/2", "0/0", "-1/2"] {
