@@ -16,39 +16,14 @@ fn onedemo(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-const TINY: [&str; 11] = [
-    "eval_every=2",
-    "checkpoint_every=2",
-    "loop.trajectories_per_iteration=2",
-    "loop.imitation_steps=3",
-    "sac.batch_size=16",
-    "sac.hidden=16",
-    "sac.layers=2",
-    "encoder.hidden=16",
-    "encoder.latent=4",
-    "policy.hidden=16",
-    "baselines.bc_steps=5",
-];
-
 fn experiment(manifest: &Path, out: &Path, shard: Option<&str>) {
     let (m, o) = (
         manifest.to_str().expect("utf-8"),
         out.to_str().expect("utf-8"),
     );
-    let mut args = vec![
-        "experiment",
-        "--manifest",
-        m,
-        "--iterations",
-        "2",
-        "--out",
-        o,
-    ];
+    let mut args = vec!["experiment", "--manifest", m, "--smoke", "--out", o];
     if let Some(s) = shard {
         args.extend(["--shard", s]);
-    }
-    for t in TINY {
-        args.extend(["--set", t]);
     }
     onedemo(&args);
 }

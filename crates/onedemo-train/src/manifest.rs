@@ -122,6 +122,28 @@ pub struct Setting {
     pub overrides: Vec<String>,
 }
 
+/// Overrides that make every run of a plan take seconds (2 iterations,
+/// tiny networks and batches; `onedemo experiment --smoke`): they check that
+/// each run works end to end; its scores mean nothing.
+pub fn smoke_overrides() -> Vec<String> {
+    [
+        "iterations=2",
+        "eval_every=2",
+        "checkpoint_every=2",
+        "loop.trajectories_per_iteration=2",
+        "loop.imitation_steps=3",
+        "sac.batch_size=16",
+        "sac.hidden=16",
+        "sac.layers=2",
+        "encoder.hidden=16",
+        "encoder.latent=4",
+        "policy.hidden=16",
+        "baselines.bc_steps=5",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
 /// Errors of a manifest: each names the file, entry or key.
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {

@@ -3,28 +3,10 @@
 //! unsharded run reports, and bad manifests are one-line errors naming the
 //! entry or key.
 
-use onedemo_train::manifest::{Manifest, PlannedRun, Shard, collect, report_markdown, run_planned};
+use onedemo_train::manifest::{
+    Manifest, PlannedRun, Shard, collect, report_markdown, run_planned, smoke_overrides as tiny,
+};
 use std::path::{Path, PathBuf};
-
-/// Seconds-long runs: the sizes of tests/common's `tiny`.
-fn tiny() -> Vec<String> {
-    [
-        "iterations=2",
-        "eval_every=2",
-        "checkpoint_every=2",
-        "loop.trajectories_per_iteration=2",
-        "loop.imitation_steps=3",
-        "sac.batch_size=16",
-        "sac.hidden=16",
-        "sac.layers=2",
-        "encoder.hidden=16",
-        "encoder.latent=4",
-        "policy.hidden=16",
-        "baselines.bc_steps=5",
-    ]
-    .map(String::from)
-    .to_vec()
-}
 
 fn paper() -> Manifest {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/paper.toml");

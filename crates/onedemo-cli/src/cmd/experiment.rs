@@ -23,6 +23,10 @@ pub struct Args {
     /// shard k mod N). Shards write disjoint run directories and can run anywhere.
     #[arg(long, requires = "manifest")]
     pub shard: Option<String>,
+    /// With --manifest: 2 iterations and tiny networks for every run, to check in seconds that
+    /// each run of the plan works end to end (its scores mean nothing).
+    #[arg(long, requires = "manifest")]
+    pub smoke: bool,
     /// Env id; overrides the config's.
     #[arg(long, conflicts_with = "manifest")]
     pub env: Option<String>,
@@ -107,7 +111,11 @@ fn threads(args: &Args) -> usize {
 /// `--manifest`: plan, select the shard, run (resuming what is done).
 fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
     let manifest = Manifest::load(path)?;
-    let mut extra = vec![];
+    let mut extra = if args.smoke {
+        onedemo_train::manifest::smoke_overrides()
+    } else {
+        vec![]
+    };
     if let Some(n) = args.iterations {
         extra.push(format!("iterations={n}"));
     }
