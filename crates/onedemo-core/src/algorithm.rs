@@ -19,7 +19,7 @@
 //! [`Explorer::explore_step`].
 
 use crate::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
-use crate::diversity::{RewardNormalisation, kl_diversity, normalise_rewards};
+use crate::diversity::{RewardNormalisation, euclidean_diversity, kl_diversity, normalise_rewards};
 use crate::env::Env;
 use crate::gaussian::{GaussianBatch, GaussianError};
 use crate::knn::{KnnError, knn_diversity};
@@ -279,6 +279,10 @@ pub struct LoopStreams {
     minibatch: Rng,
     replay: Rng,
     random_actions: Rng,
+    /// Eq. 9's samples z ~ N(μ, σ²) (absent from checkpoints written before
+    /// `loop.reward = {kind = "euclidean"}` existed, which never used it).
+    #[serde(default)]
+    diversity_noise: Option<Rng>,
     episodes: u64,
     env_steps: u64,
 }
@@ -291,6 +295,7 @@ impl LoopStreams {
             minibatch: seeds.rng("imitation-minibatch"),
             replay: seeds.rng("sac-replay"),
             random_actions: seeds.rng("random-initial-actions"),
+            diversity_noise: Some(seeds.rng("diversity-noise")),
             episodes: 0,
             env_steps: 0,
         }
@@ -322,7 +327,10 @@ pub fn iteration(
     let collect_s = clock.lap();
     let imitation_loss = imitate(imitator, explorer, buffer, streams, config)?;
     let imitate_s = clock.lap();
-    let rewards = relabel(imitator, explorer, buffer, &new_ids, config)?;
+    let noise = streams
+        .diversity_noise
+        .get_or_insert_with(|| Seeds::new(0).rng("diversity-noise"));
+    let rewards = relabel(imitator, explorer, buffer, &new_ids, config, noise)?;
     let relabel_s = clock.lap();
     explore(explorer, buffer, streams, schedule, env_steps)?;
     let explore_s = clock.lap();
@@ -390,6 +398,16 @@ fn collect(
     Ok((ids, steps))
 }
 
+/// z_i = μ_i + σ_i ε_i for every Gaussian of `encodings`, row-major (Eq. 9).
+fn sample_points(encodings: &GaussianBatch<f64>, noise: &mut Rng) -> Vec<f64> {
+    encodings
+        .means()
+        .iter()
+        .zip(encodings.vars())
+        .map(|(m, v)| m + v.sqrt() * crate::seed::standard_normal(noise))
+        .collect()
+}
+
 /// Alg. 1 lines 5–10: imitation steps on minibatches of B.
 /// The explorer is asked only for the latents its trajectories pursued (the
 /// DIAYN term of the latent explorer, off by default).
@@ -424,6 +442,7 @@ fn relabel(
     buffer: &mut TrajectoryBuffer,
     new_ids: &[TrajectoryId],
     config: &LoopConfig,
+    noise: &mut Rng,
 ) -> Result<Vec<f64>, LoopError> {
     let ids: Vec<TrajectoryId> = buffer.iter().map(|(id, _)| id).collect();
     let all: Vec<&Trajectory> = buffer.iter().map(|(_, t)| t).collect();
@@ -468,7 +487,7 @@ fn relabel(
                 .collect();
             (finals.iter().map(|r| a * r + b).collect::<Vec<_>>(), steps)
         }
-        DiversityReward::KlSum | DiversityReward::Knn { .. } => {
+        DiversityReward::KlSum | DiversityReward::Knn { .. } | DiversityReward::Euclidean => {
             let encodings = imitator.encode(&all).map_err(LoopError::Imitator)?;
             if encodings.len() != all.len() {
                 return Err(LoopError::EncodingCount {
@@ -500,6 +519,15 @@ fn relabel(
                     } else {
                         knn_diversity(&encodings, reference, &self_index, k, distance)?
                     }
+                }
+                DiversityReward::Euclidean => {
+                    let z = sample_points(&encodings, noise);
+                    let d = encodings.dim();
+                    let picked: Vec<f64> = comparison
+                        .iter()
+                        .flat_map(|&i| z[i * d..(i + 1) * d].iter().copied())
+                        .collect();
+                    euclidean_diversity(&z, &picked, d)?
                 }
                 _ => kl_diversity(&encodings, reference)?,
             };
@@ -866,6 +894,38 @@ mod tests {
         assert!(r4.reward_max > 0.0 && r4.reward_max.is_finite());
         for (_, t) in b4.iter() {
             assert!(t.rewards()[..4].iter().all(|r| *r == 0.0));
+        }
+        // Eq. 9: Σ_j ‖z_i − z_j‖² of sampled points: non-negative, at the
+        // terminal step.
+        let euclid = LoopConfig {
+            reward: DiversityReward::Euclidean,
+            normalisation: RewardNormalisation::None,
+            ..knn
+        };
+        let (_, _, b5, r5) = run(&euclid);
+        assert!(r5.reward_max > 0.0 && r5.reward_max.is_finite());
+        for (_, t) in b5.iter() {
+            assert!(t.rewards()[..4].iter().all(|r| *r == 0.0));
+            assert!(t.rewards()[4] >= 0.0);
+        }
+    }
+
+    /// Eq. 9's points: z = μ + σ ε with ε from the given stream, so the
+    /// same stream gives the same points and their spread matches σ².
+    #[test]
+    fn eq9_samples_each_posterior_with_its_own_standard_deviation() {
+        let n = 4000;
+        let mean: Vec<f64> = (0..n).flat_map(|_| [1.0, -2.0]).collect();
+        let var: Vec<f64> = (0..n).flat_map(|_| [0.25, 4.0]).collect();
+        let b = GaussianBatch::new(2, mean, var).expect("batch");
+        let z = sample_points(&b, &mut Seeds::new(1).rng("z"));
+        assert_eq!(z, sample_points(&b, &mut Seeds::new(1).rng("z")));
+        for (k, (m, v)) in [(1.0, 0.25), (-2.0, 4.0)].into_iter().enumerate() {
+            let xs: Vec<f64> = z.iter().skip(k).step_by(2).copied().collect();
+            let mu = xs.iter().sum::<f64>() / n as f64;
+            let s2 = xs.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / n as f64;
+            assert!((mu - m).abs() < 0.1, "mean {mu} vs {m}");
+            assert!((s2 / v - 1.0).abs() < 0.1, "variance {s2} vs {v}");
         }
     }
 

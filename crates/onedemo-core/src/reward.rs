@@ -21,6 +21,11 @@ pub enum DiversityReward {
         #[serde(default)]
         distance: KnnDistance,
     },
+    /// Eq. 9 (paper Q9): R_i = Σ_j ‖z_i − z_j‖², z_i ~ N(μ_i, σ²_i) drawn
+    /// afresh for every trajectory of B at each relabelling (the loop's
+    /// `diversity-noise` stream), at the terminal step (`crate::diversity::
+    /// euclidean_diversity`).
+    Euclidean,
     /// Eqs. 7–8: a reward at every step from the prefix posteriors
     /// (`crate::prefix`).
     PrefixKl {
@@ -75,7 +80,7 @@ impl DiversityReward {
             });
         }
         match *self {
-            DiversityReward::KlSum => Ok(()),
+            DiversityReward::KlSum | DiversityReward::Euclidean => Ok(()),
             DiversityReward::Knn { k, .. } => {
                 if k == 0 || k >= comparison_size {
                     return Err(RewardConfigError::Invalid {

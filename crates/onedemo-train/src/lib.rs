@@ -3,7 +3,8 @@
 //! A One-Demo training run as a library: the configuration tree (paper
 //! Table 1 defaults), Algorithm 1 with the real components, the evaluation
 //! protocol with its baselines, run directories (resolved config, metrics,
-//! plots, checkpoints, exact resume) and multi-seed experiments. The
+//! plots, checkpoints, exact resume), multi-seed experiments and manifests
+//! of them (shardable across machines). The
 //! `onedemo` CLI is a thin shell over this crate.
 //!
 //! ## A tour
@@ -25,7 +26,9 @@
 //!
 //! Where to read next: [`run::Run`] (a run in memory), [`run_dir`] (the
 //! files of a run directory), [`agents`] (what the protocol scores),
-//! [`experiment`] (seeds, confidence intervals, the results table).
+//! [`experiment`] (seeds, confidence intervals, the results table),
+//! [`manifest`] (the paper's experiments as one manifest: plan, shards,
+//! report).
 
 pub mod agents;
 pub mod builtin;

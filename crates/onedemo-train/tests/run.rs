@@ -169,7 +169,7 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 8] = [
+    let variants: [&[&str]; 9] = [
         &["explorer=\"goal_sac\""],
         // The DIAYN term: E also trained to recover the explorer's latents.
         &[
@@ -191,6 +191,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
         &["time_fraction=true", "loop.reward_steps=3"],
         &["loop.reward={kind=\"knn\",k=3,distance=\"symmetric_kl\"}"],
         &["loop.reward={kind=\"prefix_kl\"}"],
+        &["loop.reward={kind=\"euclidean\"}"],
         &[
             "loop.normalisation=\"rank\"",
             "loop.comparison=\"new_trajectories\"",
