@@ -18,6 +18,9 @@ pub struct GaussianImitator {
     pub learner: ImitationLearner<GaussianEncoder>,
     /// The (autodiff) device the learner lives on.
     pub device: Device,
+    /// Encode only each trajectory's last k steps (paper Q8, Fig. 10) in
+    /// training batches and posteriors alike; `None`: every step.
+    pub last_k: Option<usize>,
 }
 
 impl Imitator for GaussianImitator {
@@ -35,7 +38,7 @@ impl Imitator for GaussianImitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError> {
-        Self::posteriors(&self.learner.encoder.valid(), trajectories)
+        Self::posteriors(&self.learner.encoder.valid(), trajectories, self.last_k)
     }
 
     fn encode_prefixes(
@@ -57,7 +60,7 @@ impl GaussianImitator {
         rng: &mut Rng,
     ) -> Result<(f64, ImitationBatch), ComponentError> {
         let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
         Ok((f64::from(self.learner.step(&batch)), batch))
     }
 
@@ -81,7 +84,7 @@ impl GaussianImitator {
             .into());
         }
         let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, None, &self.device)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
         let flat: Vec<f32> = targets.concat();
         let c = tensor2(&flat, ids.len(), d, &self.device);
         let loss = self.learner.step_with_recovery(&batch, c, recovery);
@@ -120,12 +123,13 @@ impl GaussianImitator {
     pub fn posteriors(
         encoder: &GaussianEncoder,
         trajectories: &[&Trajectory],
+        last_k: Option<usize>,
     ) -> Result<GaussianBatch<f64>, ComponentError> {
         let d = encoder.latent();
         if trajectories.is_empty() {
             return Ok(GaussianBatch::new(d, vec![], vec![])?);
         }
-        let post = encoder.encode_trajectories(trajectories, None, &Device::flex());
+        let post = encoder.encode_trajectories(trajectories, last_k, &Device::flex());
         let mean = values(post.mean).into_iter().map(f64::from).collect();
         let var = values(post.var).into_iter().map(f64::from).collect();
         Ok(GaussianBatch::new(d, mean, var)?)

@@ -46,6 +46,7 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
             seeds.rng("z-noise"),
         ),
         device,
+        last_k: None,
     };
     let mut buffer = TrajectoryBuffer::new(50_000);
     let mut streams = LoopStreams::new(&seeds);

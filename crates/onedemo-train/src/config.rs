@@ -116,6 +116,9 @@ pub struct EncoderConfig {
     pub layers: usize,
     /// Multiply in an N(0, I) prior factor (off, as in the paper).
     pub prior: bool,
+    /// Encode only each trajectory's (and demo's) last k steps (paper Q8,
+    /// Fig. 10); absent: every step.
+    pub last_k: Option<usize>,
 }
 
 impl Default for EncoderConfig {
@@ -125,6 +128,7 @@ impl Default for EncoderConfig {
             hidden: 32,
             layers: 3,
             prior: false,
+            last_k: None,
         }
     }
 }
@@ -428,6 +432,21 @@ impl TrainConfig {
                             standardise or rank",
                 );
             }
+        }
+        match self.encoder.last_k {
+            Some(0) => return bad("encoder.last_k = 0: encode at least 1 step (or leave it out)"),
+            Some(_)
+                if matches!(
+                    self.algorithm.reward,
+                    onedemo_core::reward::DiversityReward::PrefixKl { .. }
+                ) =>
+            {
+                return bad(
+                    "encoder.last_k with loop.reward = prefix_kl: the prefix rewards encode \
+                     every prefix from the first step",
+                );
+            }
+            _ => {}
         }
         if let Ok(entry) = onedemo_envs::entry(&self.env) {
             let spec = &entry.spec;

@@ -76,7 +76,7 @@ pub fn diagnose(
     if all.is_empty() {
         return Ok(Diagnostics::default());
     }
-    let post = encode_with(&imitator.main.learner.encoder, &all)?;
+    let post = encode_with(&imitator.main, &all)?;
     let (n, d) = (post.len(), post.dim());
     let mut var_sum = 0.0;
     let mut spread = 0.0;
@@ -127,7 +127,7 @@ pub fn diagnose(
             actions.clone(),
         ))[0],
     );
-    let demo_post = encode_with(&imitator.main.learner.encoder, demos)?;
+    let demo_post = encode_with(&imitator.main, demos)?;
     let nearest = |m: &[f64], v: &[f64], skip: Option<usize>| -> Result<f64, ComponentError> {
         let mut best = f64::INFINITY;
         for j in 0..n {

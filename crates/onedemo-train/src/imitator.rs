@@ -8,7 +8,6 @@ use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
 use onedemo_core::trajectory::Trajectory;
-use onedemo_nn::encoder::GaussianEncoder;
 use onedemo_nn::imitation::{BcLearner, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 
@@ -57,7 +56,7 @@ impl Imitator for RunImitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError> {
-        encode_with(&self.main.learner.encoder, trajectories)
+        encode_with(&self.main, trajectories)
     }
 
     fn encode_prefixes(
@@ -68,11 +67,16 @@ impl Imitator for RunImitator {
     }
 }
 
-/// The posteriors of `trajectories` under `encoder` (evaluated without autodiff).
+/// The posteriors of `trajectories` under the imitator's encoder (evaluated
+/// without autodiff, on its `last_k` steps).
 pub fn encode_with(
-    encoder: &GaussianEncoder,
+    imitator: &GaussianImitator,
     trajectories: &[&Trajectory],
 ) -> Result<GaussianBatch<f64>, ComponentError> {
     // GaussianImitator owns the one conversion from tensors to core's batch.
-    GaussianImitator::posteriors(&encoder.valid(), trajectories)
+    GaussianImitator::posteriors(
+        &imitator.learner.encoder.valid(),
+        trajectories,
+        imitator.last_k,
+    )
 }

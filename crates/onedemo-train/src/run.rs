@@ -548,7 +548,7 @@ impl Run {
             encoder: self.imitator.main.learner.encoder.valid(),
             policy: self.imitator.main.learner.policy.valid(),
             combine: self.config.eval.combine,
-            last_k: None,
+            last_k: self.config.encoder.last_k,
         }
     }
 
@@ -824,6 +824,7 @@ fn build_imitator(
                 z_noise,
             ),
             device,
+            last_k: e.last_k,
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,

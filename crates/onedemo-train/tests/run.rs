@@ -169,7 +169,7 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 9] = [
+    let variants: [&[&str]; 10] = [
         &["explorer=\"goal_sac\""],
         // The DIAYN term: E also trained to recover the explorer's latents.
         &[
@@ -192,6 +192,8 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
         &["loop.reward={kind=\"knn\",k=3,distance=\"symmetric_kl\"}"],
         &["loop.reward={kind=\"prefix_kl\"}"],
         &["loop.reward={kind=\"euclidean\"}"],
+        // Fig. 10: encode only the last 3 steps.
+        &["encoder.last_k=3"],
         &[
             "loop.normalisation=\"rank\"",
             "loop.comparison=\"new_trajectories\"",
@@ -222,7 +224,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 11] = [
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -252,6 +254,11 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             &["explorer=\"latent_sac\"", "latent.recovery_weight=-1.0"],
             "latent.recovery_weight",
         ),
+        (&["encoder.last_k=0"], "encoder.last_k"),
+        (
+            &["encoder.last_k=5", "loop.reward={kind=\"prefix_kl\"}"],
+            "encoder.last_k",
+        ),
     ];
     for (overrides, key) in cases {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -277,25 +284,31 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
     }
 }
 
-/// `latent.recovery_weight` reaches the imitation steps: the same tiny
-/// latent-explorer run with and without the DIAYN term learns differently.
+/// Settings that must reach the run: `latent.recovery_weight` (the
+/// imitation steps) and `encoder.last_k` (training, rewards and the demo's
+/// encoding) — the same tiny run with and without each learns differently.
 #[test]
-fn the_recovery_term_changes_what_the_run_learns() {
-    let run = |extra: &[&str]| {
-        let o: Vec<String> = [
-            "explorer=\"latent_sac\"",
-            "loop.normalisation=\"standardise\"",
-        ]
-        .iter()
-        .chain(extra)
-        .map(|s| s.to_string())
-        .collect();
+fn the_recovery_term_and_last_k_change_what_the_run_learns() {
+    let run = |o: &[&str]| {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
         let tmp = tempfile::tempdir().expect("tmp");
         let config = tiny(5).with_overrides(&o).expect("config");
         let r = train_fresh(config, &tmp.path().join("run"));
         r.records().iter().map(learned).collect::<Vec<_>>()
     };
-    let (without, with) = (run(&[]), run(&["latent.recovery_weight=1.0"]));
-    assert_eq!(without.len(), with.len());
-    assert_ne!(without, with, "the recovery term changed nothing");
+    let latent = [
+        "explorer=\"latent_sac\"",
+        "loop.normalisation=\"standardise\"",
+    ];
+    let with_term = [latent[0], latent[1], "latent.recovery_weight=1.0"];
+    assert_ne!(
+        run(&latent),
+        run(&with_term),
+        "the recovery term changed nothing"
+    );
+    assert_ne!(
+        run(&[]),
+        run(&["encoder.last_k=3"]),
+        "last_k changed nothing"
+    );
 }
