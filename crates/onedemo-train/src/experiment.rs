@@ -257,7 +257,21 @@ fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {
     Ok(())
 }
 
-fn fmt(i: &Interval, digits: usize) -> String {
+/// evaluation.md's criterion on a results table: One-Demo above BC (1 demo)
+/// and no encoder with non-overlapping 95% intervals (`None` when a row is
+/// missing).
+pub fn criterion_met(rows: &[AgentRow]) -> Option<bool> {
+    let find = |name: &str| rows.iter().find(|x| x.agent == name).map(|r| &r.normalised);
+    let (one, bc, ne) = (find("One-Demo")?, find("BC (1 demo)")?, find("no encoder")?);
+    Some(
+        one.mean > bc.mean
+            && one.mean > ne.mean
+            && one.separated_from(bc)
+            && one.separated_from(ne),
+    )
+}
+
+pub(crate) fn fmt(i: &Interval, digits: usize) -> String {
     if i.half_width.is_finite() {
         format!("{:.*} ± {:.*}", digits, i.mean, digits, i.half_width)
     } else {
@@ -293,14 +307,8 @@ mean ± 95% CI over seeds (Student t). Wall time of this invocation {:.0} s \
         .map(|row| vec![row.agent.clone(), fmt(&row.raw, 4), fmt(&row.normalised, 3)])
         .collect();
     s.push_str(&markdown_table(&["agent", &score, "normalised"], &rows));
-    let find = |name: &str| r.rows.iter().find(|x| x.agent == name);
-    if let (Some(one), Some(bc), Some(ne)) =
-        (find("One-Demo"), find("BC (1 demo)"), find("no encoder"))
-    {
-        let works = one.normalised.mean > bc.normalised.mean
-            && one.normalised.mean > ne.normalised.mean
-            && one.normalised.separated_from(&bc.normalised)
-            && one.normalised.separated_from(&ne.normalised);
+    let one = r.rows.iter().find(|x| x.agent == "One-Demo");
+    if let (Some(one), Some(works)) = (one, criterion_met(&r.rows)) {
         let _ = writeln!(
             s,
             "\nevaluation.md's criterion (above BC (1 demo) and no encoder, non-overlapping 95% intervals): **{}**; \

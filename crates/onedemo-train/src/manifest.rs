@@ -46,8 +46,8 @@
 
 use crate::config::{ConfigError, TrainConfig};
 use crate::experiment::{
-    AgentRow, ExperimentResult, Interval, SeedResult, aggregate, check_reusable, seed_result,
-    train_seed,
+    AgentRow, ExperimentResult, SeedResult, aggregate, check_reusable, criterion_met, fmt,
+    seed_result, train_seed,
 };
 use crate::run::{Run, RunError};
 use crate::run_dir::RunDir;
@@ -576,14 +576,6 @@ fn subdirs(dir: &Path) -> Result<Vec<PathBuf>, RunError> {
     Ok(out)
 }
 
-fn fmt(i: &Interval) -> String {
-    if i.half_width.is_finite() {
-        format!("{:.3} ± {:.3}", i.mean, i.half_width)
-    } else {
-        format!("{:.3}", i.mean)
-    }
-}
-
 /// One section per entry: its title and claim (from `manifest`, when
 /// given; entries, settings and envs then in its order), and a table of
 /// the normalised final scores, mean ± 95% CI over seeds. Nothing in it
@@ -631,16 +623,10 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
                 .map(|r| &r.normalised)
         };
         let (od, bc, ne) = (get("One-Demo"), get("BC (1 demo)"), get("no encoder"));
-        let met = match (od, bc, ne) {
-            (Some(o), Some(b), Some(n))
-                if o.separated_from(b)
-                    && o.separated_from(n)
-                    && o.mean > b.mean
-                    && o.mean > n.mean =>
-            {
-                "met"
-            }
-            _ => "not met",
+        let met = if criterion_met(&rows) == Some(true) {
+            "met"
+        } else {
+            "not met"
         };
         let seeds: Vec<String> = c.seeds.iter().map(|s| s.seed.to_string()).collect();
         let steps = c
@@ -653,9 +639,9 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
             c.setting,
             c.env,
             seeds.join(", "),
-            od.map_or("—".into(), fmt),
-            bc.map_or("—".into(), fmt),
-            ne.map_or("—".into(), fmt),
+            od.map_or("—".into(), |i| fmt(i, 3)),
+            bc.map_or("—".into(), |i| fmt(i, 3)),
+            ne.map_or("—".into(), |i| fmt(i, 3)),
         ));
     }
     s
