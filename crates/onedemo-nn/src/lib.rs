@@ -14,6 +14,7 @@
 //! | [`gru_encoder`], [`last_obs_encoder`], [`vae_encoder`] | baseline encoders (One-Shot Imitation GRU, MLP on the last observation, VAE of Fig. 7) |
 //! | [`context_policy`] | π(s, z) with `concat`, `net`, `cbn` conditioning (App. Q7); the context-free BC policy π(s) |
 //! | [`imitation`] | joint encoder + policy step with separate Adam rates; the BC learner |
+//! | [`hindsight`] | the goal-conditioned hindsight (GCSL-style) baseline π(s, g), g = a trajectory's final observation |
 //! | [`icm`], [`gail`] | curiosity module (all three networks trained) and z-conditioned GAIL discriminator |
 //! | [`checkpoint`] | burnpack save/load of modules and optimizer state, atomic writes |
 //! | [`convert`], [`device`] | the one place for buffer ↔ tensor conversion; backend choice |
@@ -69,6 +70,7 @@ pub mod encoder;
 pub mod gail;
 pub mod gaussian_head;
 pub mod gru_encoder;
+pub mod hindsight;
 pub mod icm;
 pub mod imitation;
 pub mod imitator;

@@ -1,6 +1,8 @@
 //! Everything the evaluation protocol scores, as core's [`DemoAgent`]:
 //! One-Demo (z = E(demo), then π(s, z)), and the baselines of docs/evaluation.md —
-//! no encoder (π(s) trained on the same buffer), BC (1 demo), random, expert.
+//! no encoder (π(s) trained on the same buffer), the goal-conditioned
+//! hindsight policy (π(s, g), g = the demo's final observation), BC (1 demo),
+//! random, expert.
 
 use crate::config::MultiDemo;
 use burn::prelude::*;
@@ -86,6 +88,50 @@ impl DemoAgent for OneDemoAgent {
             z,
             rows,
             obs_dim: trajectories[0].obs_dim(),
+        }))
+    }
+}
+
+/// The goal-conditioned hindsight baseline (GCSL-style, `onedemo_nn::hindsight`)
+/// at test time: g = the demo's final observation, deterministic π(s, g).
+/// Several demos combine as One-Demo's contexts do: their final observations
+/// averaged (context) or one row each with the actions averaged (action).
+pub struct HindsightAgent {
+    /// π(s, g) (inference copy).
+    pub policy: ContextPolicy,
+    /// How several demos combine.
+    pub combine: MultiDemo,
+}
+
+impl DemoAgent for HindsightAgent {
+    fn name(&self) -> &str {
+        "hindsight"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        demos: &[&Demonstration],
+        _index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        let od = demos
+            .first()
+            .ok_or("no demonstration to take a goal from")?
+            .trajectory
+            .obs_dim();
+        let ends: Vec<f32> = demos
+            .iter()
+            .flat_map(|d| d.trajectory.obs(d.trajectory.len()).iter().copied())
+            .collect();
+        let goals = tensor2(&ends, demos.len(), od, &device());
+        let (g, rows) = match self.combine {
+            MultiDemo::Context => (goals.mean_dim(0), 1),
+            MultiDemo::Action => (goals, demos.len()),
+        };
+        Ok(Box::new(ContextActor {
+            policy: &self.policy,
+            z: g,
+            rows,
+            obs_dim: od,
         }))
     }
 }

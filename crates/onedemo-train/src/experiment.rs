@@ -105,7 +105,7 @@ pub struct ExperimentResult {
     pub config: TrainConfig,
     /// The seeds' results.
     pub seeds: Vec<SeedResult>,
-    /// expert, random, BC (1 demo), no encoder, One-Demo.
+    /// expert, random, BC (1 demo), no encoder, hindsight π(s, g), One-Demo.
     pub rows: Vec<AgentRow>,
     /// Wall time of the whole experiment.
     pub wall_s: f64,
@@ -130,6 +130,7 @@ pub fn aggregate(seeds: &[SeedResult]) -> Vec<AgentRow> {
         row("random", &|s| Some(s.references.random.mean)),
         row("BC (1 demo)", &|s| Some(s.references.bc.mean)),
         row("no encoder", &|s| s.last().map(|r| r.no_encoder)),
+        row("hindsight π(s, g)", &|s| s.last().map(|r| r.hindsight)),
         row("One-Demo", &|s| s.last().map(|r| r.one_demo)),
     ]
 }
@@ -426,6 +427,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
             &(|x: &EvalRecord| x.one_demo) as &dyn Fn(&EvalRecord) -> f64,
         ),
         ("no encoder", 1, &|x: &EvalRecord| x.no_encoder),
+        ("hindsight π(s, g)", 2, &|x: &EvalRecord| x.hindsight),
     ] {
         let c = mean_curve(f);
         series.push(Series {

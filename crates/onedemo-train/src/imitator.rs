@@ -1,6 +1,8 @@
 //! The imitation learner of a run: E and π(s, z) (core's [`Imitator`]), and
 //! the no-encoder baseline π(s) trained alongside on exactly the same
-//! minibatches (paper Fig. 4), so the two differ only by z.
+//! minibatches (paper Fig. 4), so the two differ only by z — and, on the
+//! same minibatches again, the goal-conditioned hindsight baseline π(s, g)
+//! (`onedemo_nn::hindsight`), so all three differ only in what they condition on.
 
 use burn::module::Module as _;
 use onedemo_core::algorithm::{ComponentError, Imitator};
@@ -8,7 +10,8 @@ use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
 use onedemo_core::trajectory::Trajectory;
-use onedemo_nn::imitation::{BcLearner, LatentRecovery};
+use onedemo_nn::hindsight::HindsightLearner;
+use onedemo_nn::imitation::{BcLearner, ImitationBatch, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 
 /// E + π(s, z), and π(s) on the same batches.
@@ -19,6 +22,10 @@ pub struct RunImitator {
     pub no_encoder: BcLearner,
     /// The no-encoder loss of the last step.
     pub last_no_encoder_loss: f64,
+    /// The hindsight baseline π(s, g).
+    pub hindsight: HindsightLearner,
+    /// Its loss at the last step.
+    pub last_hindsight_loss: f64,
     /// The latent explorer's DIAYN term (`latent.recovery_weight > 0`).
     pub recovery: Option<LatentRecovery>,
 }
@@ -31,7 +38,7 @@ impl Imitator for RunImitator {
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
         let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
-        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
+        self.step_baselines(batch);
         Ok(loss)
     }
 
@@ -48,7 +55,7 @@ impl Imitator for RunImitator {
         let (loss, batch) = self
             .main
             .step_on_sample_with_recovery(buffer, ids, targets, recovery, rng)?;
-        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
+        self.step_baselines(batch);
         Ok(loss)
     }
 
@@ -64,6 +71,14 @@ impl Imitator for RunImitator {
         trajectories: &[&Trajectory],
     ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
         GaussianImitator::prefix_posteriors(&self.main.learner.encoder.valid(), trajectories)
+    }
+}
+
+impl RunImitator {
+    /// One step of both baselines on One-Demo's own batch.
+    fn step_baselines(&mut self, batch: ImitationBatch) {
+        self.last_hindsight_loss = f64::from(self.hindsight.step(&batch));
+        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
     }
 }
 

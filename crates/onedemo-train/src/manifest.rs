@@ -612,17 +612,20 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
                 s.push_str(&format!("Claim: {claim}\n\n"));
             }
             s.push_str(
-                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) | no encoder | criterion |\n\
-                 |---|---|---|---:|---:|---:|---:|---|\n",
+                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) | no encoder | hindsight π(s, g) | criterion |\n\
+                 |---|---|---|---:|---:|---:|---:|---:|---|\n",
             );
         }
         let rows = c.rows();
+        // A run recorded before an agent existed has NaN for it: "—".
         let get = |agent: &str| {
             rows.iter()
                 .find(|r| r.agent == agent)
                 .map(|r| &r.normalised)
+                .filter(|i| i.mean.is_finite())
         };
         let (od, bc, ne) = (get("One-Demo"), get("BC (1 demo)"), get("no encoder"));
+        let hs = get("hindsight π(s, g)");
         let met = if criterion_met(&rows) == Some(true) {
             "met"
         } else {
@@ -635,13 +638,14 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
             .and_then(|s| s.records.last())
             .map_or(0, |r| r.env_steps);
         s.push_str(&format!(
-            "| {} | {} | {} | {steps} | {} | {} | {} | {met} |\n",
+            "| {} | {} | {} | {steps} | {} | {} | {} | {} | {met} |\n",
             c.setting,
             c.env,
             seeds.join(", "),
             od.map_or("—".into(), |i| fmt(i, 3)),
             bc.map_or("—".into(), |i| fmt(i, 3)),
             ne.map_or("—".into(), |i| fmt(i, 3)),
+            hs.map_or("—".into(), |i| fmt(i, 3)),
         ));
     }
     s

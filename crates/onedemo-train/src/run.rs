@@ -3,7 +3,9 @@
 //! evaluated by the protocol of docs/evaluation.md against its baselines, with a
 //! checkpoint that resumes exactly.
 
-use crate::agents::{BcAgent, ExpertAgent, NoEncoderAgent, OneDemoAgent, RandomAgent};
+use crate::agents::{
+    BcAgent, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, RandomAgent,
+};
 use crate::config::{ConditioningMode, ExplorerKind, TrainConfig};
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
@@ -25,6 +27,7 @@ use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
+use onedemo_nn::hindsight::HindsightLearner;
 use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
@@ -163,6 +166,19 @@ pub struct EvalRecord {
     /// Normalised.
     #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
     pub no_encoder_normalised: f64,
+    /// The goal-conditioned hindsight baseline's score (NaN in records
+    /// written before it existed).
+    #[serde(
+        default = "crate::nan_json::nan",
+        deserialize_with = "crate::nan_json::nan_from_null"
+    )]
+    pub hindsight: f64,
+    /// Normalised.
+    #[serde(
+        default = "crate::nan_json::nan",
+        deserialize_with = "crate::nan_json::nan_from_null"
+    )]
+    pub hindsight_normalised: f64,
     /// One-Demo's score per demo.
     pub per_demo: Vec<f64>,
     /// Mean imitation loss over the iterations since the last evaluation.
@@ -178,6 +194,17 @@ pub struct EvalRecord {
     pub diagnostics: Diagnostics,
     /// Wall time per phase of Algorithm 1, summed over the run so far.
     pub phase_times: PhaseTimes,
+}
+
+/// One evaluation of the agents trained in a run, on the same demos and seeds.
+#[derive(Debug, Clone)]
+pub struct Evaluations {
+    /// One-Demo: π(s, E(demo)).
+    pub one_demo: EvalReport,
+    /// π(s), trained on B alongside.
+    pub no_encoder: EvalReport,
+    /// π(s, g), g = the demo's final observation, trained on B alongside.
+    pub hindsight: EvalReport,
 }
 
 /// ρ: SAC (the paper), SAC with extra inputs (time fraction, goal), or the
@@ -552,21 +579,31 @@ impl Run {
         }
     }
 
-    /// Evaluates One-Demo and the no-encoder baseline now (docs/evaluation.md),
-    /// with `demos` demonstrations per episode.
-    pub fn evaluate_now(&mut self, demos: usize) -> Result<(EvalReport, EvalReport), RunError> {
+    /// Evaluates One-Demo and the baselines trained on B (no encoder,
+    /// hindsight) now (docs/evaluation.md), with `demos` demonstrations per
+    /// episode.
+    pub fn evaluate_now(&mut self, demos: usize) -> Result<Evaluations, RunError> {
         let settings = onedemo_core::evaluation::EvalSettings {
             demos,
             ..self.config.eval.settings()
         };
         let mut agent = self.one_demo_agent();
-        let one = evaluate(self.env.as_mut(), &self.demos, &mut agent, &settings)?;
+        let one_demo = evaluate(self.env.as_mut(), &self.demos, &mut agent, &settings)?;
         let mut baseline = NoEncoderAgent {
             policy: self.imitator.no_encoder.policy.valid(),
             obs_dim: self.spec.obs_dim,
         };
-        let none = evaluate(self.env.as_mut(), &self.demos, &mut baseline, &settings)?;
-        Ok((one, none))
+        let no_encoder = evaluate(self.env.as_mut(), &self.demos, &mut baseline, &settings)?;
+        let mut hindsight = HindsightAgent {
+            policy: self.imitator.hindsight.policy.valid(),
+            combine: self.config.eval.combine,
+        };
+        let hindsight = evaluate(self.env.as_mut(), &self.demos, &mut hindsight, &settings)?;
+        Ok(Evaluations {
+            one_demo,
+            no_encoder,
+            hindsight,
+        })
     }
 
     /// The diagnostics of the current buffer, encoder and policies.
@@ -596,7 +633,11 @@ impl Run {
 
     /// Runs the protocol and records a point of the learning curve.
     pub fn record_evaluation(&mut self) -> Result<&EvalRecord, RunError> {
-        let (one, none) = self.evaluate_now(self.config.eval.demos)?;
+        let Evaluations {
+            one_demo: one,
+            no_encoder: none,
+            hindsight,
+        } = self.evaluate_now(self.config.eval.demos)?;
         let diagnostics = self.diagnostics_now()?;
         let losses = std::mem::take(&mut self.pending_losses);
         let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
@@ -608,6 +649,8 @@ impl Run {
             one_demo_normalised: self.references.normalise(one.mean),
             no_encoder: none.mean,
             no_encoder_normalised: self.references.normalise(none.mean),
+            hindsight: hindsight.mean,
+            hindsight_normalised: self.references.normalise(hindsight.mean),
             per_demo: one.episodes.iter().map(|e| e.score).collect(),
             imitation_loss: losses.iter().sum::<f64>() / losses.len().max(1) as f64,
             reward_mean,
@@ -640,6 +683,9 @@ impl Run {
                 self.imitator.no_encoder.optimizer(),
                 &tmp.join("no_encoder_optim.bpk"),
             )?;
+            let h = &self.imitator.hindsight;
+            save_module(&h.policy, &tmp.join("hindsight.bpk"))?;
+            save_optimizer(h.optimizer(), &tmp.join("hindsight_optim.bpk"))?;
             write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
             write_json(
                 &tmp.join("state.json"),
@@ -721,6 +767,10 @@ impl Run {
         ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
         let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
         ne.set_optimizer(ne_opt);
+        let h = &mut imitator.hindsight;
+        h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
+        let h_opt = load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
+        h.set_optimizer(h_opt);
         let buffer =
             TrajectoryBuffer::restore(read_json(&dir.join("buffer.json"))?).map_err(|e| {
                 RunError::Mismatch {
@@ -811,6 +861,14 @@ fn build_imitator(
             .init(&device),
         &mut seeds.rng("no-encoder-init"),
     );
+    // π(s, g): the policy's network, g (an observation) in place of z.
+    let hindsight = seeded(
+        ContextPolicyConfig::new(spec.obs_dim, spec.obs_dim, spec.act_dim)
+            .with_hidden(p.hidden)
+            .with_layers(p.layers)
+            .init(&device),
+        &mut seeds.rng("hindsight-init"),
+    );
     let i = &config.imitation;
     RunImitator {
         main: GaussianImitator {
@@ -828,6 +886,8 @@ fn build_imitator(
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,
+        hindsight: HindsightLearner::new(hindsight, i.lr_policy),
+        last_hindsight_loss: f64::NAN,
         // The DIAYN term, only for the latent explorer that asks for it.
         recovery: (config.explorer == ExplorerKind::LatentSac
             && config.latent.recovery_weight > 0.0)

@@ -135,6 +135,8 @@ struct CsvRow {
     one_demo_normalised: f64,
     no_encoder: f64,
     no_encoder_normalised: f64,
+    hindsight: f64,
+    hindsight_normalised: f64,
     imitation_loss: f64,
     reward_mean: f64,
     reward_max: f64,
@@ -173,6 +175,8 @@ impl From<&EvalRecord> for CsvRow {
             one_demo_normalised: r.one_demo_normalised,
             no_encoder: r.no_encoder,
             no_encoder_normalised: r.no_encoder_normalised,
+            hindsight: r.hindsight,
+            hindsight_normalised: r.hindsight_normalised,
             imitation_loss: r.imitation_loss,
             reward_mean: r.reward_mean,
             reward_max: r.reward_max,
@@ -258,6 +262,13 @@ pub fn learning_curve(config: &TrainConfig, refs: &References, records: &[EvalRe
                     .zip(records.iter().map(|r| r.no_encoder))
                     .collect(),
             ),
+            Series::line(
+                "hindsight π(s, g)",
+                xs.iter()
+                    .copied()
+                    .zip(records.iter().map(|r| r.hindsight))
+                    .collect(),
+            ),
         ],
         references: vec![
             ("expert".into(), refs.expert.mean),
@@ -283,7 +294,11 @@ pub fn summary_table(run: &Run) -> String {
     );
     let mut scores = crate::table::reference_scores(refs).to_vec();
     if let Some(last) = run.records().last() {
-        scores.extend([("no encoder", last.no_encoder), ("One-Demo", last.one_demo)]);
+        scores.extend([
+            ("no encoder", last.no_encoder),
+            ("hindsight π(s, g)", last.hindsight),
+            ("One-Demo", last.one_demo),
+        ]);
     }
     s.push_str(&crate::table::score_table(refs, &scores));
     s

@@ -159,6 +159,13 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
     );
     // π uses z: its own z explains the actions far better than another's.
     assert!(last.diagnostics.loss_own_z < 0.5 * last.diagnostics.loss_shuffled_z);
+    // The hindsight baseline π(s, g) learns from the same buffer: g = the
+    // demo's end point says which goal.
+    assert!(
+        last.hindsight_normalised >= 0.5,
+        "hindsight π(s, g) normalised {:.3}",
+        last.hindsight_normalised
+    );
     // Its checkpoint (α is NaN without SAC) reads back.
     let loaded = Run::load(&tmp.path().join("checkpoint")).expect("checkpoint loads");
     assert!(loaded.records().last().expect("record").alpha.is_nan());

@@ -46,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
     }
     let demos = args.demos.unwrap_or(run.config().eval.demos);
-    let (one, none) = run.evaluate_now(demos)?;
+    let e = run.evaluate_now(demos)?;
     let refs = run.references().clone();
     println!(
         "{} seed {}: checkpoint after {} iterations ({} env steps), {demos} demo(s) per episode",
@@ -56,7 +56,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         run.env_steps()
     );
     let mut scores = reference_scores(&refs).to_vec();
-    scores.extend([("no encoder", none.mean), ("One-Demo", one.mean)]);
+    scores.extend([
+        ("no encoder", e.no_encoder.mean),
+        ("hindsight π(s, g)", e.hindsight.mean),
+        ("One-Demo", e.one_demo.mean),
+    ]);
     print!("{}", score_table(&refs, &scores));
     let d = run.diagnostics_now()?;
     println!(
@@ -74,10 +78,10 @@ buffer→buffer {:.3}, demos covered {:.2}",
         d.demos_covered
     );
     println!("\nOne-Demo per demo:");
-    for e in &one.episodes {
+    for ep in &e.one_demo.episodes {
         println!(
             "  demo {:2} task {:?} seed {}: {:.4}",
-            e.demo, e.task, e.seed, e.score
+            ep.demo, ep.task, ep.seed, ep.score
         );
     }
     Ok(())

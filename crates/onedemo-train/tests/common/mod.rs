@@ -30,12 +30,14 @@ pub fn tiny(seed: u64) -> TrainConfig {
 }
 
 /// The parts of a record that must not depend on wall time.
-pub fn learned(r: &EvalRecord) -> (usize, u64, f64, f64, Vec<f64>, f64, f64, String) {
+#[allow(clippy::type_complexity)]
+pub fn learned(r: &EvalRecord) -> (usize, u64, f64, f64, f64, Vec<f64>, f64, f64, String) {
     (
         r.iteration,
         r.env_steps,
         r.one_demo,
         r.no_encoder,
+        r.hindsight,
         r.per_demo.clone(),
         r.imitation_loss,
         r.reward_mean,
