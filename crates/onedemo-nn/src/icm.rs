@@ -133,4 +133,14 @@ impl Icm {
         self.nets = self.optim.step(self.config.lr, self.nets.clone(), grads);
         losses
     }
+
+    /// The optimizer's state (for checkpoints).
+    pub fn optimizer(&self) -> &ModuleOptimizer {
+        &self.optim
+    }
+
+    /// Replaces the optimizer's state (checkpoint restore).
+    pub fn set_optimizer(&mut self, optim: ModuleOptimizer) {
+        self.optim = optim;
+    }
 }

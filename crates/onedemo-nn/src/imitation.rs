@@ -5,7 +5,8 @@
 use crate::context::ContextEncoder;
 use crate::context_policy::{BcPolicy, ContextPolicy};
 use crate::convert::{PaddedSteps, pad_trajectories, tensor2};
-use crate::encoder::{GaussianEncoder, Posterior};
+use crate::encoder::Posterior;
+use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
@@ -216,7 +217,7 @@ impl<E: ContextEncoder> ImitationLearner<E> {
     }
 }
 
-impl ImitationLearner<GaussianEncoder> {
+impl ImitationLearner<TrajectoryEncoder> {
     /// [`ImitationLearner::step`] on the BC loss plus `recovery` with the
     /// latents c the batch's trajectories were collected with (`targets`,
     /// `[n, d]`, one row per trajectory of the batch); returns the total.
@@ -226,8 +227,7 @@ impl ImitationLearner<GaussianEncoder> {
         targets: Tensor<2>,
         recovery: LatentRecovery,
     ) -> f32 {
-        let t = &batch.trajectories;
-        let posterior = self.encoder.encode(t.steps.clone(), t.mask.clone());
+        let posterior = self.encoder.posterior(&batch.trajectories);
         let loss = self.loss(batch) + recovery.loss(&posterior, targets);
         self.descend(loss)
     }

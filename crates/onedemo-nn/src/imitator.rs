@@ -3,8 +3,8 @@
 
 use crate::convert::tensor2;
 use crate::convert::values;
-use crate::encoder::GaussianEncoder;
 use crate::imitation::{ImitationBatch, ImitationLearner, LatentRecovery};
+use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::prelude::*;
 use onedemo_core::algorithm::{ComponentError, Imitator};
 use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
@@ -12,10 +12,12 @@ use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
 use onedemo_core::trajectory::Trajectory;
 
-/// E (Gaussian factors) and π(s, z), trained on one (s, a) per trajectory.
+/// E and π(s, z), trained on one (s, a) per trajectory; E's posteriors are
+/// Gaussian (the last-obs baseline's a unit-variance point,
+/// [`TrajectoryEncoder::posterior`]).
 pub struct GaussianImitator {
     /// The learner.
-    pub learner: ImitationLearner<GaussianEncoder>,
+    pub learner: ImitationLearner<TrajectoryEncoder>,
     /// The (autodiff) device the learner lives on.
     pub device: Device,
     /// Encode only each trajectory's last k steps (paper Q8, Fig. 10) in
@@ -94,7 +96,7 @@ impl GaussianImitator {
     /// Every prefix posterior of each trajectory (row j: steps 0..=j; Eqs.
     /// 7–8) under an inference `encoder`, one core batch per trajectory.
     pub fn prefix_posteriors(
-        encoder: &GaussianEncoder,
+        encoder: &TrajectoryEncoder,
         trajectories: &[&Trajectory],
     ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
         if trajectories.is_empty() {
@@ -103,7 +105,9 @@ impl GaussianImitator {
         let d = encoder.latent();
         let padded = crate::convert::pad_trajectories(trajectories, None, &Device::flex());
         let t_max = padded.steps.dims()[1];
-        let (mean, var) = encoder.prefix_encodings(padded.steps, padded.mask);
+        let (mean, var) = encoder
+            .prefix_encodings(padded.steps, padded.mask)
+            .ok_or("prefix posteriors (Eqs. 7–8) need the Gaussian-factor encoder")?;
         let (mean, var) = (values(mean), values(var));
         trajectories
             .iter()
@@ -121,7 +125,7 @@ impl GaussianImitator {
     /// The posteriors N(μ_τ, σ²_τ) of `trajectories` under an inference
     /// (non-autodiff) `encoder`, as core's batch (validated: finite, σ² > 0).
     pub fn posteriors(
-        encoder: &GaussianEncoder,
+        encoder: &TrajectoryEncoder,
         trajectories: &[&Trajectory],
         last_k: Option<usize>,
     ) -> Result<GaussianBatch<f64>, ComponentError> {

@@ -11,6 +11,7 @@
 //! | [`gaussian_head`] | tanh-squashed diagonal Gaussian head, stable log-probability (SAC's actor) |
 //! | [`encoder`] | Gaussian-factor trajectory encoder (Eqs. 3–5): masked precision-weighted product, optional N(0, I) prior, prefix encodings (Eqs. 7–8), z = μ + √σ² ε |
 //! | [`context`] | the [`context::ContextEncoder`] trait every encoder implements |
+//! | [`trajectory_encoder`] | the encoder a run trains, by config: Gaussian factors or the last-obs baseline, one posterior API |
 //! | [`gru_encoder`], [`last_obs_encoder`], [`vae_encoder`] | baseline encoders (One-Shot Imitation GRU, MLP on the last observation, VAE of Fig. 7) |
 //! | [`context_policy`] | π(s, z) with `concat`, `net`, `cbn` conditioning (App. Q7); the context-free BC policy π(s) |
 //! | [`imitation`] | joint encoder + policy step with separate Adam rates; the BC learner |
@@ -77,4 +78,5 @@ pub mod imitator;
 pub mod init;
 pub mod last_obs_encoder;
 pub mod mlp;
+pub mod trajectory_encoder;
 pub mod vae_encoder;

@@ -14,6 +14,7 @@ use onedemo_nn::gru_encoder::GruEncoderConfig;
 use onedemo_nn::imitation::{ImitationBatch, ImitationConfig, ImitationLearner, euclidean_loss};
 use onedemo_nn::init::seeded;
 use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
+use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
 use onedemo_nn::vae_encoder::VaeEncoderConfig;
 
 const T: usize = 10;
@@ -229,7 +230,7 @@ fn the_recovery_term_teaches_e_the_explorers_latent() {
     let recovery_error = |weight: f32| -> f32 {
         let device = Device::flex().autodiff();
         let mut init = Seeds::new(11).rng("init");
-        let encoder = seeded(gaussian(3), &mut init);
+        let encoder = TrajectoryEncoder::Gaussian(seeded(gaussian(3), &mut init));
         let policy = seeded(
             ContextPolicyConfig::new(OBS, 16, ACT).init(&device),
             &mut init,

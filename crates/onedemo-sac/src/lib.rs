@@ -37,6 +37,7 @@ pub(crate) mod burn_engine;
 pub mod checkpoint;
 pub mod conditioned;
 pub mod config;
+pub mod curious;
 pub mod explorer;
 pub mod fused;
 pub mod networks;

@@ -9,6 +9,7 @@ use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::imitation::{ImitationConfig, ImitationLearner};
 use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
+use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
 use onedemo_sac::{Sac, SacConfig};
 
 fn run(seed: u64) -> Vec<(f64, f64)> {
@@ -25,13 +26,13 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
     let mut sac = Sac::new(spec.obs_dim, spec.act_dim, sac_config, &seeds.child("sac"));
     let device = Device::flex().autodiff();
     let mut init = seeds.rng("imitation-init");
-    let encoder = seeded(
+    let encoder = TrajectoryEncoder::Gaussian(seeded(
         GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
             .with_latent(4)
             .with_hidden(16)
             .init(&device),
         &mut init,
-    );
+    ));
     let policy = seeded(
         ContextPolicyConfig::new(spec.obs_dim, 4, spec.act_dim)
             .with_hidden(16)

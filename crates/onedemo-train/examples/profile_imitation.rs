@@ -24,10 +24,10 @@ fn main() {
     }
     let device = Device::flex().autodiff();
     let mut init = seeds.rng("init");
-    let enc = seeded(
+    let enc = onedemo_nn::trajectory_encoder::TrajectoryEncoder::Gaussian(seeded(
         GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim).init(&device),
         &mut init,
-    );
+    ));
     let pol = seeded(
         ContextPolicyConfig::new(spec.obs_dim, 16, spec.act_dim).init(&device),
         &mut init,

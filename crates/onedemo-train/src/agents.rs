@@ -14,9 +14,9 @@ use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
 use onedemo_nn::context_policy::{BcPolicy, BcPolicyConfig, ContextPolicy};
 use onedemo_nn::convert::{tensor2, values};
-use onedemo_nn::encoder::GaussianEncoder;
 use onedemo_nn::imitation::BcLearner;
 use onedemo_nn::init::seeded;
+use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
 
 /// The inference device (no autodiff).
 fn device() -> Device {
@@ -52,7 +52,7 @@ impl Policy for ContextActor<'_> {
 /// actions are averaged (paper Q5).
 pub struct OneDemoAgent {
     /// E (inference copy).
-    pub encoder: GaussianEncoder,
+    pub encoder: TrajectoryEncoder,
     /// π(s, z) (inference copy).
     pub policy: ContextPolicy,
     /// How several demos combine.
@@ -318,7 +318,10 @@ mod tests {
         let dev = device();
         let mut rng = Seeds::new(9).rng("init");
         OneDemoAgent {
-            encoder: seeded(GaussianEncoderConfig::new(12, 2).init(&dev), &mut rng),
+            encoder: TrajectoryEncoder::Gaussian(seeded(
+                GaussianEncoderConfig::new(12, 2).init(&dev),
+                &mut rng,
+            )),
             policy: seeded(ContextPolicyConfig::new(12, 16, 2).init(&dev), &mut rng),
             combine,
             last_k: None,

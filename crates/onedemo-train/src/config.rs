@@ -9,6 +9,7 @@ use onedemo_core::env::{Backend, EnvSpec};
 use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
 use onedemo_sac::conditioned::{GoalConfig, LatentConfig};
+use onedemo_sac::curious::IcmSettings;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -41,6 +42,8 @@ pub struct TrainConfig {
     pub goal: GoalConfig,
     /// The latent-conditioned explorer's settings (`explorer = "latent_sac"`).
     pub latent: LatentConfig,
+    /// The curious explorer's settings (`explorer = "icm_sac"`).
+    pub icm: IcmSettings,
     /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
     #[serde(rename = "loop")]
     pub algorithm: LoopConfig,
@@ -72,6 +75,7 @@ impl Default for TrainConfig {
             time_fraction: false,
             goal: GoalConfig::default(),
             latent: LatentConfig::default(),
+            icm: IcmSettings::default(),
             algorithm: LoopConfig::default(),
             sac: SacConfig::default(),
             encoder: EncoderConfig::default(),
@@ -98,23 +102,50 @@ pub enum ExplorerKind {
     /// well the encoder recovers c from the trajectory (DIAYN with E as the
     /// discriminator; `onedemo_sac::conditioned`).
     LatentSac,
+    /// SAC on a curiosity bonus (ICM, Pathak et al. 2017), optionally mixed
+    /// with the diversity reward (`[icm]`; `onedemo_sac::curious`): the
+    /// explorer of Fig. 3's One-Shot Imitation + ICM and Fig. 5's "ICM" and
+    /// "diversity + ICM".
+    IcmSac,
+    /// Uniformly random actions, no learning: Fig. 5's "random" collection.
+    Random,
     /// Diagnostic, point tasks only: PD to a uniformly random target per
     /// episode, no learning (`onedemo_envs::point_mass::RandomTargetExplorer`).
     /// Tests the encoder and π on a buffer that covers the arena evenly.
     RandomTargets,
 }
 
-/// The Gaussian-factor encoder (docs/algorithm.md: 3 × 32 ReLU, d = 16).
+/// Which encoder E is (`encoder.kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EncoderKind {
+    /// The paper's product of per-step Gaussian factors (Eqs. 3–5).
+    #[default]
+    Gaussian,
+    /// Fig. 3's baseline "MLP + last-obs encoding": z = h = MLP(s_T), a point
+    /// (σ² = the encoder's floor 1e-6 wherever a posterior is read). Its
+    /// diversity is Euclidean on h: `loop.reward = { kind = "euclidean" }`
+    /// (Eq. 9) or kNN with `distance = "euclidean"`; KL rewards are refused.
+    LastObs,
+    /// Fig. 3's One-Shot Imitation (Duan et al. 2017): z = h = Linear(GRU
+    /// state after the whole (s, a) sequence), a point like `last_obs` (the
+    /// same rewards only). `encoder.hidden` is the GRU's state size.
+    Gru,
+}
+
+/// The encoder (docs/algorithm.md: 3 × 32 ReLU, d = 16).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EncoderConfig {
+    /// Gaussian factors (the paper) or the last-obs baseline.
+    pub kind: EncoderKind,
     /// Latent size d.
     pub latent: usize,
     /// Hidden width of f_φ.
     pub hidden: usize,
     /// Hidden layers of f_φ.
     pub layers: usize,
-    /// Multiply in an N(0, I) prior factor (off, as in the paper).
+    /// Multiply in an N(0, I) prior factor (off, as in the paper; Gaussian only).
     pub prior: bool,
     /// Encode only each trajectory's (and demo's) last k steps (paper Q8,
     /// Fig. 10); absent: every step.
@@ -124,6 +155,7 @@ pub struct EncoderConfig {
 impl Default for EncoderConfig {
     fn default() -> Self {
         Self {
+            kind: EncoderKind::Gaussian,
             latent: 16,
             hidden: 32,
             layers: 3,
@@ -364,6 +396,15 @@ impl TrainConfig {
         self.sac.validate().map_err(ConfigError::Invalid)?;
         self.goal.validate().map_err(ConfigError::Invalid)?;
         self.latent.validate().map_err(ConfigError::Invalid)?;
+        self.icm.validate().map_err(ConfigError::Invalid)?;
+        if self.time_fraction
+            && matches!(self.explorer, ExplorerKind::IcmSac | ExplorerKind::Random)
+        {
+            return bad(
+                "time_fraction is for the SAC explorers on the diversity reward \
+                 (sac, goal_sac, latent_sac), not icm_sac or random",
+            );
+        }
         if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
             return bad("loop.reward_scale must be a positive finite number");
         }
@@ -431,6 +472,46 @@ impl TrainConfig {
                             latent_sac's rewards (log-densities, usually negative): use none, \
                             standardise or rank",
                 );
+            }
+        }
+        if let EncoderKind::LastObs | EncoderKind::Gru = self.encoder.kind {
+            let kind = if self.encoder.kind == EncoderKind::Gru {
+                "gru"
+            } else {
+                "last_obs"
+            };
+            let clash = if self.encoder.last_k.is_some() {
+                Some(
+                    "encoder.last_k (a point encoder: only the Gaussian encoder's factors can be cut to the last k)",
+                )
+            } else if self.encoder.prior {
+                Some("encoder.prior (it has no factors to multiply)")
+            } else if matches!(
+                self.algorithm.reward,
+                onedemo_core::reward::DiversityReward::PrefixKl { .. }
+            ) {
+                Some("loop.reward = prefix_kl (it encodes no prefixes)")
+            } else if !matches!(
+                self.algorithm.reward,
+                onedemo_core::reward::DiversityReward::Euclidean
+                    | onedemo_core::reward::DiversityReward::Knn {
+                        distance: onedemo_core::knn::KnnDistance::Euclidean,
+                        ..
+                    }
+            ) {
+                Some(
+                    "a KL reward (a point's KL is ‖Δh‖²/σ²): use loop.reward = \
+                     { kind = \"euclidean\" } or kNN with distance = \"euclidean\"",
+                )
+            } else if self.explorer == ExplorerKind::LatentSac {
+                Some("explorer = \"latent_sac\" (its reward is a Gaussian posterior's likelihood)")
+            } else {
+                None
+            };
+            if let Some(what) = clash {
+                return bad(&format!(
+                    "encoder.kind = \"{kind}\" cannot be used with {what}"
+                ));
             }
         }
         match self.encoder.last_k {

@@ -171,8 +171,8 @@ pub enum ManifestError {
         /// What is wrong.
         message: String,
     },
-    /// `--only` names no entry.
-    #[error("manifest has no entry `{name}` (entries: {available})")]
+    /// `--only` names no entry (or no setting of it).
+    #[error("manifest has no entry `{name}` (there are: {available})")]
     UnknownEntry {
         /// The name asked for.
         name: String,
@@ -265,10 +265,12 @@ impl Manifest {
         Ok(())
     }
 
-    /// The entries named in `only` (all when empty), in manifest order.
+    /// The entries named in `only` (all when empty), in manifest order; a
+    /// name `entry/setting` selects one setting of an entry.
     pub fn select(&self, only: &[String]) -> Result<Vec<&Entry>, ManifestError> {
         for name in only {
-            if !self.entries.iter().any(|e| &e.name == name) {
+            let (entry, setting) = split_only(name);
+            let Some(e) = self.entries.iter().find(|e| e.name == entry) else {
                 return Err(ManifestError::UnknownEntry {
                     name: name.clone(),
                     available: self
@@ -278,12 +280,23 @@ impl Manifest {
                         .collect::<Vec<_>>()
                         .join(", "),
                 });
+            };
+            if let Some(label) = setting.filter(|l| !e.settings.iter().any(|s| s.label == *l)) {
+                return Err(ManifestError::UnknownEntry {
+                    name: format!("{entry}/{label}"),
+                    available: e
+                        .settings
+                        .iter()
+                        .map(|s| format!("{entry}/{}", s.label))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
             }
         }
         Ok(self
             .entries
             .iter()
-            .filter(|e| only.is_empty() || only.contains(&e.name))
+            .filter(|e| only.is_empty() || only.iter().any(|n| split_only(n).0 == e.name))
             .collect())
     }
 
@@ -297,7 +310,15 @@ impl Manifest {
     ) -> Result<Vec<PlannedRun>, ManifestError> {
         let mut runs = vec![];
         for e in self.select(only)? {
-            for s in &e.settings {
+            // `entry` selects every setting; `entry/setting` names one.
+            let whole = only.is_empty() || only.contains(&e.name);
+            let picked = |label: &str| {
+                whole
+                    || only
+                        .iter()
+                        .any(|n| split_only(n) == (e.name.as_str(), Some(label)))
+            };
+            for s in e.settings.iter().filter(|s| picked(&s.label)) {
                 for env in &e.envs {
                     let config = resolve(e, s, env, extra).map_err(|err| ManifestError::Entry {
                         entry: e.name.clone(),
@@ -319,6 +340,14 @@ impl Manifest {
             }
         }
         Ok(runs)
+    }
+}
+
+/// `entry` or `entry/setting` of `--only`.
+fn split_only(name: &str) -> (&str, Option<&str>) {
+    match name.split_once('/') {
+        Some((entry, setting)) => (entry, Some(setting)),
+        None => (name, None),
     }
 }
 

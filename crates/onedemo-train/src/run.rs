@@ -6,7 +6,7 @@
 use crate::agents::{
     BcAgent, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, RandomAgent,
 };
-use crate::config::{ConditioningMode, ExplorerKind, TrainConfig};
+use crate::config::{ConditioningMode, EncoderKind, ExplorerKind, TrainConfig};
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
 use crate::imitator::RunImitator;
@@ -27,13 +27,17 @@ use onedemo_envs::point_mass::RandomTargetExplorer;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
+use onedemo_nn::gru_encoder::GruEncoderConfig;
 use onedemo_nn::hindsight::HindsightLearner;
 use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner, LatentRecovery};
 use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
+use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
+use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
 use onedemo_sac::Sac;
 use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use onedemo_sac::conditioned::{ConditionedInputs, ConditionedSac, ConditionedState};
+use onedemo_sac::curious::CuriousSac;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -212,6 +216,8 @@ pub struct Evaluations {
 enum RunExplorer {
     Sac(Box<Sac>),
     Conditioned(Box<ConditionedSac>),
+    Curious(Box<CuriousSac>),
+    Random(Box<RandomPolicy>),
     RandomTargets(Box<RandomTargetExplorer>),
 }
 
@@ -221,7 +227,8 @@ impl RunExplorer {
         match self {
             RunExplorer::Sac(s) => Some(s),
             RunExplorer::Conditioned(c) => Some(&c.sac),
-            RunExplorer::RandomTargets(_) => None,
+            RunExplorer::Curious(c) => Some(&c.sac),
+            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => None,
         }
     }
 }
@@ -231,6 +238,8 @@ impl Explorer for RunExplorer {
         match self {
             RunExplorer::Sac(s) => s.as_mut(),
             RunExplorer::Conditioned(c) => c.as_mut(),
+            RunExplorer::Curious(c) => c.policy(),
+            RunExplorer::Random(p) => p.as_mut(),
             RunExplorer::RandomTargets(p) => p.as_mut(),
         }
     }
@@ -239,7 +248,8 @@ impl Explorer for RunExplorer {
         match self {
             RunExplorer::Sac(s) => Explorer::update(s.as_mut(), batch),
             RunExplorer::Conditioned(c) => Explorer::update(c.as_mut(), batch),
-            RunExplorer::RandomTargets(_) => {}
+            RunExplorer::Curious(c) => Explorer::update(c.as_mut(), batch),
+            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => {}
         }
     }
 
@@ -279,8 +289,9 @@ impl Explorer for RunExplorer {
         match self {
             RunExplorer::Conditioned(c) => c.explore_step(buffer, rng, batch),
             RunExplorer::Sac(s) => s.explore_step(buffer, rng, batch),
-            // The scripted explorer learns nothing: skip the batches.
-            RunExplorer::RandomTargets(_) => Ok(()),
+            RunExplorer::Curious(c) => c.explore_step(buffer, rng, batch),
+            // The scripted explorers learn nothing: skip the batches.
+            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => Ok(()),
         }
     }
 }
@@ -373,6 +384,26 @@ impl Run {
                     // The paper's explorer: SAC on s alone.
                     RunExplorer::Sac(Box::new(sac))
                 }
+            }
+            ExplorerKind::IcmSac => {
+                let sac = Sac::new(
+                    spec.obs_dim,
+                    spec.act_dim,
+                    config.sac.clone(),
+                    &seeds.child("sac"),
+                );
+                let device = Device::flex().autodiff();
+                let mut icm = config.icm.icm(spec.obs_dim, spec.act_dim).init(&device);
+                icm.nets = seeded(icm.nets, &mut seeds.rng("icm-init"));
+                RunExplorer::Curious(Box::new(CuriousSac::new(
+                    sac,
+                    icm,
+                    config.icm.weights(),
+                    device,
+                )))
+            }
+            ExplorerKind::Random => {
+                RunExplorer::Random(Box::new(RandomPolicy::new(seeds.rng("random-explorer"))))
             }
             ExplorerKind::RandomTargets => {
                 if !config.env.starts_with("point-") {
@@ -669,6 +700,10 @@ impl Run {
             if let Some(sac) = self.sac.sac() {
                 sac.save(&tmp.join("sac"))?;
             }
+            if let RunExplorer::Curious(c) = &self.sac {
+                save_module(&c.icm.nets, &tmp.join("icm.bpk"))?;
+                save_optimizer(c.icm.optimizer(), &tmp.join("icm_optim.bpk"))?;
+            }
             let l = &self.imitator.main.learner;
             save_module(&l.encoder, &tmp.join("encoder.bpk"))?;
             save_module(&l.policy, &tmp.join("policy.bpk"))?;
@@ -703,6 +738,7 @@ impl Run {
                     last_report: self.last_report,
                     scripted_explorer: match &self.sac {
                         RunExplorer::RandomTargets(p) => Some(p.rng.clone()),
+                        RunExplorer::Random(p) => Some(p.rng().clone()),
                         _ => None,
                     },
                     conditioned_explorer: match &self.sac {
@@ -740,6 +776,23 @@ impl Run {
         let sac = match (&config.explorer, state.scripted_explorer) {
             (ExplorerKind::RandomTargets, Some(rng)) => {
                 RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(rng)))
+            }
+            (ExplorerKind::Random, Some(rng)) => {
+                RunExplorer::Random(Box::new(RandomPolicy::new(rng)))
+            }
+            (ExplorerKind::IcmSac, _) => {
+                let sac = Sac::load(&dir.join("sac"))?;
+                let device = Device::flex().autodiff();
+                let mut icm = config.icm.icm(spec.obs_dim, spec.act_dim).init(&device);
+                icm.nets = load_module(icm.nets.clone(), &dir.join("icm.bpk"))?;
+                let optim = load_optimizer(icm.optimizer().clone(), &dir.join("icm_optim.bpk"))?;
+                icm.set_optimizer(optim);
+                RunExplorer::Curious(Box::new(CuriousSac::new(
+                    sac,
+                    icm,
+                    config.icm.weights(),
+                    device,
+                )))
             }
             _ => {
                 let sac = Sac::load(&dir.join("sac"))?;
@@ -831,15 +884,32 @@ fn build_imitator(
     let device = Device::flex().autodiff();
     let mut init = seeds.rng("imitation-init");
     let e = &config.encoder;
-    let encoder = seeded(
-        GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
-            .with_latent(e.latent)
-            .with_hidden(e.hidden)
-            .with_layers(e.layers)
-            .with_prior(e.prior)
-            .init(&device),
-        &mut init,
-    );
+    let encoder = match e.kind {
+        EncoderKind::Gaussian => TrajectoryEncoder::Gaussian(seeded(
+            GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
+                .with_latent(e.latent)
+                .with_hidden(e.hidden)
+                .with_layers(e.layers)
+                .with_prior(e.prior)
+                .init(&device),
+            &mut init,
+        )),
+        EncoderKind::Gru => TrajectoryEncoder::Gru(seeded(
+            GruEncoderConfig::new(spec.obs_dim + spec.act_dim)
+                .with_latent(e.latent)
+                .with_hidden(e.hidden)
+                .init(&device),
+            &mut init,
+        )),
+        EncoderKind::LastObs => TrajectoryEncoder::LastObs(seeded(
+            LastObsEncoderConfig::new(spec.obs_dim)
+                .with_latent(e.latent)
+                .with_hidden(e.hidden)
+                .with_layers(e.layers)
+                .init(&device),
+            &mut init,
+        )),
+    };
     let p = &config.policy;
     let conditioning = match p.conditioning {
         ConditioningMode::Concat => Conditioning::Concat,

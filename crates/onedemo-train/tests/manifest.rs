@@ -200,6 +200,21 @@ fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
     let m = Manifest::from_toml(&small_text(), "m.toml").expect("manifest");
     let e = m.plan(&["c".into()], &[]).expect_err("only").to_string();
     assert!(e.contains("no entry `c`") && e.contains("a, b"), "{e}");
+    let e = m
+        .plan(&["a/nope".into()], &[])
+        .expect_err("setting")
+        .to_string();
+    assert!(e.contains("no entry `a/nope`") && e.contains("a/"), "{e}");
+    // `entry/setting` picks one setting; a bare name still picks a whole entry.
+    let one = m.plan(&["a/cbn".into()], &[]).expect("one setting");
+    assert!(!one.is_empty() && one.iter().all(|r| r.entry == "a" && r.setting == "cbn"));
+    let whole = m.plan(&["a".into()], &[]).expect("entry");
+    assert!(whole.iter().any(|r| r.setting == "paper") && whole.len() > one.len());
+    let mixed = m.plan(&["a/cbn".into(), "b".into()], &[]).expect("mixed");
+    assert_eq!(
+        mixed.len(),
+        one.len() + m.plan(&["b".into()], &[]).expect("b").len()
+    );
     for bad in ["3/3", "1", "a/2", "0/0", "-1/2"] {
         assert!(bad.parse::<Shard>().is_err(), "{bad}");
     }

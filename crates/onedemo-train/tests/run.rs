@@ -176,7 +176,7 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 10] = [
+    let variants: [&[&str]; 14] = [
         &["explorer=\"goal_sac\""],
         // The DIAYN term: E also trained to recover the explorer's latents.
         &[
@@ -201,6 +201,20 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
         &["loop.reward={kind=\"euclidean\"}"],
         // Fig. 10: encode only the last 3 steps.
         &["encoder.last_k=3"],
+        // Fig. 3's MLP + last-obs encoding with Euclidean diversity on h.
+        &[
+            "encoder.kind=\"last_obs\"",
+            "loop.reward={kind=\"euclidean\"}",
+        ],
+        // Fig. 3's One-Shot Imitation + ICM: a GRU encoder, a curious explorer.
+        &[
+            "encoder.kind=\"gru\"",
+            "loop.reward={kind=\"euclidean\"}",
+            "explorer=\"icm_sac\"",
+        ],
+        // Fig. 5's diversity + ICM, and random collection.
+        &["explorer=\"icm_sac\"", "icm.diversity_weight=1.0"],
+        &["explorer=\"random\""],
         &[
             "loop.normalisation=\"rank\"",
             "loop.comparison=\"new_trajectories\"",
@@ -231,7 +245,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 17] = [
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -265,6 +279,27 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
         (
             &["encoder.last_k=5", "loop.reward={kind=\"prefix_kl\"}"],
             "encoder.last_k",
+        ),
+        (
+            &[
+                "encoder.kind=\"last_obs\"",
+                "loop.reward={kind=\"prefix_kl\"}",
+            ],
+            "encoder.kind",
+        ),
+        (
+            &["encoder.kind=\"last_obs\"", "encoder.last_k=5"],
+            "encoder.kind",
+        ),
+        (&["encoder.kind=\"last_obs\""], "encoder.kind"),
+        (
+            &["encoder.kind=\"gru\"", "encoder.prior=true"],
+            "encoder.kind",
+        ),
+        (&["explorer=\"icm_sac\"", "icm.weight=-1.0"], "icm.weight"),
+        (
+            &["explorer=\"random\"", "time_fraction=true"],
+            "time_fraction",
         ),
     ];
     for (overrides, key) in cases {
@@ -318,4 +353,39 @@ fn the_recovery_term_and_last_k_change_what_the_run_learns() {
         run(&["encoder.last_k=3"]),
         "last_k changed nothing"
     );
+}
+
+/// Fig. 3's last-obs baseline trains a different E (a point h = MLP(s_T),
+/// read as σ² = 1e-6), and its learned encodings are what B's diversity and
+/// the diagnostics see.
+#[test]
+fn the_last_obs_encoder_is_a_different_learner_with_point_posteriors() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let config = tiny(5)
+        .with_overrides(&[
+            "encoder.kind=\"last_obs\"".into(),
+            "loop.reward={kind=\"euclidean\"}".into(),
+        ])
+        .expect("config");
+    let last_obs = train_fresh(config, &tmp.path().join("last-obs"));
+    let gaussian = train_fresh(
+        tiny(5)
+            .with_overrides(&["loop.reward={kind=\"euclidean\"}".into()])
+            .expect("config"),
+        &tmp.path().join("gaussian"),
+    );
+    let (a, b) = (
+        last_obs.records().last().expect("record"),
+        gaussian.records().last().expect("record"),
+    );
+    assert!(
+        (a.diagnostics.posterior_var - 1e-6).abs() < 1e-9,
+        "{}",
+        a.diagnostics.posterior_var
+    );
+    assert!(b.diagnostics.posterior_var > 1e-4);
+    assert_ne!(a.one_demo, b.one_demo);
+    assert!(a.reward_mean.is_finite() && a.reward_mean > 0.0);
+    // It resumes from its own checkpoint (the enum module's record).
+    Run::load(&tmp.path().join("last-obs").join("checkpoint")).expect("checkpoint loads");
 }

@@ -16,7 +16,7 @@ pub struct Args {
     /// `onedemo report OUT` makes the tables. --set and --iterations apply to every run.
     #[arg(long)]
     pub manifest: Option<PathBuf>,
-    /// With --manifest: only these entries (comma-separated names).
+    /// With --manifest: only these entries (comma-separated names; `entry/setting` picks one setting of an entry, e.g. fig5/random).
     #[arg(long, value_delimiter = ',', requires = "manifest")]
     pub only: Vec<String>,
     /// With --manifest: run only shard I of N (0 ≤ I < N; run k of the plan goes to

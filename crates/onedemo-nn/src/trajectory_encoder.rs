@@ -1,0 +1,166 @@
+//! The encoder a run trains, chosen by config (`encoder.kind`): the paper's
+//! Gaussian-factor encoder (Eqs. 3–5), or one of Fig. 3's baselines — "MLP +
+//! last observation" h = MLP(s_T), or One-Shot Imitation's GRU over the whole
+//! (s, a) sequence. Everything downstream — the diversity rewards,
+//! the diagnostics, the evaluation — reads a posterior N(μ, σ²); the last-obs
+//! baselines' is a point, reported as μ = h with σ² = [`VAR_MIN`] (the Gaussian
+//! encoder's own variance floor, 1e-6) in every dimension. Eq. 9's Euclidean
+//! reward samples z ~ N(μ, σ²), so on this baseline it is ‖h_i − h_j‖ to
+//! within 1e-3 — the baseline's "Euclidean diversity on h". The KL rewards of
+//! a point are ‖Δh‖²/σ² and mean nothing; the run's config refuses them.
+
+use crate::context::{Context, ContextEncoder};
+use crate::convert::{PaddedSteps, pad_trajectories};
+use crate::encoder::{GaussianEncoder, Posterior, VAR_MIN};
+use crate::gru_encoder::GruEncoder;
+use crate::last_obs_encoder::LastObsEncoder;
+use burn::prelude::*;
+use onedemo_core::seed::Rng;
+
+/// E: the paper's encoder or one of the baselines. (One per run, never in a
+/// collection, so the variants' size difference costs nothing; burn's Module
+/// derive does not box.)
+#[allow(clippy::large_enum_variant)]
+#[derive(Module, Debug)]
+pub enum TrajectoryEncoder {
+    /// Product of per-step Gaussian factors (the paper).
+    Gaussian(GaussianEncoder),
+    /// h = MLP(s_T), deterministic (Fig. 3's "MLP + last-obs encoding").
+    LastObs(LastObsEncoder),
+    /// h = Linear(GRU state after the last real step), deterministic (Fig.
+    /// 3's "One-Shot Imitation", Duan et al. 2017).
+    Gru(GruEncoder),
+}
+
+impl TrajectoryEncoder {
+    /// The latent size d.
+    pub fn latent(&self) -> usize {
+        match self {
+            TrajectoryEncoder::Gaussian(e) => e.latent(),
+            TrajectoryEncoder::LastObs(e) => e.latent_dim(),
+            TrajectoryEncoder::Gru(e) => e.latent_dim(),
+        }
+    }
+
+    /// The posterior of each padded trajectory (the last-obs baseline: μ = h,
+    /// σ² = [`VAR_MIN`]).
+    pub fn posterior(&self, batch: &PaddedSteps) -> Posterior {
+        match self {
+            TrajectoryEncoder::Gaussian(e) => e.encode(batch.steps.clone(), batch.mask.clone()),
+            TrajectoryEncoder::LastObs(_) | TrajectoryEncoder::Gru(_) => {
+                let mean = self.context(batch, None).z;
+                let var = mean.ones_like() * VAR_MIN;
+                Posterior { mean, var }
+            }
+        }
+    }
+
+    /// Encodes core trajectories directly; with `last_k`, only each
+    /// trajectory's last k steps (paper App. Q8).
+    pub fn encode_trajectories(
+        &self,
+        trajectories: &[&onedemo_core::trajectory::Trajectory],
+        last_k: Option<usize>,
+        device: &Device,
+    ) -> Posterior {
+        self.posterior(&pad_trajectories(trajectories, last_k, device))
+    }
+
+    /// Every prefix posterior (Eqs. 7–8), `[batch, T, d]` each — the
+    /// Gaussian encoder only: the last-obs baseline encodes no prefixes.
+    pub fn prefix_encodings(
+        &self,
+        steps: Tensor<3>,
+        mask: Tensor<2>,
+    ) -> Option<(Tensor<3>, Tensor<3>)> {
+        match self {
+            TrajectoryEncoder::Gaussian(e) => Some(e.prefix_encodings(steps, mask)),
+            TrajectoryEncoder::LastObs(_) | TrajectoryEncoder::Gru(_) => None,
+        }
+    }
+}
+
+impl ContextEncoder for TrajectoryEncoder {
+    fn context(&self, batch: &PaddedSteps, noise: Option<&mut Rng>) -> Context {
+        match self {
+            TrajectoryEncoder::Gaussian(e) => e.context(batch, noise),
+            TrajectoryEncoder::LastObs(e) => e.context(batch, noise),
+            TrajectoryEncoder::Gru(e) => e.context(batch, noise),
+        }
+    }
+
+    fn latent_dim(&self) -> usize {
+        self.latent()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::convert::values;
+    use crate::encoder::GaussianEncoderConfig;
+    use crate::last_obs_encoder::LastObsEncoderConfig;
+    use onedemo_core::prelude::*;
+
+    fn trajectory(end: f32, len: usize) -> Trajectory {
+        let mut observations = vec![0.0; len * 2];
+        observations.extend([end, -end]);
+        Trajectory::new(TrajectoryParts {
+            obs_dim: 2,
+            act_dim: 1,
+            observations,
+            actions: vec![0.3; len],
+            rewards: vec![0.0; len],
+            terminated: false,
+            truncated: true,
+            task: Task::Empty,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_last_obs_posterior_is_h_of_the_final_observation_at_the_variance_floor() {
+        let dev = Device::flex();
+        let e = TrajectoryEncoder::LastObs(LastObsEncoderConfig::new(2).with_latent(3).init(&dev));
+        let (a, b, c) = (trajectory(0.5, 4), trajectory(0.5, 9), trajectory(-0.5, 4));
+        let p = e.encode_trajectories(&[&a, &b, &c], None, &dev);
+        let (m, v) = (values(p.mean), values(p.var));
+        assert_eq!(m.len(), 9);
+        assert!(v.iter().all(|x| *x == VAR_MIN));
+        // Only the final observation matters: same end, same h; another end, another h.
+        assert_eq!(m[0..3], m[3..6]);
+        assert_ne!(m[0..3], m[6..9]);
+        let padded = pad_trajectories(&[&a], None, &dev);
+        assert!(e.prefix_encodings(padded.steps, padded.mask).is_none());
+    }
+
+    #[test]
+    fn the_gru_posterior_is_a_point_that_reads_the_whole_sequence() {
+        let dev = Device::flex();
+        let e = TrajectoryEncoder::Gru(
+            crate::gru_encoder::GruEncoderConfig::new(3)
+                .with_latent(4)
+                .init(&dev),
+        );
+        // Same final observation, different lengths: a GRU tells them apart.
+        let (a, b) = (trajectory(0.5, 4), trajectory(0.5, 9));
+        let p = e.encode_trajectories(&[&a, &b], None, &dev);
+        let (m, v) = (values(p.mean), values(p.var));
+        assert!(v.iter().all(|x| *x == VAR_MIN));
+        assert_ne!(m[0..4], m[4..8]);
+        assert_eq!(e.latent(), 4);
+    }
+
+    #[test]
+    fn the_gaussian_variant_is_the_paper_encoder_unchanged() {
+        let dev = Device::flex();
+        let g = GaussianEncoderConfig::new(2, 1).with_latent(3).init(&dev);
+        let e = TrajectoryEncoder::Gaussian(g.clone());
+        let t = trajectory(0.5, 6);
+        let want = g.encode_trajectories(&[&t], None, &dev);
+        let got = e.encode_trajectories(&[&t], None, &dev);
+        assert_eq!(values(want.mean), values(got.mean));
+        assert_eq!(values(want.var), values(got.var));
+        assert_eq!(e.latent(), 3);
+    }
+}
