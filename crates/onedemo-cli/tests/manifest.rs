@@ -77,6 +77,42 @@ fn three_shard_processes_report_what_one_process_reports() {
     assert!(r2.join("a/cbn--point-multi-goal.svg").exists());
 }
 
+#[test]
+fn only_and_only_env_pick_settings_and_envs_of_the_plan() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let manifest =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/examples/small.toml");
+    let m = manifest.to_str().expect("utf-8");
+    let out = tmp.path().join("picked");
+    let o = out.to_str().expect("utf-8");
+    let text = onedemo(&[
+        "experiment",
+        "--manifest",
+        m,
+        "--smoke",
+        "--only",
+        "a/cbn,b",
+        "--only-env",
+        "point-chase",
+        "--out",
+        o,
+    ]);
+    // a runs on point-multi-goal only: just b's one run is left.
+    assert!(text.contains("1 of 1 runs"), "{text}");
+    assert!(out.join("b/default/point-chase/seed-7").exists());
+    assert!(!out.join("a").exists());
+    let bad = Command::new(env!("CARGO_BIN_EXE_onedemo"))
+        .args(["experiment", "--manifest", m, "--smoke", "--only", "a/cbn"])
+        .args(["--only-env", "point-chase", "--out", o])
+        .output()
+        .expect("run onedemo");
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("--only-env point-chase"),
+        "{err}"
+    );
+}
+
 fn repo(path: &str) -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")

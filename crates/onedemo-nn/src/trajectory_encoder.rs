@@ -14,6 +14,7 @@ use crate::convert::{PaddedSteps, pad_trajectories};
 use crate::encoder::{GaussianEncoder, Posterior, VAR_MIN};
 use crate::gru_encoder::GruEncoder;
 use crate::last_obs_encoder::LastObsEncoder;
+use crate::vae_encoder::VaeEncoder;
 use burn::prelude::*;
 use onedemo_core::seed::Rng;
 
@@ -30,6 +31,10 @@ pub enum TrajectoryEncoder {
     /// h = Linear(GRU state after the last real step), deterministic (Fig.
     /// 3's "One-Shot Imitation", Duan et al. 2017).
     Gru(GruEncoder),
+    /// q(z | τ) = N(μ, σ²) from a masked mean of per-step features, trained
+    /// with β·KL(q ‖ N(0, I)) added to the BC loss (Fig. 7, App. Q4): a true
+    /// Gaussian posterior, so every diversity reward but the prefix one applies.
+    Vae(VaeEncoder),
 }
 
 impl TrajectoryEncoder {
@@ -39,6 +44,7 @@ impl TrajectoryEncoder {
             TrajectoryEncoder::Gaussian(e) => e.latent(),
             TrajectoryEncoder::LastObs(e) => e.latent_dim(),
             TrajectoryEncoder::Gru(e) => e.latent_dim(),
+            TrajectoryEncoder::Vae(e) => e.latent_dim(),
         }
     }
 
@@ -47,6 +53,13 @@ impl TrajectoryEncoder {
     pub fn posterior(&self, batch: &PaddedSteps) -> Posterior {
         match self {
             TrajectoryEncoder::Gaussian(e) => e.encode(batch.steps.clone(), batch.mask.clone()),
+            TrajectoryEncoder::Vae(e) => {
+                let (mean, log_var) = e.posterior(batch);
+                Posterior {
+                    mean,
+                    var: log_var.exp(),
+                }
+            }
             TrajectoryEncoder::LastObs(_) | TrajectoryEncoder::Gru(_) => {
                 let mean = self.context(batch, None).z;
                 let var = mean.ones_like() * VAR_MIN;
@@ -75,7 +88,7 @@ impl TrajectoryEncoder {
     ) -> Option<(Tensor<3>, Tensor<3>)> {
         match self {
             TrajectoryEncoder::Gaussian(e) => Some(e.prefix_encodings(steps, mask)),
-            TrajectoryEncoder::LastObs(_) | TrajectoryEncoder::Gru(_) => None,
+            _ => None,
         }
     }
 }
@@ -86,6 +99,7 @@ impl ContextEncoder for TrajectoryEncoder {
             TrajectoryEncoder::Gaussian(e) => e.context(batch, noise),
             TrajectoryEncoder::LastObs(e) => e.context(batch, noise),
             TrajectoryEncoder::Gru(e) => e.context(batch, noise),
+            TrajectoryEncoder::Vae(e) => e.context(batch, noise),
         }
     }
 
@@ -149,6 +163,23 @@ mod tests {
         assert!(v.iter().all(|x| *x == VAR_MIN));
         assert_ne!(m[0..4], m[4..8]);
         assert_eq!(e.latent(), 4);
+    }
+
+    #[test]
+    fn the_vae_posterior_is_its_q_and_its_context_carries_the_kl_term() {
+        let dev = Device::flex();
+        let vae = crate::vae_encoder::VaeEncoderConfig::new(3)
+            .with_latent(2)
+            .init(&dev);
+        let e = TrajectoryEncoder::Vae(vae.clone());
+        let t = trajectory(0.5, 5);
+        let padded = pad_trajectories(&[&t], None, &dev);
+        let (mu, log_var) = vae.posterior(&padded);
+        let p = e.posterior(&padded);
+        assert_eq!(values(p.mean), values(mu));
+        assert_eq!(values(p.var), values(log_var.exp()));
+        assert!(e.context(&padded, None).aux_loss.is_some());
+        assert!(e.prefix_encodings(padded.steps, padded.mask).is_none());
     }
 
     #[test]

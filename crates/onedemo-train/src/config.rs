@@ -131,6 +131,10 @@ pub enum EncoderKind {
     /// state after the whole (s, a) sequence), a point like `last_obs` (the
     /// same rewards only). `encoder.hidden` is the GRU's state size.
     Gru,
+    /// Fig. 7's VAE encoder (App. Q4): q(z | τ) = N(μ, σ²) from a masked mean
+    /// of per-step features (2 layers of `encoder.hidden`), the imitation loss
+    /// plus `encoder.vae_beta` · KL(q ‖ N(0, I)).
+    Vae,
 }
 
 /// The encoder (docs/algorithm.md: 3 × 32 ReLU, d = 16).
@@ -147,6 +151,8 @@ pub struct EncoderConfig {
     pub layers: usize,
     /// Multiply in an N(0, I) prior factor (off, as in the paper; Gaussian only).
     pub prior: bool,
+    /// β of the VAE encoder's KL term (`kind = "vae"`).
+    pub vae_beta: f64,
     /// Encode only each trajectory's (and demo's) last k steps (paper Q8,
     /// Fig. 10); absent: every step.
     pub last_k: Option<usize>,
@@ -160,6 +166,7 @@ impl Default for EncoderConfig {
             hidden: 32,
             layers: 3,
             prior: false,
+            vae_beta: 0.01,
             last_k: None,
         }
     }
@@ -472,6 +479,29 @@ impl TrainConfig {
                             latent_sac's rewards (log-densities, usually negative): use none, \
                             standardise or rank",
                 );
+            }
+        }
+        if !(self.encoder.vae_beta.is_finite() && self.encoder.vae_beta >= 0.0) {
+            return bad(&format!(
+                "encoder.vae_beta = {} must be ≥ 0",
+                self.encoder.vae_beta
+            ));
+        }
+        if self.encoder.kind == EncoderKind::Vae {
+            let clash = if self.encoder.prior {
+                Some("encoder.prior (its KL term to N(0, I) is the prior)")
+            } else if matches!(
+                self.algorithm.reward,
+                onedemo_core::reward::DiversityReward::PrefixKl { .. }
+            ) {
+                Some("loop.reward = prefix_kl (it encodes no prefixes)")
+            } else {
+                None
+            };
+            if let Some(what) = clash {
+                return bad(&format!(
+                    "encoder.kind = \"vae\" cannot be used with {what}"
+                ));
             }
         }
         if let EncoderKind::LastObs | EncoderKind::Gru = self.encoder.kind {

@@ -34,6 +34,7 @@ use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
 use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
 use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
+use onedemo_nn::vae_encoder::VaeEncoderConfig;
 use onedemo_sac::Sac;
 use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use onedemo_sac::conditioned::{ConditionedInputs, ConditionedSac, ConditionedState};
@@ -891,6 +892,14 @@ fn build_imitator(
                 .with_hidden(e.hidden)
                 .with_layers(e.layers)
                 .with_prior(e.prior)
+                .init(&device),
+            &mut init,
+        )),
+        EncoderKind::Vae => TrajectoryEncoder::Vae(seeded(
+            VaeEncoderConfig::new(spec.obs_dim + spec.act_dim)
+                .with_latent(e.latent)
+                .with_hidden(e.hidden)
+                .with_beta(e.vae_beta)
                 .init(&device),
             &mut init,
         )),

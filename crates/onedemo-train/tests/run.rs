@@ -176,7 +176,7 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 14] = [
+    let variants: [&[&str]; 15] = [
         &["explorer=\"goal_sac\""],
         // The DIAYN term: E also trained to recover the explorer's latents.
         &[
@@ -215,6 +215,8 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
         // Fig. 5's diversity + ICM, and random collection.
         &["explorer=\"icm_sac\"", "icm.diversity_weight=1.0"],
         &["explorer=\"random\""],
+        // Fig. 7's VAE encoder.
+        &["encoder.kind=\"vae\""],
         &[
             "loop.normalisation=\"rank\"",
             "loop.comparison=\"new_trajectories\"",
@@ -245,7 +247,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 17] = [
+    let cases: [(&[&str], &str); 19] = [
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -297,6 +299,14 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             "encoder.kind",
         ),
         (&["explorer=\"icm_sac\"", "icm.weight=-1.0"], "icm.weight"),
+        (
+            &["encoder.kind=\"vae\"", "encoder.vae_beta=-1.0"],
+            "encoder.vae_beta",
+        ),
+        (
+            &["encoder.kind=\"vae\"", "loop.reward={kind=\"prefix_kl\"}"],
+            "encoder.kind",
+        ),
         (
             &["explorer=\"random\"", "time_fraction=true"],
             "time_fraction",

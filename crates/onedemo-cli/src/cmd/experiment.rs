@@ -23,6 +23,10 @@ pub struct Args {
     /// shard k mod N). Shards write disjoint run directories and can run anywhere.
     #[arg(long, requires = "manifest")]
     pub shard: Option<String>,
+    /// With --manifest: only the runs on these envs (comma-separated ids), e.g. to run a
+    /// cheap env's runs first. Applied before --shard.
+    #[arg(long, value_delimiter = ',', requires = "manifest")]
+    pub only_env: Vec<String>,
     /// With --manifest: 2 iterations and tiny networks for every run, to check in seconds that
     /// each run of the plan works end to end (its scores mean nothing).
     #[arg(long, requires = "manifest")]
@@ -120,7 +124,17 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         extra.push(format!("iterations={n}"));
     }
     extra.extend(args.overrides.iter().cloned());
-    let plan = manifest.plan(&args.only, &extra)?;
+    let mut plan = manifest.plan(&args.only, &extra)?;
+    if !args.only_env.is_empty() {
+        if let Some(e) = args
+            .only_env
+            .iter()
+            .find(|e| !plan.iter().any(|r| r.env == **e))
+        {
+            anyhow::bail!("--only-env {e}: no selected entry runs on env `{e}`");
+        }
+        plan.retain(|r| args.only_env.contains(&r.env));
+    }
     let runs = match &args.shard {
         Some(s) => s.parse::<Shard>()?.select(&plan),
         None => plan.clone(),
