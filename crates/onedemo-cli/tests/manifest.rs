@@ -113,6 +113,63 @@ fn only_and_only_env_pick_settings_and_envs_of_the_plan() {
     );
 }
 
+#[test]
+fn a_run_identical_to_a_finished_one_is_copied_not_retrained() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let manifest = tmp.path().join("m.toml");
+    let entry = |name: &str, overrides: &str| {
+        format!(
+            "[[entry]]\nname = \"{name}\"\ntitle = \"{name}\"\nenvs = [\"point-multi-goal\"]\n\
+             seeds = 1\n[[entry.setting]]\nlabel = \"s\"\npreset = \"paper\"\noverrides = [{overrides}]\n"
+        )
+    };
+    let text = [
+        entry("x", ""),
+        entry("y", ""),
+        entry("z", "'policy.conditioning = \"cbn\"'"),
+    ]
+    .concat();
+    std::fs::write(&manifest, text).expect("manifest");
+    let (m, out) = (manifest.to_str().expect("utf-8"), tmp.path().join("out"));
+    let o = out.to_str().expect("utf-8");
+    let run = |only: &str| {
+        onedemo(&[
+            "experiment",
+            "--manifest",
+            m,
+            "--smoke",
+            "--only",
+            only,
+            "--out",
+            o,
+        ])
+    };
+    assert!(!run("x").contains("copied"));
+    let text = run("y,z");
+    assert!(
+        text.contains("y/s/point-multi-goal seed 0: identical to the finished"),
+        "{text}"
+    );
+    // z differs (cbn): trained, not copied.
+    assert!(
+        !text.contains("z/s/point-multi-goal seed 0: identical"),
+        "{text}"
+    );
+    let metrics = |e: &str| {
+        std::fs::read_to_string(out.join(e).join("s/point-multi-goal/seed-0/metrics.jsonl"))
+            .expect("metrics")
+    };
+    assert_eq!(metrics("x"), metrics("y"));
+    assert_ne!(metrics("x"), metrics("z"));
+    // Nothing half-copied is left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("y/s/point-multi-goal"))
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("copying"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
 fn repo(path: &str) -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")

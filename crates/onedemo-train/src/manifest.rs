@@ -480,6 +480,88 @@ pub fn run_planned(
     })
 }
 
+/// A planned run filled by copying a finished run of the same config.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reused {
+    /// The run that was filled.
+    pub run: PlannedRun,
+    /// Where its copy came from.
+    pub from: PathBuf,
+}
+
+/// Fills each of `runs` that has not started from a *finished* run of
+/// `candidates` (e.g. the whole manifest's plan) under `out` whose resolved
+/// config, seed and iterations included, is identical: the same config trains
+/// to the same bytes on the same build, so training it again would only
+/// repeat it (the paper preset on point-multi-goal is Fig. 3's, Fig. 5's,
+/// Fig. 7's and Fig. 11's baseline setting alike). The copy is written under
+/// a temporary name and renamed, so an interrupted copy leaves nothing.
+pub fn reuse_finished(
+    runs: &[PlannedRun],
+    candidates: &[PlannedRun],
+    out: &Path,
+) -> Result<Vec<Reused>, RunError> {
+    let mut reused = vec![];
+    for r in runs {
+        let dir = r.dir(out);
+        if dir.root.exists() {
+            continue;
+        }
+        for c in candidates {
+            let from = c.dir(out);
+            if c.config != r.config
+                || from.root == dir.root
+                || onedemo_sac::checkpoint::last_complete(&from.checkpoint()).is_none()
+            {
+                continue;
+            }
+            // Only a finished run: one being trained elsewhere is still changing.
+            let done = Run::load(&from.checkpoint())?.iterations_done();
+            if done != r.config.iterations {
+                continue;
+            }
+            let parent = dir.root.parent().unwrap_or(out);
+            let io = |source: std::io::Error| RunError::Output {
+                path: dir.root.clone(),
+                source,
+            };
+            std::fs::create_dir_all(parent).map_err(io)?;
+            let tmp = parent.join(format!(
+                ".{}.copying",
+                dir.root
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .unwrap_or("run")
+            ));
+            if tmp.exists() {
+                std::fs::remove_dir_all(&tmp).map_err(io)?;
+            }
+            copy_dir(&from.root, &tmp).map_err(io)?;
+            std::fs::rename(&tmp, &dir.root).map_err(io)?;
+            reused.push(Reused {
+                run: r.clone(),
+                from: from.root.clone(),
+            });
+            break;
+        }
+    }
+    Ok(reused)
+}
+
+fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for e in std::fs::read_dir(from)? {
+        let e = e?;
+        let target = to.join(e.file_name());
+        if e.file_type()?.is_dir() {
+            copy_dir(&e.path(), &target)?;
+        } else {
+            std::fs::copy(e.path(), target)?;
+        }
+    }
+    Ok(())
+}
+
 /// The finished runs of one (entry, setting, env), seeds in order.
 #[derive(Debug, Clone)]
 pub struct Cell {

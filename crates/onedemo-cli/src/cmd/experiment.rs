@@ -2,7 +2,7 @@
 //! aggregated into a results table (mean ± 95% CI over seeds) and a plot.
 
 use onedemo_train::experiment::{results_markdown, run_experiment};
-use onedemo_train::manifest::{Manifest, Shard, run_planned};
+use onedemo_train::manifest::{Manifest, Shard, reuse_finished, run_planned};
 use std::path::PathBuf;
 
 /// Arguments of `onedemo experiment`.
@@ -140,6 +140,23 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         None => plan.clone(),
     };
     std::fs::create_dir_all(&args.out)?;
+    // Runs identical to a finished one of any entry are copied, not retrained.
+    let every: Vec<_> = manifest
+        .entries
+        .iter()
+        .filter_map(|e| manifest.plan(std::slice::from_ref(&e.name), &extra).ok())
+        .flatten()
+        .collect();
+    for r in reuse_finished(&runs, &every, &args.out)? {
+        println!(
+            "{}/{}/{} seed {}: identical to the finished {}, copied",
+            r.run.entry,
+            r.run.setting,
+            r.run.env,
+            r.run.seed,
+            r.from.display()
+        );
+    }
     println!(
         "{}: {} of {} runs{}, {} at a time, into {}",
         path.display(),
