@@ -9,6 +9,7 @@
 //! within 1e-3 — the baseline's "Euclidean diversity on h". The KL rewards of
 //! a point are ‖Δh‖²/σ² and mean nothing; the run's config refuses them.
 
+use crate::checkpoint::{CheckpointError, load_module, save_module};
 use crate::context::{Context, ContextEncoder};
 use crate::convert::{PaddedSteps, pad_trajectories};
 use crate::encoder::{GaussianEncoder, Posterior, VAR_MIN};
@@ -90,6 +91,39 @@ impl TrajectoryEncoder {
             TrajectoryEncoder::Gaussian(e) => Some(e.prefix_encodings(steps, mask)),
             _ => None,
         }
+    }
+}
+
+impl TrajectoryEncoder {
+    /// Writes the variant's own module to `path` (atomically): the file
+    /// holds no variant name, so a Gaussian encoder's checkpoint is the
+    /// same file it was before this enum existed and older runs load. Which
+    /// variant a file holds is the run's config's `encoder.kind`.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), CheckpointError> {
+        match self {
+            TrajectoryEncoder::Gaussian(e) => save_module(e, path),
+            TrajectoryEncoder::LastObs(e) => save_module(e, path),
+            TrajectoryEncoder::Gru(e) => save_module(e, path),
+            TrajectoryEncoder::Vae(e) => save_module(e, path),
+        }
+    }
+
+    /// Reads what [`TrajectoryEncoder::save`] wrote into this variant (or
+    /// the enum's own record, with the variant's name before every tensor,
+    /// which builds 1ad178b–7eb1da1 wrote).
+    pub fn load(self, path: &std::path::Path) -> Result<Self, CheckpointError> {
+        let enum_record = self.clone();
+        self.load_bare(path)
+            .or_else(|bare| load_module(enum_record, path).map_err(|_| bare))
+    }
+
+    fn load_bare(self, path: &std::path::Path) -> Result<Self, CheckpointError> {
+        Ok(match self {
+            TrajectoryEncoder::Gaussian(e) => TrajectoryEncoder::Gaussian(load_module(e, path)?),
+            TrajectoryEncoder::LastObs(e) => TrajectoryEncoder::LastObs(load_module(e, path)?),
+            TrajectoryEncoder::Gru(e) => TrajectoryEncoder::Gru(load_module(e, path)?),
+            TrajectoryEncoder::Vae(e) => TrajectoryEncoder::Vae(load_module(e, path)?),
+        })
     }
 }
 
@@ -180,6 +214,41 @@ mod tests {
         assert_eq!(values(p.var), values(log_var.exp()));
         assert!(e.context(&padded, None).aux_loss.is_some());
         assert!(e.prefix_encodings(padded.steps, padded.mask).is_none());
+    }
+
+    #[test]
+    fn a_gaussian_encoders_file_is_the_bare_modules_so_older_checkpoints_load() {
+        let dev = Device::flex();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("encoder.bpk");
+        let config = GaussianEncoderConfig::new(2, 1).with_latent(3);
+        let saved = crate::init::seeded(config.init(&dev), &mut Seeds::new(4).rng("a"));
+        // What a checkpoint held before the enum: the bare module.
+        save_module(&saved, &path).unwrap();
+        let fresh = TrajectoryEncoder::Gaussian(config.init(&dev));
+        let loaded = fresh.load(&path).unwrap();
+        let t = trajectory(0.5, 6);
+        let want = saved.encode_trajectories(&[&t], None, &dev);
+        let got = loaded.encode_trajectories(&[&t], None, &dev);
+        assert_eq!(values(want.mean.clone()), values(got.mean));
+        // And the enum writes the same bare file back.
+        let again = dir.path().join("again.bpk");
+        loaded.save(&again).unwrap();
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            std::fs::read(&again).unwrap()
+        );
+        // The enum's own record (variant-prefixed tensors) loads as well.
+        let prefixed = dir.path().join("prefixed.bpk");
+        save_module(&loaded, &prefixed).unwrap();
+        let from_prefixed = TrajectoryEncoder::Gaussian(config.init(&dev))
+            .load(&prefixed)
+            .unwrap();
+        let got = from_prefixed.encode_trajectories(&[&t], None, &dev);
+        assert_eq!(values(want.mean.clone()), values(got.mean));
+        // A file of another kind is a typed error, not a panic.
+        let other = TrajectoryEncoder::LastObs(LastObsEncoderConfig::new(2).init(&dev));
+        assert!(other.load(&path).is_err());
     }
 
     #[test]

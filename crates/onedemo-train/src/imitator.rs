@@ -22,8 +22,10 @@ pub struct RunImitator {
     pub no_encoder: BcLearner,
     /// The no-encoder loss of the last step.
     pub last_no_encoder_loss: f64,
-    /// The hindsight baseline π(s, g).
-    pub hindsight: HindsightLearner,
+    /// The hindsight baseline π(s, g); `None` in a run resumed from a
+    /// checkpoint written before it existed (its scores are then NaN, not
+    /// those of a policy trained on part of the run).
+    pub hindsight: Option<HindsightLearner>,
     /// Its loss at the last step.
     pub last_hindsight_loss: f64,
     /// The latent explorer's DIAYN term (`latent.recovery_weight > 0`).
@@ -77,7 +79,9 @@ impl Imitator for RunImitator {
 impl RunImitator {
     /// One step of both baselines on One-Demo's own batch.
     fn step_baselines(&mut self, batch: ImitationBatch) {
-        self.last_hindsight_loss = f64::from(self.hindsight.step(&batch));
+        if let Some(h) = &mut self.hindsight {
+            self.last_hindsight_loss = f64::from(h.step(&batch));
+        }
         self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
     }
 }

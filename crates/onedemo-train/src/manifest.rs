@@ -595,7 +595,8 @@ impl Cell {
 }
 
 /// Every finished run under `dirs` (each an `--out` of the manifest runner,
-/// e.g. one per shard), grouped into cells. The same run found twice (two
+/// e.g. one per shard), grouped into cells; a run that has not reached its
+/// configured iterations is left out (the cell's seeds column shows it). The same run found twice (two
 /// shard directories that overlap) is an error naming both.
 pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
     type Key = (String, String, String);
@@ -615,6 +616,11 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
                             continue;
                         }
                         let run = Run::load(&dir.checkpoint())?;
+                        // A run still training (or stopped early) is not a
+                        // result yet: its seed is missing from the cell.
+                        if run.iterations_done() < run.config().iterations {
+                            continue;
+                        }
                         let key = (name(&entry), name(&setting), name(&env));
                         let cell = cells
                             .entry(key.clone())

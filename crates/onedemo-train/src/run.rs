@@ -626,11 +626,16 @@ impl Run {
             obs_dim: self.spec.obs_dim,
         };
         let no_encoder = evaluate(self.env.as_mut(), &self.demos, &mut baseline, &settings)?;
-        let mut hindsight = HindsightAgent {
-            policy: self.imitator.hindsight.policy.valid(),
-            combine: self.config.eval.combine,
+        let hindsight = match &self.imitator.hindsight {
+            Some(h) => {
+                let mut agent = HindsightAgent {
+                    policy: h.policy.valid(),
+                    combine: self.config.eval.combine,
+                };
+                evaluate(self.env.as_mut(), &self.demos, &mut agent, &settings)?
+            }
+            None => empty_report("hindsight"),
         };
-        let hindsight = evaluate(self.env.as_mut(), &self.demos, &mut hindsight, &settings)?;
         Ok(Evaluations {
             one_demo,
             no_encoder,
@@ -706,7 +711,7 @@ impl Run {
                 save_optimizer(c.icm.optimizer(), &tmp.join("icm_optim.bpk"))?;
             }
             let l = &self.imitator.main.learner;
-            save_module(&l.encoder, &tmp.join("encoder.bpk"))?;
+            l.encoder.save(&tmp.join("encoder.bpk"))?;
             save_module(&l.policy, &tmp.join("policy.bpk"))?;
             let (enc_opt, pol_opt) = l.optimizers();
             save_optimizer(enc_opt, &tmp.join("encoder_optim.bpk"))?;
@@ -719,9 +724,10 @@ impl Run {
                 self.imitator.no_encoder.optimizer(),
                 &tmp.join("no_encoder_optim.bpk"),
             )?;
-            let h = &self.imitator.hindsight;
-            save_module(&h.policy, &tmp.join("hindsight.bpk"))?;
-            save_optimizer(h.optimizer(), &tmp.join("hindsight_optim.bpk"))?;
+            if let Some(h) = &self.imitator.hindsight {
+                save_module(&h.policy, &tmp.join("hindsight.bpk"))?;
+                save_optimizer(h.optimizer(), &tmp.join("hindsight_optim.bpk"))?;
+            }
             write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
             write_json(
                 &tmp.join("state.json"),
@@ -811,7 +817,7 @@ impl Run {
         };
         let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
         let l = &mut imitator.main.learner;
-        l.encoder = load_module(l.encoder.clone(), &dir.join("encoder.bpk"))?;
+        l.encoder = l.encoder.clone().load(&dir.join("encoder.bpk"))?;
         l.policy = load_module(l.policy.clone(), &dir.join("policy.bpk"))?;
         let (enc_opt, pol_opt) = l.optimizers();
         let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
@@ -821,10 +827,18 @@ impl Run {
         ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
         let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
         ne.set_optimizer(ne_opt);
-        let h = &mut imitator.hindsight;
-        h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
-        let h_opt = load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
-        h.set_optimizer(h_opt);
+        // A checkpoint from before the hindsight baseline has none: it stays
+        // absent (NaN scores) rather than starting half-way through the run.
+        if dir.join("hindsight.bpk").exists() {
+            if let Some(h) = &mut imitator.hindsight {
+                h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
+                let h_opt =
+                    load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
+                h.set_optimizer(h_opt);
+            }
+        } else {
+            imitator.hindsight = None;
+        }
         let buffer =
             TrajectoryBuffer::restore(read_json(&dir.join("buffer.json"))?).map_err(|e| {
                 RunError::Mismatch {
@@ -965,7 +979,7 @@ fn build_imitator(
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,
-        hindsight: HindsightLearner::new(hindsight, i.lr_policy),
+        hindsight: Some(HindsightLearner::new(hindsight, i.lr_policy)),
         last_hindsight_loss: f64::NAN,
         // The DIAYN term, only for the latent explorer that asks for it.
         recovery: (config.explorer == ExplorerKind::LatentSac

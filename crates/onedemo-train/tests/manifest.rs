@@ -223,3 +223,29 @@ fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
         Shard { index: 2, count: 5 }
     );
 }
+
+/// A run that has not reached its iterations (still training, or stopped)
+/// is not reported as a result.
+#[test]
+fn the_report_leaves_out_runs_that_have_not_finished() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = tmp.path().to_path_buf();
+    let m = Manifest::from_toml(&small_text(), "small").expect("manifest");
+    let plan = m.plan(&["b".into()], &tiny()).expect("plan");
+    run_planned(&plan, &out, 1, &|_, _, _| {}).expect("run");
+    assert_eq!(
+        collect(std::slice::from_ref(&out)).expect("collect").len(),
+        1
+    );
+    // The same run, now asked for one more iteration than it has done.
+    let dir = plan[0].dir(&out);
+    let mut run = onedemo_train::run::Run::load(&dir.checkpoint()).expect("load");
+    let done = run.iterations_done();
+    run.set_iterations(done + 1).expect("extend");
+    run.save(&dir.checkpoint()).expect("save");
+    assert!(
+        collect(std::slice::from_ref(&out))
+            .expect("collect")
+            .is_empty()
+    );
+}

@@ -332,3 +332,37 @@ fn a_diverging_run_stops_before_writing_non_finite_numbers() {
         "a diverged state reached the metrics"
     );
 }
+
+/// A checkpoint written before the hindsight baseline existed (no
+/// hindsight.bpk) resumes exactly for everything else; the baseline is then
+/// absent (NaN) rather than a policy trained on part of the run.
+#[test]
+fn a_checkpoint_from_before_the_hindsight_baseline_resumes_without_it() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let mut config = tiny(3);
+    config.iterations = 4;
+    let full = train_fresh(config.clone(), &tmp.path().join("full"));
+    let dir = tmp.path().join("old");
+    config.iterations = 2;
+    train_fresh(config, &dir);
+    // Make the checkpoint look like an older one: no hindsight files, and
+    // its manifest not listing them.
+    let ckpt = onedemo_sac::checkpoint::last_complete(&dir.join("checkpoint")).expect("ckpt");
+    for f in ["hindsight.bpk", "hindsight_optim.bpk"] {
+        std::fs::remove_file(ckpt.join(f)).expect("remove");
+    }
+    let manifest = ckpt.join(onedemo_sac::checkpoint::MANIFEST);
+    let mut sums: std::collections::BTreeMap<String, String> =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).expect("read")).expect("json");
+    sums.retain(|k, _| !k.starts_with("hindsight"));
+    std::fs::write(&manifest, serde_json::to_string(&sums).expect("json")).expect("write");
+    let resumed = resume(&dir, 4).expect("an older checkpoint resumes");
+    let (a, b) = (full.records(), resumed.records());
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!((x.one_demo, x.no_encoder), (y.one_demo, y.no_encoder));
+        assert_eq!(x.per_demo, y.per_demo);
+    }
+    let last = b.last().expect("record");
+    assert!(last.hindsight.is_nan() && a.last().expect("record").hindsight.is_finite());
+}
