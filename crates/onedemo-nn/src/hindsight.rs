@@ -7,8 +7,7 @@
 //! "where the demo ends" is all a task needs, it needs no encoder.
 
 use crate::context_policy::ContextPolicy;
-use crate::imitation::{ImitationBatch, euclidean_loss};
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use crate::imitation::{ImitationBatch, SupervisedLearner, euclidean_loss};
 use burn::prelude::*;
 
 /// The goal of every row of `batch`: its trajectory's final observation,
@@ -23,24 +22,9 @@ pub fn hindsight_goals(batch: &ImitationBatch) -> Tensor<2> {
 }
 
 /// π(s, g) with its Adam, learning from hindsight-relabelled rows.
-pub struct HindsightLearner {
-    /// π(s, g): a context policy whose "latent" is an observation.
-    pub policy: ContextPolicy,
-    optim: ModuleOptimizer,
-    lr: f64,
-}
+pub type HindsightLearner = SupervisedLearner<ContextPolicy>;
 
 impl HindsightLearner {
-    /// Wraps a freshly initialised π(s, g) (latent size = obs_dim) with Adam
-    /// at `lr`.
-    pub fn new(policy: ContextPolicy, lr: f64) -> Self {
-        Self {
-            policy,
-            optim: AdamConfig::new().init(),
-            lr,
-        }
-    }
-
     /// One step on `batch`'s rows with their hindsight goals; returns the loss
     /// before the step.
     pub fn step(&mut self, batch: &ImitationBatch) -> f32 {
@@ -48,20 +32,7 @@ impl HindsightLearner {
             .policy
             .forward(batch.obs.clone(), hindsight_goals(batch));
         let loss = euclidean_loss(pred, batch.actions.clone());
-        let value = loss.clone().into_scalar::<f32>();
-        let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
-        self.policy = self.optim.step(self.lr, self.policy.clone(), grads);
-        value
-    }
-
-    /// The optimizer's state (for checkpoints).
-    pub fn optimizer(&self) -> &ModuleOptimizer {
-        &self.optim
-    }
-
-    /// Replaces the optimizer's state (checkpoint restore).
-    pub fn set_optimizer(&mut self, optim: ModuleOptimizer) {
-        self.optim = optim;
+        self.descend(loss)
     }
 }
 

@@ -233,18 +233,24 @@ impl ImitationLearner<TrajectoryEncoder> {
     }
 }
 
-/// Supervised learning of the context-free π(s): the BC (1 demo) baseline
-/// (trained on one demo) and the no-encoder baseline (trained on B).
-pub struct BcLearner {
-    /// π(s).
-    pub policy: BcPolicy,
+/// A policy network learning by supervised regression with its own Adam:
+/// the context-free π(s) of the BC (1 demo) and no-encoder baselines
+/// ([`BcLearner`]) and the hindsight baseline's π(s, g)
+/// (`crate::hindsight::HindsightLearner`).
+pub struct SupervisedLearner<M> {
+    /// The network.
+    pub policy: M,
     optim: ModuleOptimizer,
     lr: f64,
 }
 
-impl BcLearner {
-    /// Wraps a freshly initialised policy with Adam at `lr`.
-    pub fn new(policy: BcPolicy, lr: f64) -> Self {
+/// Supervised learning of the context-free π(s): the BC (1 demo) baseline
+/// (trained on one demo) and the no-encoder baseline (trained on B).
+pub type BcLearner = SupervisedLearner<BcPolicy>;
+
+impl<M: burn::module::Module> SupervisedLearner<M> {
+    /// Wraps a freshly initialised network with Adam at `lr`.
+    pub fn new(policy: M, lr: f64) -> Self {
         Self {
             policy,
             optim: AdamConfig::new().init(),
@@ -252,10 +258,9 @@ impl BcLearner {
         }
     }
 
-    /// One step on rows (`obs` `[n, obs_dim]`, `actions` `[n, act_dim]`);
-    /// returns the loss before the step.
-    pub fn step(&mut self, obs: Tensor<2>, actions: Tensor<2>) -> f32 {
-        let loss = euclidean_loss(self.policy.forward(obs), actions);
+    /// Backward through `loss` (computed from `self.policy`) and one Adam
+    /// step; returns the loss before the step.
+    pub fn descend(&mut self, loss: Tensor<1>) -> f32 {
         let value = loss.clone().into_scalar::<f32>();
         let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
         self.policy = self.optim.step(self.lr, self.policy.clone(), grads);
@@ -270,5 +275,14 @@ impl BcLearner {
     /// Replaces the optimizer's state (checkpoint restore).
     pub fn set_optimizer(&mut self, optim: ModuleOptimizer) {
         self.optim = optim;
+    }
+}
+
+impl BcLearner {
+    /// One step on rows (`obs` `[n, obs_dim]`, `actions` `[n, act_dim]`);
+    /// returns the loss before the step.
+    pub fn step(&mut self, obs: Tensor<2>, actions: Tensor<2>) -> f32 {
+        let loss = euclidean_loss(self.policy.forward(obs), actions);
+        self.descend(loss)
     }
 }

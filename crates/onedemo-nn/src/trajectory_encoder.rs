@@ -18,6 +18,7 @@ use crate::last_obs_encoder::LastObsEncoder;
 use crate::vae_encoder::VaeEncoder;
 use burn::prelude::*;
 use onedemo_core::seed::Rng;
+use onedemo_core::trajectory::Trajectory;
 
 /// E: the paper's encoder or one of the baselines. (One per run, never in a
 /// collection, so the variants' size difference costs nothing; burn's Module
@@ -69,15 +70,15 @@ impl TrajectoryEncoder {
         }
     }
 
-    /// Encodes core trajectories directly; with `last_k`, only each
-    /// trajectory's last k steps (paper App. Q8).
+    /// [`TrajectoryEncoder::posterior`] of core trajectories (padded here;
+    /// `last_k`: their last k steps only, App. Q8).
     pub fn encode_trajectories(
         &self,
-        trajectories: &[&onedemo_core::trajectory::Trajectory],
+        t: &[&Trajectory],
         last_k: Option<usize>,
         device: &Device,
     ) -> Posterior {
-        self.posterior(&pad_trajectories(trajectories, last_k, device))
+        self.posterior(&pad_trajectories(t, last_k, device))
     }
 
     /// Every prefix posterior (Eqs. 7–8), `[batch, T, d]` each — the

@@ -15,9 +15,8 @@
 
 use crate::sac::Sac;
 use onedemo_core::algorithm::Explorer;
-use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TransitionBatch};
+use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::policy::Policy;
-use onedemo_core::seed::Rng;
 use onedemo_nn::convert::tensor2;
 use onedemo_nn::icm::{Icm, IcmLosses};
 
@@ -187,16 +186,8 @@ impl Explorer for CuriousSac {
         );
     }
 
-    fn explore_step(
-        &mut self,
-        buffer: &TrajectoryBuffer,
-        rng: &mut Rng,
-        batch: usize,
-    ) -> Result<(), BufferError> {
-        let b = buffer.sample_transitions(batch, rng)?;
-        self.update(&b);
-        Ok(())
-    }
+    // explore_step: the trait's default (a batch of B's transitions with
+    // the relabelled rewards, then `update`).
 }
 
 #[cfg(test)]

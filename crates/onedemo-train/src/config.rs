@@ -321,6 +321,45 @@ pub enum ConfigError {
 }
 
 impl TrainConfig {
+    /// The setting a non-Gaussian encoder kind cannot be combined with, if any.
+    fn encoder_clash(&self) -> Option<&'static str> {
+        use onedemo_core::reward::DiversityReward;
+        let e = &self.encoder;
+        let prefix = matches!(self.algorithm.reward, DiversityReward::PrefixKl { .. });
+        match e.kind {
+            EncoderKind::Gaussian => None,
+            EncoderKind::Vae if e.prior => {
+                Some("encoder.prior (its KL term to N(0, I) is the prior)")
+            }
+            EncoderKind::Vae if prefix => Some("loop.reward = prefix_kl (it encodes no prefixes)"),
+            EncoderKind::Vae => None,
+            // The point encoders (last_obs, gru).
+            _ if e.last_k.is_some() => Some(
+                "encoder.last_k (a point encoder: only the Gaussian encoder's factors can be cut to the last k)",
+            ),
+            _ if e.prior => Some("encoder.prior (it has no factors to multiply)"),
+            _ if prefix => Some("loop.reward = prefix_kl (it encodes no prefixes)"),
+            _ if !matches!(
+                self.algorithm.reward,
+                DiversityReward::Euclidean
+                    | DiversityReward::Knn {
+                        distance: onedemo_core::knn::KnnDistance::Euclidean,
+                        ..
+                    }
+            ) =>
+            {
+                Some(
+                    "a KL reward (a point's KL is ‖Δh‖²/σ²): use loop.reward = \
+                     { kind = \"euclidean\" } or kNN with distance = \"euclidean\"",
+                )
+            }
+            _ if self.explorer == ExplorerKind::LatentSac => {
+                Some("explorer = \"latent_sac\" (its reward is a Gaussian posterior's likelihood)")
+            }
+            _ => None,
+        }
+    }
+
     /// Parses TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
@@ -487,62 +526,16 @@ impl TrainConfig {
                 self.encoder.vae_beta
             ));
         }
-        if self.encoder.kind == EncoderKind::Vae {
-            let clash = if self.encoder.prior {
-                Some("encoder.prior (its KL term to N(0, I) is the prior)")
-            } else if matches!(
-                self.algorithm.reward,
-                onedemo_core::reward::DiversityReward::PrefixKl { .. }
-            ) {
-                Some("loop.reward = prefix_kl (it encodes no prefixes)")
-            } else {
-                None
+        if let Some(what) = self.encoder_clash() {
+            let kind = match self.encoder.kind {
+                EncoderKind::Gaussian => "gaussian",
+                EncoderKind::LastObs => "last_obs",
+                EncoderKind::Gru => "gru",
+                EncoderKind::Vae => "vae",
             };
-            if let Some(what) = clash {
-                return bad(&format!(
-                    "encoder.kind = \"vae\" cannot be used with {what}"
-                ));
-            }
-        }
-        if let EncoderKind::LastObs | EncoderKind::Gru = self.encoder.kind {
-            let kind = if self.encoder.kind == EncoderKind::Gru {
-                "gru"
-            } else {
-                "last_obs"
-            };
-            let clash = if self.encoder.last_k.is_some() {
-                Some(
-                    "encoder.last_k (a point encoder: only the Gaussian encoder's factors can be cut to the last k)",
-                )
-            } else if self.encoder.prior {
-                Some("encoder.prior (it has no factors to multiply)")
-            } else if matches!(
-                self.algorithm.reward,
-                onedemo_core::reward::DiversityReward::PrefixKl { .. }
-            ) {
-                Some("loop.reward = prefix_kl (it encodes no prefixes)")
-            } else if !matches!(
-                self.algorithm.reward,
-                onedemo_core::reward::DiversityReward::Euclidean
-                    | onedemo_core::reward::DiversityReward::Knn {
-                        distance: onedemo_core::knn::KnnDistance::Euclidean,
-                        ..
-                    }
-            ) {
-                Some(
-                    "a KL reward (a point's KL is ‖Δh‖²/σ²): use loop.reward = \
-                     { kind = \"euclidean\" } or kNN with distance = \"euclidean\"",
-                )
-            } else if self.explorer == ExplorerKind::LatentSac {
-                Some("explorer = \"latent_sac\" (its reward is a Gaussian posterior's likelihood)")
-            } else {
-                None
-            };
-            if let Some(what) = clash {
-                return bad(&format!(
-                    "encoder.kind = \"{kind}\" cannot be used with {what}"
-                ));
-            }
+            return bad(&format!(
+                "encoder.kind = \"{kind}\" cannot be used with {what}"
+            ));
         }
         match self.encoder.last_k {
             Some(0) => return bad("encoder.last_k = 0: encode at least 1 step (or leave it out)"),
