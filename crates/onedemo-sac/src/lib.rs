@@ -9,6 +9,10 @@
 //! (hand-derived backward passes on contiguous buffers, ~3.4× faster).
 //! Both read and write the same network files.
 //!
+//! One-Demo's explorers beyond plain SAC: [`conditioned`] (SAC on [s, t/T],
+//! [s, goal] or [s, latent]: `goal_sac`, `latent_sac`) and [`curious`] (SAC
+//! on the diversity reward and/or an ICM curiosity bonus: `icm_sac`).
+//!
 //! ```
 //! use onedemo_core::buffer::TransitionBatch;
 //! use onedemo_core::seed::Seeds;
