@@ -169,13 +169,7 @@ impl<E: ContextEncoder> ImitationLearner<E> {
     pub fn loss(&mut self, batch: &ImitationBatch) -> Tensor<1> {
         let noise = self.config.sample_z.then_some(&mut self.rng);
         let ctx = self.encoder.context(&batch.trajectories, noise);
-        let [n, d] = ctx.z.dims();
-        // Row r belongs to trajectory r / rows_per_trajectory.
-        let z = ctx
-            .z
-            .unsqueeze_dim::<3>(1)
-            .repeat_dim(1, batch.rows_per_trajectory)
-            .reshape([n * batch.rows_per_trajectory, d]);
+        let z = per_row(ctx.z, batch.rows_per_trajectory);
         let pred = self.policy.forward(batch.obs.clone(), z);
         let loss = euclidean_loss(pred, batch.actions.clone());
         match ctx.aux_loss {
@@ -231,6 +225,52 @@ impl ImitationLearner<TrajectoryEncoder> {
         let loss = self.loss(batch) + recovery.loss(&posterior, targets);
         self.descend(loss)
     }
+}
+
+impl<E: ContextEncoder> ImitationLearner<E> {
+    /// GAIL in place of BC (paper Fig. 6 / Q3, after Ghasemipour et al.
+    /// 2020): one step of the z-conditioned discriminator `disc` on `batch`
+    /// with z = E(τ_k) (sampled as in the BC step), and of E through the
+    /// discriminator's loss only — E's sole training signal under GAIL.
+    /// π(s, z) is not touched (GAIL's policy is trained by RL on D's
+    /// reward). Returns the loss before the step.
+    pub fn adversarial_step(
+        &mut self,
+        disc: &mut crate::gail::Discriminator,
+        batch: &crate::gail::AdversarialBatch,
+    ) -> f32 {
+        let noise = self.config.sample_z.then_some(&mut self.rng);
+        let ctx = self.encoder.context(&batch.sources, noise);
+        let z = per_row(ctx.z, batch.rows_per_source);
+        let mut loss = disc.loss(
+            [
+                batch.expert_obs.clone(),
+                batch.expert_actions.clone(),
+                z.clone(),
+            ],
+            [batch.policy_obs.clone(), batch.policy_actions.clone(), z],
+        );
+        if let Some(aux) = ctx.aux_loss {
+            loss = loss + aux;
+        }
+        let value = loss.clone().into_scalar::<f32>();
+        let mut grads = loss.backward();
+        let g_encoder = GradientsParams::from_module(&mut grads, &self.encoder);
+        disc.apply(&mut grads);
+        self.encoder =
+            self.encoder_optim
+                .step(self.config.lr_encoder, self.encoder.clone(), g_encoder);
+        value
+    }
+}
+
+/// One row of z per (s, a) row: `[n, d]` → `[n · rows, d]`, row r belonging
+/// to trajectory r / rows.
+fn per_row(z: Tensor<2>, rows: usize) -> Tensor<2> {
+    let [n, d] = z.dims();
+    z.unsqueeze_dim::<3>(1)
+        .repeat_dim(1, rows)
+        .reshape([n * rows, d])
 }
 
 /// A policy network learning by supervised regression with its own Adam:

@@ -186,39 +186,63 @@ pub struct BcAgent {
     pub final_losses: Vec<f32>,
 }
 
-impl BcAgent {
-    /// Trains one model per demo: `steps` full-batch Adam steps at `lr`,
-    /// each model initialised from its own stream of `seeds`.
-    pub fn train(
-        demos: &[Demonstration],
-        hidden: usize,
-        layers: usize,
-        steps: usize,
-        lr: f64,
-        seeds: &Seeds,
-    ) -> Self {
+/// BC's network and budget (docs/evaluation.md): `steps` full-batch Adam
+/// steps at `lr` on a π(s) of `hidden` × `layers`.
+#[derive(Debug, Clone, Copy)]
+pub struct BcSettings {
+    /// Hidden width.
+    pub hidden: usize,
+    /// Hidden layers.
+    pub layers: usize,
+    /// Full-batch Adam steps.
+    pub steps: usize,
+    /// Adam learning rate.
+    pub lr: f64,
+}
+
+impl BcSettings {
+    /// Trains one π(s) on every (s, a) of `demos` pooled, initialised from
+    /// `rng`; returns it and its final training loss.
+    fn fit(&self, demos: &[&Demonstration], rng: &mut onedemo_core::seed::Rng) -> (BcPolicy, f32) {
         let dev = device().autodiff();
+        let (od, ad) = demos
+            .first()
+            .map_or((0, 0), |d| (d.trajectory.obs_dim(), d.trajectory.act_dim()));
+        let (mut obs, mut actions) = (vec![], vec![]);
+        for d in demos {
+            let t = &d.trajectory;
+            obs.extend_from_slice(&t.observations()[..t.len() * od]);
+            actions.extend_from_slice(t.actions());
+        }
+        let n = actions.len() / ad.max(1);
+        let obs = tensor2(&obs, n, od, &dev);
+        let actions = tensor2(&actions, n, ad, &dev);
+        let policy = seeded(
+            BcPolicyConfig::new(od, ad)
+                .with_hidden(self.hidden)
+                .with_layers(self.layers)
+                .init(&dev),
+            rng,
+        );
+        let mut learner = BcLearner::new(policy, self.lr);
+        let mut loss = f32::NAN;
+        for _ in 0..self.steps {
+            loss = learner.step(obs.clone(), actions.clone());
+        }
+        (learner.policy.valid(), loss)
+    }
+}
+
+impl BcAgent {
+    /// Trains one model per demo on that demo alone, each initialised from
+    /// its own stream of `seeds`.
+    pub fn train(demos: &[Demonstration], bc: &BcSettings, seeds: &Seeds) -> Self {
         let mut models = Vec::with_capacity(demos.len());
         let mut final_losses = Vec::with_capacity(demos.len());
         let obs_dim = demos.first().map_or(0, |d| d.trajectory.obs_dim());
         for (i, demo) in demos.iter().enumerate() {
-            let t = &demo.trajectory;
-            let (n, od, ad) = (t.len(), t.obs_dim(), t.act_dim());
-            let obs = tensor2(&t.observations()[..n * od], n, od, &dev);
-            let actions = tensor2(t.actions(), n, ad, &dev);
-            let policy = seeded(
-                BcPolicyConfig::new(od, ad)
-                    .with_hidden(hidden)
-                    .with_layers(layers)
-                    .init(&dev),
-                &mut seeds.rng(&format!("bc-{i}")),
-            );
-            let mut learner = BcLearner::new(policy, lr);
-            let mut loss = f32::NAN;
-            for _ in 0..steps {
-                loss = learner.step(obs.clone(), actions.clone());
-            }
-            models.push(learner.policy.valid());
+            let (policy, loss) = bc.fit(&[demo], &mut seeds.rng(&format!("bc-{i}")));
+            models.push(policy);
             final_losses.push(loss);
         }
         Self {
@@ -226,6 +250,52 @@ impl BcAgent {
             obs_dim,
             final_losses,
         }
+    }
+}
+
+/// BC (n demos), paper §6: for each episode one π(s) trained on the n demos
+/// the episode is given, pooled — the baseline One-Demo with n demos is
+/// compared with. Trained when the episode asks for its policy, each from
+/// its own stream of `seeds` (`bc-<index>`).
+pub struct PooledBcAgent {
+    /// BC's network and budget.
+    pub bc: BcSettings,
+    /// Where each episode's initialisation comes from.
+    pub seeds: Seeds,
+    model: Option<BcPolicy>,
+}
+
+impl PooledBcAgent {
+    /// An agent that trains on each episode's demos.
+    pub fn new(bc: BcSettings, seeds: Seeds) -> Self {
+        Self {
+            bc,
+            seeds,
+            model: None,
+        }
+    }
+}
+
+impl DemoAgent for PooledBcAgent {
+    fn name(&self) -> &str {
+        "bc-n-demos"
+    }
+
+    fn policy<'a>(
+        &'a mut self,
+        demos: &[&Demonstration],
+        index: usize,
+    ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
+        let obs_dim = demos
+            .first()
+            .ok_or("BC (n demos) was given no demo")?
+            .trajectory
+            .obs_dim();
+        let (policy, _) = self
+            .bc
+            .fit(demos, &mut self.seeds.rng(&format!("bc-{index}")));
+        let policy = self.model.insert(policy);
+        Ok(Box::new(StateActor { policy, obs_dim }))
     }
 }
 

@@ -125,14 +125,26 @@ pub fn aggregate(seeds: &[SeedResult]) -> Vec<AgentRow> {
             normalised: Interval::of(&norm),
         }
     };
-    vec![
+    let mut rows = vec![
         row("expert", &|s| Some(s.references.expert.mean)),
         row("random", &|s| Some(s.references.random.mean)),
         row("BC (1 demo)", &|s| Some(s.references.bc.mean)),
+    ];
+    // BC (n demos) only where evaluation gave n > 1 demos (§6).
+    if let Some(n) = seeds
+        .iter()
+        .find_map(|s| s.references.bc_pooled.as_ref().map(|p| p.demos))
+    {
+        rows.push(row(&format!("BC ({n} demos)"), &|s| {
+            s.references.bc_pooled.as_ref().map(|p| p.report.mean)
+        }));
+    }
+    rows.extend([
         row("no encoder", &|s| s.last().map(|r| r.no_encoder)),
         row("hindsight π(s, g)", &|s| s.last().map(|r| r.hindsight)),
         row("One-Demo", &|s| s.last().map(|r| r.one_demo)),
-    ]
+    ]);
+    rows
 }
 
 /// Runs `config` once per seed into `out/seed-<s>/` with `threads` runs at

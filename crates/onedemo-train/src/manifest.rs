@@ -487,15 +487,48 @@ pub struct Reused {
     pub run: PlannedRun,
     /// Where its copy came from.
     pub from: PathBuf,
+    /// Whether the copy was re-scored (its config differs from `from`'s in
+    /// `eval.demos` / `eval.combine` only) rather than copied as it is.
+    pub rescored: bool,
+}
+
+/// The config keys that change only how a finished run is measured, not
+/// what it trains: a run differing from another in these alone is that run,
+/// evaluated again (paper Fig. 8, §6).
+const EVALUATION_ONLY: [&str; 2] = ["eval.demos", "eval.combine"];
+
+/// How `r` can be filled from the finished `c`: `Some(false)` identical
+/// configs (copy), `Some(true)` differing in [`EVALUATION_ONLY`] keys
+/// alone (copy and re-score), `None` neither.
+fn reusable_as(r: &TrainConfig, c: &TrainConfig) -> Option<bool> {
+    let differing = crate::config::config_differences(c, r);
+    if differing.is_empty() {
+        Some(false)
+    } else if differing
+        .iter()
+        .all(|k| EVALUATION_ONLY.contains(&k.as_str()))
+    {
+        Some(true)
+    } else {
+        None
+    }
 }
 
 /// Fills each of `runs` that has not started from a *finished* run of
-/// `candidates` (e.g. the whole manifest's plan) under `out` whose resolved
-/// config, seed and iterations included, is identical: the same config trains
-/// to the same bytes on the same build, so training it again would only
-/// repeat it (the paper preset on point-multi-goal is Fig. 3's, Fig. 5's,
-/// Fig. 7's and Fig. 11's baseline setting alike). The copy is written under
-/// a temporary name and renamed, so an interrupted copy leaves nothing.
+/// `candidates` (e.g. the whole manifest's plan) under `out`:
+/// * whose resolved config, seed and iterations included, is identical —
+///   copied: the same config trains to the same bytes on the same build,
+///   so training it again would only repeat it (the paper preset on
+///   point-multi-goal is Fig. 3's, Fig. 5's, Fig. 7's and Fig. 11's
+///   baseline setting alike);
+/// * else whose config differs only in `eval.demos` / `eval.combine` —
+///   copied and re-scored ([`Run::rescore`]): the final evaluation point is
+///   measured again with the planned run's demos per episode, the curve's
+///   earlier points stay the source's (Fig. 8's and §6's settings then
+///   train once per seed instead of four or five times).
+///
+/// The copy is written under a temporary name and renamed, so an
+/// interrupted copy leaves nothing.
 pub fn reuse_finished(
     runs: &[PlannedRun],
     candidates: &[PlannedRun],
@@ -507,43 +540,61 @@ pub fn reuse_finished(
         if dir.root.exists() {
             continue;
         }
-        for c in candidates {
+        let finished = |c: &&PlannedRun| -> Result<bool, RunError> {
             let from = c.dir(out);
-            if c.config != r.config
-                || from.root == dir.root
+            if from.root == dir.root
                 || onedemo_sac::checkpoint::last_complete(&from.checkpoint()).is_none()
             {
-                continue;
+                return Ok(false);
             }
             // Only a finished run: one being trained elsewhere is still changing.
-            let done = Run::load(&from.checkpoint())?.iterations_done();
-            if done != r.config.iterations {
-                continue;
+            Ok(Run::load(&from.checkpoint())?.iterations_done() == c.config.iterations)
+        };
+        // An identical run first; a re-scorable one otherwise.
+        let mut source = None;
+        for rescore in [false, true] {
+            for c in candidates {
+                if reusable_as(&r.config, &c.config) == Some(rescore) && finished(&c)? {
+                    source = Some((c, rescore));
+                    break;
+                }
             }
-            let parent = dir.root.parent().unwrap_or(out);
-            let io = |source: std::io::Error| RunError::Output {
-                path: dir.root.clone(),
-                source,
-            };
-            std::fs::create_dir_all(parent).map_err(io)?;
-            let tmp = parent.join(format!(
-                ".{}.copying",
-                dir.root
-                    .file_name()
-                    .and_then(|n| n.to_str())
-                    .unwrap_or("run")
-            ));
-            if tmp.exists() {
-                std::fs::remove_dir_all(&tmp).map_err(io)?;
+            if source.is_some() {
+                break;
             }
-            copy_dir(&from.root, &tmp).map_err(io)?;
-            std::fs::rename(&tmp, &dir.root).map_err(io)?;
-            reused.push(Reused {
-                run: r.clone(),
-                from: from.root.clone(),
-            });
-            break;
         }
+        let Some((c, rescored)) = source else {
+            continue;
+        };
+        let from = c.dir(out);
+        let parent = dir.root.parent().unwrap_or(out);
+        let io = |source: std::io::Error| RunError::Output {
+            path: dir.root.clone(),
+            source,
+        };
+        std::fs::create_dir_all(parent).map_err(io)?;
+        let tmp = RunDir::new(parent.join(format!(
+            ".{}.copying",
+            dir.root
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("run")
+        )));
+        if tmp.root.exists() {
+            std::fs::remove_dir_all(&tmp.root).map_err(io)?;
+        }
+        copy_dir(&from.root, &tmp.root).map_err(io)?;
+        if rescored {
+            let mut run = Run::load(&tmp.checkpoint())?;
+            run.rescore(r.config.eval.demos, r.config.eval.combine)?;
+            crate::run_training::write_state(&tmp, &run)?;
+        }
+        std::fs::rename(&tmp.root, &dir.root).map_err(io)?;
+        reused.push(Reused {
+            run: r.clone(),
+            from: from.root.clone(),
+            rescored,
+        });
     }
     Ok(reused)
 }
@@ -719,7 +770,8 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
     sorted.sort_by_key(|c| order(c));
     let mut s = String::new();
     let mut current: Option<&str> = None;
-    for c in sorted {
+    let mut pooled_column = false;
+    for c in &sorted {
         if current != Some(c.entry.as_str()) {
             current = Some(&c.entry);
             let entry = manifest.and_then(|m| m.entries.iter().find(|e| e.name == c.entry));
@@ -728,10 +780,17 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
             if let Some(claim) = entry.map(|e| e.claim.as_str()).filter(|c| !c.is_empty()) {
                 s.push_str(&format!("Claim: {claim}\n\n"));
             }
-            s.push_str(
-                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) | no encoder | hindsight π(s, g) | criterion |\n\
-                 |---|---|---|---:|---:|---:|---:|---:|---|\n",
-            );
+            // BC (n demos) gets a column where a setting evaluates n > 1 (§6).
+            pooled_column = sorted
+                .iter()
+                .filter(|o| o.entry == c.entry)
+                .any(|o| pooled_bc(&o.rows()).is_some());
+            s.push_str(&format!(
+                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) |{} no encoder | hindsight π(s, g) | criterion |\n\
+                 |---|---|---|---:|---:|---:|{}---:|---:|---|\n",
+                if pooled_column { " BC (n demos) |" } else { "" },
+                if pooled_column { "---:|" } else { "" },
+            ));
         }
         let rows = c.rows();
         // A run recorded before an agent existed has NaN for it: "—".
@@ -754,8 +813,16 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
             .first()
             .and_then(|s| s.records.last())
             .map_or(0, |r| r.env_steps);
+        let pooled = if pooled_column {
+            match pooled_bc(&rows) {
+                Some((n, i)) => format!(" {} (n = {n}) |", fmt(i, 3)),
+                None => " — |".into(),
+            }
+        } else {
+            String::new()
+        };
         s.push_str(&format!(
-            "| {} | {} | {} | {steps} | {} | {} | {} | {} | {met} |\n",
+            "| {} | {} | {} | {steps} | {} | {} |{pooled} {} | {} | {met} |\n",
             c.setting,
             c.env,
             seeds.join(", "),
@@ -766,6 +833,14 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
         ));
     }
     s
+}
+
+/// The BC (n demos) row of a table, with its n.
+fn pooled_bc(rows: &[AgentRow]) -> Option<(usize, &crate::experiment::Interval)> {
+    rows.iter().find_map(|r| {
+        let n = r.agent.strip_prefix("BC (")?.strip_suffix(" demos)")?;
+        Some((n.parse().ok()?, &r.normalised)).filter(|(_, i)| i.mean.is_finite())
+    })
 }
 
 /// Writes `report.md` and one curve per cell (`<entry>/<setting>--<env>.svg`

@@ -4,7 +4,8 @@
 //! checkpoint that resumes exactly.
 
 use crate::agents::{
-    BcAgent, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, RandomAgent,
+    BcAgent, BcSettings, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, PooledBcAgent,
+    RandomAgent,
 };
 use crate::config::{ConditioningMode, EncoderKind, ExplorerKind, TrainConfig};
 use crate::coverage::Endings;
@@ -143,6 +144,20 @@ pub struct References {
     pub bc: EvalReport,
     /// Mean score of the demos themselves (their own episodes).
     pub demos: f64,
+    /// BC (n demos), paper §6: per episode one π(s) trained on the n demos
+    /// it is given, pooled; only when `eval.demos` n > 1 (absent in runs
+    /// from before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bc_pooled: Option<PooledBcReport>,
+}
+
+/// BC (n demos)'s evaluation, with its n.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PooledBcReport {
+    /// Demos per episode.
+    pub demos: usize,
+    /// Its evaluation (under `demos` per episode).
+    pub report: EvalReport,
 }
 
 impl References {
@@ -429,6 +444,7 @@ impl Run {
                 expert: empty_report("expert"),
                 bc: empty_report("bc-1-demo"),
                 demos: 0.0,
+                bc_pooled: None,
             },
             config,
             env,
@@ -463,21 +479,31 @@ impl Run {
             env: self.config.env.clone(),
         };
         let expert = evaluate(self.env.as_mut(), &self.demos, &mut expert, &one)?;
-        let mut bc = BcAgent::train(
-            &self.demos,
-            self.config.policy.hidden,
-            self.config.policy.layers,
-            self.config.baselines.bc_steps,
-            self.config.baselines.bc_lr,
-            &seeds.child("bc-1-demo"),
-        );
+        let bc_settings = BcSettings {
+            hidden: self.config.policy.hidden,
+            layers: self.config.policy.layers,
+            steps: self.config.baselines.bc_steps,
+            lr: self.config.baselines.bc_lr,
+        };
+        let mut bc = BcAgent::train(&self.demos, &bc_settings, &seeds.child("bc-1-demo"));
         let bc = evaluate(self.env.as_mut(), &self.demos, &mut bc, &one)?;
+        let bc_pooled = match settings.demos {
+            0 | 1 => None,
+            n => {
+                let mut pooled = PooledBcAgent::new(bc_settings, seeds.child("bc-n-demos"));
+                Some(PooledBcReport {
+                    demos: n,
+                    report: evaluate(self.env.as_mut(), &self.demos, &mut pooled, &settings)?,
+                })
+            }
+        };
         let demos = self.demos.iter().map(|d| d.meta.score).sum::<f64>() / self.demos.len() as f64;
         Ok(References {
             random,
             expert,
             bc,
             demos,
+            bc_pooled,
         })
     }
 
@@ -546,6 +572,40 @@ impl Run {
     /// How several demos combine at evaluation (paper Q5).
     pub fn set_combine(&mut self, combine: crate::config::MultiDemo) {
         self.config.eval.combine = combine;
+    }
+
+    /// Evaluates from now on with `demos` demonstrations per episode,
+    /// combined as `combine` (paper Q5 and §6), and re-scores the final
+    /// evaluation point with them: One-Demo, no encoder and hindsight are
+    /// evaluated again on the current networks, the references recomputed
+    /// (BC (n demos) among them); the loss, reward and diagnostics of the
+    /// point, and every earlier point of the curve, stay as recorded. With
+    /// no evaluation at the current iteration, one is recorded. Training is
+    /// untouched: the same networks are only measured another way.
+    pub fn rescore(
+        &mut self,
+        demos: usize,
+        combine: crate::config::MultiDemo,
+    ) -> Result<(), RunError> {
+        self.config.eval.demos = demos;
+        self.config.eval.combine = combine;
+        self.config.validate()?;
+        self.references = self.evaluate_references(&Seeds::new(self.config.seed))?;
+        if self.records.last().map(|r| r.iteration) != Some(self.iteration) {
+            self.record_evaluation()?;
+            return Ok(());
+        }
+        let e = self.evaluate_now(demos)?;
+        let refs = &self.references;
+        let last = self.records.last_mut().expect("checked above");
+        last.one_demo = e.one_demo.mean;
+        last.one_demo_normalised = refs.normalise(e.one_demo.mean);
+        last.no_encoder = e.no_encoder.mean;
+        last.no_encoder_normalised = refs.normalise(e.no_encoder.mean);
+        last.hindsight = e.hindsight.mean;
+        last.hindsight_normalised = refs.normalise(e.hindsight.mean);
+        last.per_demo = e.one_demo.episodes.iter().map(|x| x.score).collect();
+        Ok(())
     }
 
     /// Whether the configured iterations are done.

@@ -8,6 +8,17 @@ use crate::run_dir::{RunDir, to_json, write, write_outputs};
 use crate::training::{Progress, Training};
 use std::path::Path;
 
+/// Writes everything a run directory holds of `run` — config.toml,
+/// references.json, the checkpoint and the outputs — e.g. after
+/// [`Run::rescore`] changed how it is measured.
+pub fn write_state(dir: &RunDir, run: &Run) -> Result<(), RunError> {
+    write(&dir.config(), run.config().to_toml().as_bytes())?;
+    let refs = dir.root.join("references.json");
+    write(&refs, &to_json(&refs, run.references(), true)?)?;
+    run.save(&dir.checkpoint())?;
+    write_outputs(dir, run)
+}
+
 /// One-Demo on disk: a unit is an outer iteration of Algorithm 1; the
 /// checkpoint holds the records, so the outputs are rebuilt from it.
 impl Training for Run {

@@ -249,3 +249,70 @@ fn the_report_leaves_out_runs_that_have_not_finished() {
             .is_empty()
     );
 }
+
+/// A setting that differs only in `eval.demos` is the same training,
+/// measured again: copying a finished run and re-scoring it gives exactly
+/// the final evaluation (and references, BC (n demos) among them) of
+/// training with that setting from scratch; the curve before it is the
+/// source's.
+#[test]
+fn a_run_differing_only_in_eval_demos_is_rescored_and_equals_training_it() {
+    let text = "[[entry]]\nname = \"one\"\ntitle = \"one\"\nenvs = [\"point-multi-goal\"]\nseeds = 1\n\
+                [[entry.setting]]\nlabel = \"s\"\n\
+                [[entry]]\nname = \"two\"\ntitle = \"two\"\nenvs = [\"point-multi-goal\"]\nseeds = 1\n\
+                [[entry.setting]]\nlabel = \"s\"\noverrides = [\"eval.demos = 2\", 'eval.combine = \"action\"']\n";
+    let m = Manifest::from_toml(text, "test").expect("manifest");
+    let mut extra = tiny();
+    extra.push("eval_every = 1".into());
+    let one = m.plan(&["one".into()], &extra).expect("plan");
+    let two = m.plan(&["two".into()], &extra).expect("plan");
+    let (reused_out, direct_out) = (
+        tempfile::tempdir().expect("tmp"),
+        tempfile::tempdir().expect("tmp"),
+    );
+    run_planned(&one, reused_out.path(), 1, &|_, _, _| {}).expect("train one");
+    let every: Vec<PlannedRun> = one.iter().chain(&two).cloned().collect();
+    let reused =
+        onedemo_train::manifest::reuse_finished(&two, &every, reused_out.path()).expect("reuse");
+    assert_eq!(reused.len(), 1);
+    assert!(reused[0].rescored);
+    run_planned(&two, direct_out.path(), 1, &|_, _, _| {}).expect("train two directly");
+
+    let cell = |dir: &Path, entry: &str| {
+        collect(&[dir.to_path_buf()])
+            .expect("collect")
+            .into_iter()
+            .find(|c| c.entry == entry)
+            .expect("cell")
+    };
+    let (rescored, direct, source) = (
+        cell(reused_out.path(), "two"),
+        cell(direct_out.path(), "two"),
+        cell(reused_out.path(), "one"),
+    );
+    assert_eq!(rescored.config, direct.config);
+    let (r, d, s) = (&rescored.seeds[0], &direct.seeds[0], &source.seeds[0]);
+    assert_eq!(r.references, d.references);
+    let pooled = r.references.bc_pooled.as_ref().expect("BC (2 demos)");
+    assert_eq!(pooled.demos, 2);
+    assert!(s.references.bc_pooled.is_none());
+    let (rl, dl) = (
+        r.records.last().expect("rec"),
+        d.records.last().expect("rec"),
+    );
+    assert_eq!(rl.one_demo, dl.one_demo);
+    assert_eq!(rl.per_demo, dl.per_demo);
+    assert_eq!(rl.no_encoder, dl.no_encoder);
+    assert_eq!(rl.hindsight, dl.hindsight);
+    // The curve's earlier points are the source's evaluation.
+    let n = r.records.len();
+    assert!(n >= 2);
+    assert_eq!(r.records[..n - 1], s.records[..n - 1]);
+    // The report gets a BC (n demos) column for the entry that has it.
+    let table = report_markdown(&[rescored.clone()], None);
+    assert!(
+        table.contains("BC (n demos)") && table.contains("(n = 2)"),
+        "{table}"
+    );
+    assert!(!report_markdown(&[source], None).contains("BC (n demos)"));
+}

@@ -148,13 +148,15 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         .flatten()
         .collect();
     for r in reuse_finished(&runs, &every, &args.out)? {
+        let from = r.from.display();
+        let how = if r.rescored {
+            format!("{from} but for eval.demos / eval.combine: copied, final evaluation re-scored")
+        } else {
+            format!("identical to the finished {from}, copied")
+        };
         println!(
-            "{}/{}/{} seed {}: identical to the finished {}, copied",
-            r.run.entry,
-            r.run.setting,
-            r.run.env,
-            r.run.seed,
-            r.from.display()
+            "{}/{}/{} seed {}: {how}",
+            r.run.entry, r.run.setting, r.run.env, r.run.seed
         );
     }
     println!(
