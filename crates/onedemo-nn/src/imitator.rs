@@ -61,9 +61,26 @@ impl GaussianImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<(f64, ImitationBatch), ComponentError> {
-        let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
+        let batch = self.sample(buffer, ids, rng)?;
         Ok((f64::from(self.learner.step(&batch)), batch))
+    }
+
+    /// The minibatch of [`GaussianImitator::step_on_sample`] (one sampled
+    /// (s, a) per trajectory of `ids`), without a step.
+    pub fn sample(
+        &self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<ImitationBatch, ComponentError> {
+        let steps = buffer.sample_steps(ids, rng)?;
+        Ok(ImitationBatch::from_buffer(
+            buffer,
+            &steps,
+            1,
+            self.last_k,
+            &self.device,
+        )?)
     }
 
     /// [`GaussianImitator::step_on_sample`] with E also trained to recover
@@ -85,8 +102,7 @@ impl GaussianImitator {
             )
             .into());
         }
-        let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
+        let batch = self.sample(buffer, ids, rng)?;
         let flat: Vec<f32> = targets.concat();
         let c = tensor2(&flat, ids.len(), d, &self.device);
         let loss = self.learner.step_with_recovery(&batch, c, recovery);

@@ -279,3 +279,72 @@ fn the_recovery_term_teaches_e_the_explorers_latent() {
     assert!(with < 0.05, "with the term {with}");
     assert!(with < 0.2 * without, "{with} vs {without}");
 }
+
+/// GAIL's discriminator step (paper Fig. 6): "policy" rows are each
+/// trajectory's states with the actions of the *opposite* hidden c
+/// (a' = −a + 0.6 s, i.e. c → −c). Marginally both sides' actions are alike
+/// (c is symmetric), so D(s, a, z) can only separate them through z = E(τ):
+/// its loss falling far below chance (ln 4) shows E learned, through D
+/// alone, to carry c. π(s, z) of the BC step is left exactly as it was.
+#[test]
+fn the_adversarial_step_teaches_e_through_the_discriminator_only() {
+    use onedemo_nn::gail::{AdversarialBatch, DiscriminatorConfig};
+    let device = Device::flex().autodiff();
+    let buffer = synthetic_buffer();
+    let mut init = Seeds::new(11).rng("init");
+    let encoder = seeded(
+        GaussianEncoderConfig::new(OBS, ACT)
+            .with_latent(4)
+            .init(&device),
+        &mut init,
+    );
+    let policy = seeded(
+        ContextPolicyConfig::new(OBS, 4, ACT).init(&device),
+        &mut init,
+    );
+    let before = onedemo_nn::checkpoint::module_bytes(&policy).expect("bytes");
+    let encoder_before = onedemo_nn::checkpoint::module_bytes(&encoder).expect("bytes");
+    let mut learner = ImitationLearner::new(
+        encoder,
+        policy,
+        ImitationConfig::new(),
+        Seeds::new(12).rng("z"),
+    );
+    let mut disc = DiscriminatorConfig::new(OBS, ACT, 4).init(&device);
+    disc.net = seeded(disc.net, &mut init);
+    let mut rng = Seeds::new(1).rng("minibatch");
+    let adversarial = |rng: &mut Rng| {
+        let b = batch(&buffer, rng, &device);
+        let obs = b.obs.clone();
+        let flipped = b.actions.clone().neg() + obs.clone().mul_scalar(0.6);
+        AdversarialBatch {
+            sources: b.trajectories,
+            expert_obs: obs.clone(),
+            expert_actions: b.actions,
+            policy_obs: obs,
+            policy_actions: flipped,
+            rows_per_source: ROWS,
+        }
+    };
+    let first = learner.adversarial_step(&mut disc, &adversarial(&mut rng));
+    let mut last = f32::NAN;
+    for _ in 0..600 {
+        last = learner.adversarial_step(&mut disc, &adversarial(&mut rng));
+    }
+    let chance = 4f32.ln();
+    assert!((first - chance).abs() < 0.2, "first loss {first:.3}");
+    assert!(
+        last < 0.5 * chance,
+        "discriminator loss {last:.3} (chance {chance:.3})"
+    );
+    assert_eq!(
+        onedemo_nn::checkpoint::module_bytes(&learner.policy).expect("bytes"),
+        before,
+        "π(s, z) must not move under GAIL"
+    );
+    assert_ne!(
+        onedemo_nn::checkpoint::module_bytes(&learner.encoder).expect("bytes"),
+        encoder_before,
+        "E must learn through D"
+    );
+}

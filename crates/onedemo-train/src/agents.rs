@@ -9,6 +9,7 @@ use burn::prelude::*;
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::demo::Demonstration;
 use onedemo_core::evaluation::DemoAgent;
+use onedemo_core::mlp_policy::MlpPolicy;
 use onedemo_core::policy::{Policy, RandomPolicy};
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
@@ -23,10 +24,19 @@ fn device() -> Device {
     Device::flex()
 }
 
+/// The network a context actor runs.
+#[derive(Clone, Copy)]
+enum ContextNetRef<'a> {
+    /// π(s, z) (or π(s, g)) as a burn module.
+    Burn(&'a ContextPolicy),
+    /// GAIL's π: SAC's deterministic action tanh(μ([s, z])).
+    Mlp(&'a MlpPolicy),
+}
+
 /// π(s, z) with z fixed for the episode: one row per demo's context, the
 /// action averaged over rows (a single row for context averaging).
 struct ContextActor<'a> {
-    policy: &'a ContextPolicy,
+    policy: ContextNetRef<'a>,
     z: Tensor<2>,
     rows: usize,
     obs_dim: usize,
@@ -34,16 +44,48 @@ struct ContextActor<'a> {
 
 impl Policy for ContextActor<'_> {
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let dev = device();
-        let repeated: Vec<f32> = (0..self.rows).flat_map(|_| obs.iter().copied()).collect();
-        let a = self
-            .policy
-            .forward(
-                tensor2(&repeated, self.rows, self.obs_dim, &dev),
-                self.z.clone(),
-            )
-            .mean_dim(0);
-        action.copy_from_slice(&values(a));
+        match self.policy {
+            ContextNetRef::Burn(policy) => {
+                let dev = device();
+                let repeated: Vec<f32> = (0..self.rows).flat_map(|_| obs.iter().copied()).collect();
+                let a = policy
+                    .forward(
+                        tensor2(&repeated, self.rows, self.obs_dim, &dev),
+                        self.z.clone(),
+                    )
+                    .mean_dim(0);
+                action.copy_from_slice(&values(a));
+            }
+            ContextNetRef::Mlp(policy) => {
+                let z = values(self.z.clone());
+                let d = z.len() / self.rows;
+                action.fill(0.0);
+                for zr in z.chunks(d) {
+                    let input: Vec<f32> = obs.iter().chain(zr).copied().collect();
+                    for (a, b) in action.iter_mut().zip(policy.action(&input)) {
+                        *a += b / self.rows as f32;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The context policy One-Demo acts with.
+pub enum ContextNet {
+    /// π(s, z) trained by BC (inference copy).
+    Bc(Box<ContextPolicy>),
+    /// GAIL's π (`imitation.learner = "gail"`): SAC on [s, z], its
+    /// deterministic action.
+    Gail(MlpPolicy),
+}
+
+impl ContextNet {
+    fn as_ref(&self) -> ContextNetRef<'_> {
+        match self {
+            ContextNet::Bc(p) => ContextNetRef::Burn(p),
+            ContextNet::Gail(p) => ContextNetRef::Mlp(p),
+        }
     }
 }
 
@@ -53,8 +95,8 @@ impl Policy for ContextActor<'_> {
 pub struct OneDemoAgent {
     /// E (inference copy).
     pub encoder: TrajectoryEncoder,
-    /// π(s, z) (inference copy).
-    pub policy: ContextPolicy,
+    /// π(s, z).
+    pub policy: ContextNet,
     /// How several demos combine.
     pub combine: MultiDemo,
     /// Encode only the last k steps (App. Q8).
@@ -84,7 +126,7 @@ impl DemoAgent for OneDemoAgent {
             return Err("the demo's encoding is not finite".into());
         }
         Ok(Box::new(ContextActor {
-            policy: &self.policy,
+            policy: self.policy.as_ref(),
             z,
             rows,
             obs_dim: trajectories[0].obs_dim(),
@@ -128,7 +170,7 @@ impl DemoAgent for HindsightAgent {
             MultiDemo::Action => (goals, demos.len()),
         };
         Ok(Box::new(ContextActor {
-            policy: &self.policy,
+            policy: ContextNetRef::Burn(&self.policy),
             z: g,
             rows,
             obs_dim: od,
@@ -392,7 +434,10 @@ mod tests {
                 GaussianEncoderConfig::new(12, 2).init(&dev),
                 &mut rng,
             )),
-            policy: seeded(ContextPolicyConfig::new(12, 16, 2).init(&dev), &mut rng),
+            policy: ContextNet::Bc(Box::new(seeded(
+                ContextPolicyConfig::new(12, 16, 2).init(&dev),
+                &mut rng,
+            ))),
             combine,
             last_k: None,
         }

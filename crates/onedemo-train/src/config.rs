@@ -53,8 +53,10 @@ pub struct TrainConfig {
     pub encoder: EncoderConfig,
     /// The context policy π(s, z).
     pub policy: PolicyConfig,
-    /// Learning rates of the imitation step.
+    /// The imitation learner (BC or GAIL) and its step's learning rates.
     pub imitation: ImitationSettings,
+    /// GAIL's settings (`imitation.learner = "gail"`, paper Fig. 6).
+    pub gail: crate::gail::GailSettings,
     /// The evaluation protocol.
     pub eval: EvaluationConfig,
     /// The baselines evaluated with One-Demo.
@@ -81,6 +83,7 @@ impl Default for TrainConfig {
             encoder: EncoderConfig::default(),
             policy: PolicyConfig::default(),
             imitation: ImitationSettings::default(),
+            gail: crate::gail::GailSettings::default(),
             eval: EvaluationConfig::default(),
             baselines: BaselineConfig::default(),
         }
@@ -218,6 +221,8 @@ pub struct ImitationSettings {
     pub lr_encoder: f64,
     /// Train with z sampled from the posterior (else its mean).
     pub sample_z: bool,
+    /// How π(s, z) and E learn from B.
+    pub learner: ImitationLearnerKind,
 }
 
 impl Default for ImitationSettings {
@@ -226,8 +231,21 @@ impl Default for ImitationSettings {
             lr_policy: 1e-3,
             lr_encoder: 1e-3,
             sample_z: true,
+            learner: ImitationLearnerKind::Bc,
         }
     }
+}
+
+/// How the context policy and E learn from B (paper Q3, Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImitationLearnerKind {
+    /// Behavioural cloning, E and π(s, z) jointly (Alg. 1 lines 5–10).
+    #[default]
+    Bc,
+    /// GAIL: π(s, z) by SAC on a z-conditioned discriminator's reward, E
+    /// through the discriminator only (`crate::gail`, `[gail]`).
+    Gail,
 }
 
 /// With several demonstrations per episode (paper Q5), how they combine.
@@ -443,6 +461,15 @@ impl TrainConfig {
         self.goal.validate().map_err(ConfigError::Invalid)?;
         self.latent.validate().map_err(ConfigError::Invalid)?;
         self.icm.validate().map_err(ConfigError::Invalid)?;
+        if self.imitation.learner == ImitationLearnerKind::Gail {
+            self.gail.validate().map_err(ConfigError::Invalid)?;
+            if self.latent.recovery_weight > 0.0 {
+                return bad(
+                    "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
+                     with imitation.learner = \"gail\" E learns only through the discriminator",
+                );
+            }
+        }
         if self.time_fraction
             && matches!(self.explorer, ExplorerKind::IcmSac | ExplorerKind::Random)
         {

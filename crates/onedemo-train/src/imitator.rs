@@ -30,6 +30,10 @@ pub struct RunImitator {
     pub last_hindsight_loss: f64,
     /// The latent explorer's DIAYN term (`latent.recovery_weight > 0`).
     pub recovery: Option<LatentRecovery>,
+    /// Whether E and π(s, z) learn by the BC step; `false` under GAIL
+    /// (`crate::gail`), where the step still samples its batch for the
+    /// baselines but leaves E and π alone and reports a loss of 0.
+    pub bc: bool,
 }
 
 impl Imitator for RunImitator {
@@ -39,6 +43,11 @@ impl Imitator for RunImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
+        if !self.bc {
+            let batch = self.main.sample(buffer, ids, rng)?;
+            self.step_baselines(batch);
+            return Ok(0.0);
+        }
         let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
         self.step_baselines(batch);
         Ok(loss)

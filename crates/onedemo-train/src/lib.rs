@@ -36,6 +36,7 @@ pub mod config;
 pub mod coverage;
 pub mod diagnostics;
 pub mod experiment;
+pub mod gail;
 pub mod imitate;
 pub mod imitator;
 pub mod lock;

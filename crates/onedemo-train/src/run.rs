@@ -4,12 +4,15 @@
 //! checkpoint that resumes exactly.
 
 use crate::agents::{
-    BcAgent, BcSettings, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, PooledBcAgent,
-    RandomAgent,
+    BcAgent, BcSettings, ContextNet, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent,
+    PooledBcAgent, RandomAgent,
 };
-use crate::config::{ConditioningMode, EncoderKind, ExplorerKind, TrainConfig};
+use crate::config::{
+    ConditioningMode, EncoderKind, ExplorerKind, ImitationLearnerKind, TrainConfig,
+};
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
+use crate::gail::GailLearner;
 use crate::imitator::RunImitator;
 use burn::prelude::*;
 use onedemo_core::algorithm::{
@@ -355,6 +358,8 @@ pub struct Run {
     demos: Vec<Demonstration>,
     sac: RunExplorer,
     imitator: RunImitator,
+    /// GAIL's π(s, z) and discriminator (`imitation.learner = "gail"`).
+    gail: Option<GailLearner>,
     buffer: TrajectoryBuffer,
     streams: LoopStreams,
     diagnostics_rng: Rng,
@@ -435,7 +440,18 @@ impl Run {
             }
         };
         let imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
+        let gail = (config.imitation.learner == ImitationLearnerKind::Gail).then(|| {
+            GailLearner::new(
+                spec.obs_dim,
+                spec.act_dim,
+                config.encoder.latent,
+                config.gail.clone(),
+                config.sac.clone(),
+                &seeds.child("gail"),
+            )
+        });
         let mut run = Self {
+            gail,
             buffer: TrajectoryBuffer::new(config.sac.buffer_capacity),
             streams: LoopStreams::new(&seeds.child("loop")),
             diagnostics_rng: seeds.rng("diagnostics"),
@@ -515,6 +531,12 @@ impl Run {
     /// The env's spec.
     pub fn spec(&self) -> &EnvSpec {
         &self.spec
+    }
+
+    /// Env steps of GAIL's rollouts of π(s, z) (`imitation.learner =
+    /// "gail"`; 0 otherwise), beyond the explorer's [`Run::env_steps`].
+    pub fn gail_env_steps(&self) -> u64 {
+        self.gail.as_ref().map_or(0, GailLearner::env_steps)
     }
 
     /// Outer iterations done.
@@ -629,6 +651,25 @@ impl Run {
             iteration: self.iteration,
             source,
         })?;
+        let mut report = report;
+        if let Some(g) = &mut self.gail {
+            // GAIL in place of the BC step (crate::gail): its phase is the
+            // iteration's imitation, its discriminator loss the loss.
+            let t = std::time::Instant::now();
+            let phase = g
+                .phase(
+                    self.env.as_mut(),
+                    &self.buffer,
+                    &mut self.imitator.main.learner,
+                    self.config.encoder.last_k,
+                )
+                .map_err(|e| RunError::Loop {
+                    iteration: self.iteration,
+                    source: onedemo_core::algorithm::LoopError::Imitator(e),
+                })?;
+            report.imitation_loss = phase.discriminator_loss;
+            report.times.imitate += t.elapsed().as_secs_f64();
+        }
         self.iteration += 1;
         let mut checks = vec![
             ("imitation loss", report.imitation_loss),
@@ -636,6 +677,7 @@ impl Run {
             ("diversity reward (max)", report.reward_max),
         ];
         checks.extend(self.sac.sac().and_then(Sac::non_finite));
+        checks.extend(self.gail.as_ref().and_then(|g| g.sac.non_finite()));
         if let Some((quantity, value)) = checks.into_iter().find(|(_, v)| !v.is_finite()) {
             return Err(RunError::NonFinite {
                 iteration: self.iteration,
@@ -665,7 +707,10 @@ impl Run {
     pub fn one_demo_agent(&self) -> OneDemoAgent {
         OneDemoAgent {
             encoder: self.imitator.main.learner.encoder.valid(),
-            policy: self.imitator.main.learner.policy.valid(),
+            policy: match &self.gail {
+                Some(g) => ContextNet::Gail(g.actor()),
+                None => ContextNet::Bc(Box::new(self.imitator.main.learner.policy.valid())),
+            },
             combine: self.config.eval.combine,
             last_k: self.config.encoder.last_k,
         }
@@ -788,6 +833,9 @@ impl Run {
                 save_module(&h.policy, &tmp.join("hindsight.bpk"))?;
                 save_optimizer(h.optimizer(), &tmp.join("hindsight_optim.bpk"))?;
             }
+            if let Some(g) = &self.gail {
+                g.save(&tmp.join("gail"))?;
+            }
             write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
             write_json(
                 &tmp.join("state.json"),
@@ -899,6 +947,16 @@ impl Run {
         } else {
             imitator.hindsight = None;
         }
+        let gail = match config.imitation.learner {
+            ImitationLearnerKind::Gail => Some(GailLearner::load(
+                &dir.join("gail"),
+                spec.obs_dim,
+                spec.act_dim,
+                config.encoder.latent,
+                config.gail.clone(),
+            )?),
+            ImitationLearnerKind::Bc => None,
+        };
         let buffer =
             TrajectoryBuffer::restore(read_json(&dir.join("buffer.json"))?).map_err(|e| {
                 RunError::Mismatch {
@@ -913,6 +971,7 @@ impl Run {
             demos,
             sac,
             imitator,
+            gail,
             buffer,
             streams: state.streams,
             diagnostics_rng: state.diagnostics_rng,
@@ -1048,6 +1107,7 @@ fn build_imitator(
                 weight: config.latent.recovery_weight as f32,
                 var_floor: config.latent.var_floor as f32,
             }),
+        bc: config.imitation.learner == ImitationLearnerKind::Bc,
     }
 }
 

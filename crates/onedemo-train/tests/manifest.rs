@@ -309,7 +309,7 @@ fn a_run_differing_only_in_eval_demos_is_rescored_and_equals_training_it() {
     assert!(n >= 2);
     assert_eq!(r.records[..n - 1], s.records[..n - 1]);
     // The report gets a BC (n demos) column for the entry that has it.
-    let table = report_markdown(&[rescored.clone()], None);
+    let table = report_markdown(std::slice::from_ref(&rescored), None);
     assert!(
         table.contains("BC (n demos)") && table.contains("(n = 2)"),
         "{table}"

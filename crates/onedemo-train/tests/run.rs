@@ -176,8 +176,16 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 15] = [
+    let variants: [&[&str]; 16] = [
         &["explorer=\"goal_sac\""],
+        // Fig. 6: GAIL in place of BC (π by SAC on D's reward, its rollouts,
+        // the discriminator and its FIFO all checkpointed).
+        &[
+            "imitation.learner=\"gail\"",
+            "gail.rollouts=2",
+            "gail.discriminator_steps=3",
+            "gail.replay_rollouts=3",
+        ],
         // The DIAYN term: E also trained to recover the explorer's latents.
         &[
             "explorer=\"latent_sac\"",
@@ -247,7 +255,20 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 19] = [
+    let cases: [(&[&str], &str); 21] = [
+        (
+            &["imitation.learner=\"gail\"", "gail.rollouts=0"],
+            "gail.rollouts",
+        ),
+        (
+            &[
+                "imitation.learner=\"gail\"",
+                "explorer=\"latent_sac\"",
+                "loop.normalisation=\"standardise\"",
+                "latent.recovery_weight=1.0",
+            ],
+            "imitation.learner",
+        ),
         // B holds 50 000 / 200 = 250 trajectories.
         (&["loop.reward={kind=\"knn\",k=250}"], "loop.reward.k"),
         (&["loop.reward={kind=\"knn\",k=0}"], "loop.reward.k"),
@@ -398,4 +419,40 @@ fn the_last_obs_encoder_is_a_different_learner_with_point_posteriors() {
     assert!(a.reward_mean.is_finite() && a.reward_mean > 0.0);
     // It resumes from its own checkpoint (the enum module's record).
     Run::load(&tmp.path().join("last-obs").join("checkpoint")).expect("checkpoint loads");
+}
+
+/// GAIL as the imitation learner (Fig. 6) learns from its own data: the
+/// discriminator separates B's behaviour from π's rollouts (its loss falls
+/// below ln 4, chance), π is updated once per rollout step, E changes only
+/// through D (π(s, z) of the BC step stays at its initialisation), and
+/// One-Demo's agent acts with GAIL's π.
+#[test]
+fn gail_trains_the_discriminator_e_and_its_policy_and_not_the_bc_policy() {
+    let config = tiny(6)
+        .with_overrides(&[
+            "imitation.learner=\"gail\"".into(),
+            "gail.rollouts=3".into(),
+            "gail.discriminator_steps=40".into(),
+        ])
+        .expect("config");
+    let bc = tiny(6);
+    let tmp = tempfile::tempdir().expect("tmp");
+    let gail = train_fresh(config, &tmp.path().join("gail"));
+    let plain = train_fresh(bc, &tmp.path().join("bc"));
+    let last = gail.records().last().expect("record");
+    assert!(
+        last.imitation_loss < 0.9 * 4f64.ln(),
+        "discriminator loss {:.3}, chance is ln 4 = 1.386",
+        last.imitation_loss
+    );
+    assert!(last.one_demo.is_finite());
+    // GAIL's rollouts are counted apart from the explorer's steps.
+    assert!(gail.gail_env_steps() > 0);
+    assert_eq!(plain.gail_env_steps(), 0);
+    assert_eq!(gail.env_steps(), plain.env_steps());
+    // One-Demo's score is GAIL's π, not BC's.
+    assert_ne!(
+        last.one_demo,
+        plain.records().last().expect("record").one_demo
+    );
 }
