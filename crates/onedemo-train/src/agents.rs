@@ -487,4 +487,44 @@ mod tests {
         .expect("eval");
         assert_eq!(report.episodes.len(), demos.len());
     }
+
+    /// BC (n demos) trains on every demo it is given, pooled: given two
+    /// demos of different behaviour (two goals) it acts like neither one's
+    /// single-demo model.
+    #[test]
+    fn pooled_bc_trains_on_all_the_demos_it_is_given() {
+        let demos = onedemo_core::demo::load_demo_dir(
+            &crate::config::default_demo_dir("point-multi-goal"),
+            None,
+        )
+        .expect("demos");
+        let (a, b) = (&demos[0], &demos[1]); // two goals
+        let bc = BcSettings {
+            hidden: 16,
+            layers: 2,
+            steps: 300,
+            lr: 1e-3,
+        };
+        let act = |agent: &mut PooledBcAgent, given: &[&Demonstration], obs: &[f32]| {
+            let mut policy = agent.policy(given, 0).expect("policy");
+            let mut out = vec![0.0; 2];
+            policy.act(obs, &mut out);
+            out
+        };
+        let mut pooled = PooledBcAgent::new(bc, Seeds::new(3));
+        let obs = a.trajectory.obs(0).to_vec();
+        let only_a = act(&mut pooled, &[a], &obs);
+        let only_b = act(&mut pooled, &[b], &obs);
+        let both = act(&mut pooled, &[a, b], &obs);
+        let dist = |x: &[f32], y: &[f32]| -> f32 {
+            x.iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).powi(2))
+                .sum::<f32>()
+                .sqrt()
+        };
+        assert!(dist(&only_a, &only_b) > 0.1, "{only_a:?} vs {only_b:?}");
+        assert!(dist(&both, &only_a) > 0.05 && dist(&both, &only_b) > 0.05);
+        assert_eq!(pooled.name(), "bc-n-demos");
+    }
 }
