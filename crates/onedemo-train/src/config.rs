@@ -300,6 +300,12 @@ pub struct BaselineConfig {
     pub bc_steps: usize,
     /// BC's learning rate (as π's).
     pub bc_lr: f64,
+    /// Env steps of each SAC of the RL baseline line (a manifest setting
+    /// with `kind = "rl"`, paper Fig. 3: one SAC per task of the demos, on
+    /// the true reward). Absent: One-Demo's own budget, iterations ×
+    /// loop.trajectories_per_iteration × T, per task.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rl_steps: Option<usize>,
 }
 
 impl Default for BaselineConfig {
@@ -307,6 +313,7 @@ impl Default for BaselineConfig {
         Self {
             bc_steps: 1_000,
             bc_lr: 1e-3,
+            rl_steps: None,
         }
     }
 }
@@ -528,6 +535,9 @@ impl TrainConfig {
         }
         if self.eval.demos == 0 {
             return bad("eval.demos must be ≥ 1");
+        }
+        if self.baselines.rl_steps == Some(0) {
+            return bad("baselines.rl_steps must be at least 1");
         }
         if self.explorer == ExplorerKind::LatentSac {
             if matches!(

@@ -28,7 +28,8 @@
 //! files of a run directory), [`agents`] (what the protocol scores),
 //! [`experiment`] (seeds, confidence intervals, the results table),
 //! [`manifest`] (the paper's experiments as one manifest: plan, shards,
-//! report).
+//! report), [`rl_baseline`] (Fig. 3's RL line: SAC on the true reward, scored
+//! by the same protocol).
 
 pub mod agents;
 pub mod builtin;
@@ -43,6 +44,7 @@ pub mod lock;
 pub mod manifest;
 pub mod nan_json;
 pub mod plot;
+pub mod rl_baseline;
 pub mod rl_run;
 pub mod run;
 pub mod run_dir;

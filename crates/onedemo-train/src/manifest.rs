@@ -49,8 +49,12 @@ use crate::experiment::{
     AgentRow, ExperimentResult, SeedResult, aggregate, check_reusable, criterion_met, fmt,
     seed_result, train_seed,
 };
+use crate::plot::Chart;
+use crate::rl_baseline::{self, RlBaselineResult};
+use crate::rl_run::RlRun;
 use crate::run::{Run, RunError};
 use crate::run_dir::RunDir;
+use onedemo_core::task::Task;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -108,12 +112,28 @@ pub enum Preset {
     Paper,
 }
 
+/// What a setting runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunKind {
+    /// One-Demo (Algorithm 1), scored with every baseline of
+    /// docs/evaluation.md ([`crate::run::Run`]).
+    #[default]
+    OneDemo,
+    /// The RL baseline line of Fig. 3: SAC on the true reward, one per task,
+    /// scored by the same protocol ([`crate::rl_baseline`]).
+    Rl,
+}
+
 /// One compared agent or setting of an entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Setting {
     /// Its directory name and table label (letters, digits, `-`, `_`, `.`).
     pub label: String,
+    /// What it runs (`kind = "rl"`: the RL baseline line; default One-Demo).
+    #[serde(default)]
+    pub kind: RunKind,
     /// The config it starts from.
     #[serde(default)]
     pub preset: Preset,
@@ -328,6 +348,7 @@ impl Manifest {
                         runs.push(PlannedRun {
                             entry: e.name.clone(),
                             setting: s.label.clone(),
+                            kind: s.kind,
                             env: env.clone(),
                             seed,
                             config: TrainConfig {
@@ -397,6 +418,8 @@ pub struct PlannedRun {
     pub entry: String,
     /// Its setting's label.
     pub setting: String,
+    /// What it runs.
+    pub kind: RunKind,
     /// Its env.
     pub env: String,
     /// Its master seed.
@@ -454,6 +477,15 @@ impl Shard {
     }
 }
 
+/// What a run of the plan reports after each unit of its training.
+pub enum Update<'a> {
+    /// A One-Demo run after an outer iteration, and whether it was evaluated.
+    OneDemo(&'a Run, bool),
+    /// One task's SAC of an RL baseline run after an episode, and whether it
+    /// was evaluated.
+    Rl(Task, &'a RlRun, bool),
+}
+
 /// Trains (or resumes, or re-reads) `runs` into `out`, `threads` at a time.
 /// Every run directory is checked first: one that holds a different run
 /// stops everything before any training.
@@ -461,21 +493,40 @@ pub fn run_planned(
     runs: &[PlannedRun],
     out: &Path,
     threads: usize,
-    on_progress: &(dyn Fn(&PlannedRun, &Run, bool) + Sync),
+    on_progress: &(dyn Fn(&PlannedRun, Update<'_>) + Sync),
 ) -> Result<(), RunError> {
     for r in runs {
-        check_reusable(&r.dir(out), &r.config, r.seed)?;
+        let dir = r.dir(out);
+        match r.kind {
+            RunKind::OneDemo => {
+                if rl_baseline::is_rl_baseline(&dir) {
+                    return Err(RunError::Mismatch {
+                        path: dir.root.display().to_string(),
+                        what: "holds an RL baseline run, not a One-Demo run; use another --out"
+                            .into(),
+                    });
+                }
+                check_reusable(&dir, &r.config, r.seed)?;
+            }
+            RunKind::Rl => rl_baseline::check_reusable(&dir, &r.config)?,
+        }
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| RunError::Diagnostics(format!("thread pool: {e}")))?;
     pool.install(|| {
-        runs.par_iter().try_for_each(|r| {
-            train_seed(&r.config, r.seed, &r.dir(out), &|run, evaluated| {
-                on_progress(r, run, evaluated)
+        runs.par_iter().try_for_each(|r| match r.kind {
+            RunKind::OneDemo => train_seed(&r.config, r.seed, &r.dir(out), &|run, evaluated| {
+                on_progress(r, Update::OneDemo(run, evaluated))
             })
-            .map(|_| ())
+            .map(|_| ()),
+            RunKind::Rl => {
+                rl_baseline::run_seed(&r.config, &r.dir(out), &|task, run, evaluated| {
+                    on_progress(r, Update::Rl(task, run, evaluated))
+                })
+                .map(|_| ())
+            }
         })
     })
 }
@@ -535,7 +586,12 @@ pub fn reuse_finished(
     out: &Path,
 ) -> Result<Vec<Reused>, RunError> {
     let mut reused = vec![];
-    for r in runs {
+    // One-Demo runs only: an RL baseline run is another kind of directory.
+    let candidates: Vec<&PlannedRun> = candidates
+        .iter()
+        .filter(|c| c.kind == RunKind::OneDemo)
+        .collect();
+    for r in runs.iter().filter(|r| r.kind == RunKind::OneDemo) {
         let dir = r.dir(out);
         if dir.root.exists() {
             continue;
@@ -553,8 +609,8 @@ pub fn reuse_finished(
         // An identical run first; a re-scorable one otherwise.
         let mut source = None;
         for rescore in [false, true] {
-            for c in candidates {
-                if reusable_as(&r.config, &c.config) == Some(rescore) && finished(&c)? {
+            for c in &candidates {
+                if reusable_as(&r.config, &c.config) == Some(rescore) && finished(c)? {
                     source = Some((c, rescore));
                     break;
                 }
@@ -613,7 +669,16 @@ fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The finished runs of one (entry, setting, env), seeds in order.
+/// The finished runs of one cell, seeds in order.
+#[derive(Debug, Clone)]
+pub enum CellRuns {
+    /// One-Demo runs (with their baselines).
+    OneDemo(Vec<SeedResult>),
+    /// RL baseline runs.
+    Rl(Vec<RlBaselineResult>),
+}
+
+/// The finished runs of one (entry, setting, env).
 #[derive(Debug, Clone)]
 pub struct Cell {
     /// The entry.
@@ -625,34 +690,88 @@ pub struct Cell {
     /// The config of its first seed (seed aside, every seed's is the same).
     pub config: TrainConfig,
     /// The seeds' outcomes.
-    pub seeds: Vec<SeedResult>,
+    pub runs: CellRuns,
 }
 
 impl Cell {
     /// Its table rows (final evaluation of each seed).
     pub fn rows(&self) -> Vec<AgentRow> {
-        aggregate(&self.seeds)
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => aggregate(seeds),
+            CellRuns::Rl(results) => rl_baseline::aggregate(results),
+        }
     }
 
-    /// As an experiment (for [`crate::experiment::curves`]).
-    pub fn as_experiment(&self) -> ExperimentResult {
+    /// Its One-Demo runs' outcomes, seeds in order (none for an RL
+    /// baseline cell).
+    pub fn one_demo_seeds(&self) -> &[SeedResult] {
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => seeds,
+            CellRuns::Rl(_) => &[],
+        }
+    }
+
+    /// Its seeds, in order.
+    pub fn seeds(&self) -> Vec<u64> {
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => seeds.iter().map(|s| s.seed).collect(),
+            CellRuns::Rl(results) => results.iter().map(|r| r.seed).collect(),
+        }
+    }
+
+    /// The env steps of its first seed's run (an RL baseline's over all its tasks).
+    pub fn env_steps(&self) -> u64 {
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => seeds
+                .first()
+                .and_then(|s| s.records.last())
+                .map_or(0, |r| r.env_steps),
+            CellRuns::Rl(results) => results.first().map_or(0, RlBaselineResult::env_steps),
+        }
+    }
+
+    /// Its One-Demo runs as an experiment (for
+    /// [`crate::experiment::curves`]); `None` for an RL baseline cell.
+    pub fn as_experiment(&self) -> Option<ExperimentResult> {
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => Some(self.experiment(seeds)),
+            CellRuns::Rl(_) => None,
+        }
+    }
+
+    fn experiment(&self, seeds: &[SeedResult]) -> ExperimentResult {
         ExperimentResult {
             config: self.config.clone(),
-            rows: self.rows(),
-            seeds: self.seeds.clone(),
+            rows: aggregate(seeds),
+            seeds: seeds.to_vec(),
             wall_s: f64::NAN,
         }
     }
+
+    /// Its curve: One-Demo's with its baselines, or the RL line's SACs.
+    pub fn chart(&self) -> Chart {
+        match &self.runs {
+            CellRuns::OneDemo(seeds) => crate::experiment::curves(&self.experiment(seeds)),
+            CellRuns::Rl(results) => rl_baseline::curves(&self.env, results),
+        }
+    }
+}
+
+/// One finished run found by [`collect`].
+enum Found {
+    OneDemo(SeedResult),
+    Rl(RlBaselineResult),
 }
 
 /// Every finished run under `dirs` (each an `--out` of the manifest runner,
 /// e.g. one per shard), grouped into cells; a run that has not reached its
 /// configured iterations is left out (the cell's seeds column shows it). The same run found twice (two
-/// shard directories that overlap) is an error naming both.
+/// shard directories that overlap) is an error naming both, as is a cell
+/// holding One-Demo and RL baseline runs together.
 pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
     type Key = (String, String, String);
     /// Each seed's result and where it was found.
-    type Seeds = BTreeMap<u64, (PathBuf, SeedResult)>;
+    type Seeds = BTreeMap<u64, (PathBuf, Found)>;
     let mut cells: BTreeMap<Key, (TrainConfig, Seeds)> = BTreeMap::new();
     for root in dirs {
         for entry in subdirs(root)? {
@@ -663,19 +782,31 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
                             continue;
                         };
                         let dir = RunDir::new(&seed_dir);
-                        if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
-                            continue;
-                        }
-                        let run = Run::load(&dir.checkpoint())?;
-                        // A run still training (or stopped early) is not a
-                        // result yet: its seed is missing from the cell.
-                        if run.iterations_done() < run.config().iterations {
-                            continue;
-                        }
+                        let (config, found) = if rl_baseline::is_rl_baseline(&dir) {
+                            // Written only once every task is done and scored.
+                            let Some(result) = rl_baseline::load(&dir)? else {
+                                continue;
+                            };
+                            (rl_baseline::load_config(&dir)?, Found::Rl(result))
+                        } else {
+                            if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
+                                continue;
+                            }
+                            let run = Run::load(&dir.checkpoint())?;
+                            // A run still training (or stopped early) is not a
+                            // result yet: its seed is missing from the cell.
+                            if run.iterations_done() < run.config().iterations {
+                                continue;
+                            }
+                            (
+                                run.config().clone(),
+                                Found::OneDemo(seed_result(seed, &run)),
+                            )
+                        };
                         let key = (name(&entry), name(&setting), name(&env));
                         let cell = cells
                             .entry(key.clone())
-                            .or_insert_with(|| (run.config().clone(), BTreeMap::new()));
+                            .or_insert_with(|| (config, BTreeMap::new()));
                         if let Some((other, _)) = cell.1.get(&seed) {
                             return Err(RunError::Mismatch {
                                 path: seed_dir.display().to_string(),
@@ -688,23 +819,45 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
                                 ),
                             });
                         }
-                        cell.1
-                            .insert(seed, (seed_dir.clone(), seed_result(seed, &run)));
+                        cell.1.insert(seed, (seed_dir.clone(), found));
                     }
                 }
             }
         }
     }
-    Ok(cells
+    cells
         .into_iter()
-        .map(|((entry, setting, env), (config, seeds))| Cell {
-            entry,
-            setting,
-            env,
-            config,
-            seeds: seeds.into_values().map(|(_, s)| s).collect(),
+        .map(|((entry, setting, env), (config, seeds))| {
+            let mut one_demo = vec![];
+            let mut rl = vec![];
+            for (path, found) in seeds.into_values() {
+                match found {
+                    Found::OneDemo(s) => one_demo.push((path, s)),
+                    Found::Rl(r) => rl.push((path, r)),
+                }
+            }
+            let runs = match (one_demo.is_empty(), rl.is_empty()) {
+                (_, true) => CellRuns::OneDemo(one_demo.into_iter().map(|(_, s)| s).collect()),
+                (true, false) => CellRuns::Rl(rl.into_iter().map(|(_, r)| r).collect()),
+                (false, false) => {
+                    return Err(RunError::Mismatch {
+                        path: rl[0].0.display().to_string(),
+                        what: format!(
+                            "is an RL baseline run, but {} of the same cell ({entry} / {setting} / {env}) is a One-Demo run",
+                            one_demo[0].0.display()
+                        ),
+                    });
+                }
+            };
+            Ok(Cell {
+                entry,
+                setting,
+                env,
+                config,
+                runs,
+            })
         })
-        .collect())
+        .collect()
 }
 
 fn name(p: &Path) -> String {
@@ -771,6 +924,7 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
     let mut s = String::new();
     let mut current: Option<&str> = None;
     let mut pooled_column = false;
+    let mut rl_column = false;
     for c in &sorted {
         if current != Some(c.entry.as_str()) {
             current = Some(&c.entry);
@@ -785,11 +939,17 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
                 .iter()
                 .filter(|o| o.entry == c.entry)
                 .any(|o| pooled_bc(&o.rows()).is_some());
+            // The RL line gets a column where the entry has it (Fig. 3).
+            rl_column = sorted
+                .iter()
+                .any(|o| o.entry == c.entry && matches!(o.runs, CellRuns::Rl(_)));
             s.push_str(&format!(
-                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) |{} no encoder | hindsight π(s, g) | criterion |\n\
-                 |---|---|---|---:|---:|---:|{}---:|---:|---|\n",
+                "| setting | env | seeds | steps/run | One-Demo | BC (1 demo) |{} no encoder | hindsight π(s, g) |{} criterion |\n\
+                 |---|---|---|---:|---:|---:|{}---:|---:|{}---|\n",
                 if pooled_column { " BC (n demos) |" } else { "" },
+                if rl_column { " RL (true reward) |" } else { "" },
                 if pooled_column { "---:|" } else { "" },
+                if rl_column { "---:|" } else { "" },
             ));
         }
         let rows = c.rows();
@@ -802,17 +962,21 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
         };
         let (od, bc, ne) = (get("One-Demo"), get("BC (1 demo)"), get("no encoder"));
         let hs = get("hindsight π(s, g)");
-        let met = if criterion_met(&rows) == Some(true) {
-            "met"
-        } else {
-            "not met"
+        let met = match (&c.runs, criterion_met(&rows)) {
+            (CellRuns::Rl(_), _) => "—",
+            (_, Some(true)) => "met",
+            _ => "not met",
         };
-        let seeds: Vec<String> = c.seeds.iter().map(|s| s.seed.to_string()).collect();
-        let steps = c
-            .seeds
-            .first()
-            .and_then(|s| s.records.last())
-            .map_or(0, |r| r.env_steps);
+        let seeds: Vec<String> = c.seeds().iter().map(u64::to_string).collect();
+        let steps = c.env_steps();
+        let rl = if rl_column {
+            format!(
+                " {} |",
+                get(rl_baseline::ROW).map_or("—".into(), |i| fmt(i, 3))
+            )
+        } else {
+            String::new()
+        };
         let pooled = if pooled_column {
             match pooled_bc(&rows) {
                 Some((n, i)) => format!(" {} (n = {n}) |", fmt(i, 3)),
@@ -822,7 +986,7 @@ pub fn report_markdown(cells: &[Cell], manifest: Option<&Manifest>) -> String {
             String::new()
         };
         s.push_str(&format!(
-            "| {} | {} | {} | {steps} | {} | {} |{pooled} {} | {} | {met} |\n",
+            "| {} | {} | {} | {steps} | {} | {} |{pooled} {} | {} |{rl} {met} |\n",
             c.setting,
             c.env,
             seeds.join(", "),
@@ -852,13 +1016,25 @@ pub fn write_report(
 ) -> Result<(), RunError> {
     let text = format!(
         "# Report: {} runs in {} cells\n{}",
-        cells.iter().map(|c| c.seeds.len()).sum::<usize>(),
+        cells.iter().map(|c| c.seeds().len()).sum::<usize>(),
         cells.len(),
         report_markdown(cells, manifest)
     );
     crate::run_dir::write(&out.join("report.md"), text.as_bytes())?;
     for c in cells {
-        let chart = crate::experiment::curves(&c.as_experiment());
+        let mut chart = c.chart();
+        // The RL line of the same entry and env, dashed, as in the paper's Fig. 3.
+        if matches!(c.runs, CellRuns::OneDemo(_)) {
+            let rl = cells.iter().find(|o| {
+                o.entry == c.entry && o.env == c.env && matches!(o.runs, CellRuns::Rl(_))
+            });
+            if let Some(raw) = rl
+                .and_then(|o| o.rows().into_iter().find(|r| r.agent == rl_baseline::ROW))
+                .map(|r| r.raw.mean)
+            {
+                chart.references.push((rl_baseline::ROW.into(), raw));
+            }
+        }
         let base = out.join(&c.entry).join(format!("{}--{}", c.setting, c.env));
         std::fs::create_dir_all(out.join(&c.entry)).map_err(|source| RunError::Output {
             path: out.join(&c.entry),

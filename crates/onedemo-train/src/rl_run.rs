@@ -16,7 +16,7 @@ use crate::plot::{Chart, Series};
 use crate::run::RunError;
 use crate::run_dir::{RunDir, three_decimals, to_csv, to_json, write, write_metrics_and_curve};
 use crate::training::{Progress, Training};
-use onedemo_core::env::Env;
+use onedemo_core::env::{Backend, Env};
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
 use onedemo_sac::checkpoint::{read_json, write_dir_atomically, write_json};
@@ -34,6 +34,9 @@ pub const EVAL_SEED_BASE: u64 = 500;
 pub struct RlConfig {
     /// Env id.
     pub env: String,
+    /// The simulator; absent: the env's default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backend: Option<Backend>,
     /// Master seed (network init, exploration, replay sampling, resets).
     pub seed: u64,
     /// Total environment steps.
@@ -52,6 +55,7 @@ impl Default for RlConfig {
     fn default() -> Self {
         Self {
             env: "pendulum".into(),
+            backend: None,
             seed: 0,
             steps: 20_000,
             eval_every: 2_000,
@@ -147,7 +151,7 @@ impl RlRun {
     }
 
     fn in_memory(config: RlConfig, trainer: RlTrainer) -> Result<Self, RunError> {
-        let env = onedemo_envs::make(&config.env, None)?;
+        let env = onedemo_envs::make(&config.env, config.backend)?;
         let next_eval = (trainer.env_steps() / config.eval_every + 1) * config.eval_every;
         Ok(Self {
             config,

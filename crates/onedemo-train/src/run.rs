@@ -487,14 +487,13 @@ impl Run {
             demos: 1,
             ..settings.clone()
         };
-        let mut random = RandomAgent {
-            policy: RandomPolicy::new(seeds.rng("eval-random")),
-        };
-        let random = evaluate(self.env.as_mut(), &self.demos, &mut random, &one)?;
-        let mut expert = ExpertAgent {
-            env: self.config.env.clone(),
-        };
-        let expert = evaluate(self.env.as_mut(), &self.demos, &mut expert, &one)?;
+        let (random, expert) = score_scale(
+            self.env.as_mut(),
+            &self.demos,
+            &self.config.env,
+            &one,
+            seeds,
+        )?;
         let bc_settings = BcSettings {
             hidden: self.config.policy.hidden,
             layers: self.config.policy.layers,
@@ -1000,7 +999,32 @@ fn explorer_inputs(config: &TrainConfig, spec: &EnvSpec) -> Result<ConditionedIn
     Ok(inputs)
 }
 
-fn load_demos(config: &TrainConfig, spec: &EnvSpec) -> Result<Vec<Demonstration>, RunError> {
+/// The two ends of the normalised score (docs/evaluation.md): uniform random
+/// actions (stream `eval-random` of the run's seeds) and the env's expert
+/// told the demo's task, on the protocol's episodes. One-Demo's runs and the
+/// RL baseline ([`crate::rl_baseline`]) share it, so their scores are
+/// normalised alike.
+pub(crate) fn score_scale(
+    env: &mut dyn Env,
+    demos: &[Demonstration],
+    env_id: &str,
+    settings: &onedemo_core::evaluation::EvalSettings,
+    seeds: &Seeds,
+) -> Result<(EvalReport, EvalReport), RunError> {
+    let mut random = RandomAgent {
+        policy: RandomPolicy::new(seeds.rng("eval-random")),
+    };
+    let random = evaluate(env, demos, &mut random, settings)?;
+    let mut expert = ExpertAgent { env: env_id.into() };
+    let expert = evaluate(env, demos, &mut expert, settings)?;
+    Ok((random, expert))
+}
+
+/// The configured demo set, checked against the env (never empty).
+pub(crate) fn load_demos(
+    config: &TrainConfig,
+    spec: &EnvSpec,
+) -> Result<Vec<Demonstration>, RunError> {
     let source = config.demo_source();
     let demos = source.load(Some(spec))?;
     if demos.is_empty() {

@@ -4,7 +4,8 @@
 //! entry or key.
 
 use onedemo_train::manifest::{
-    Manifest, PlannedRun, Shard, collect, report_markdown, run_planned, smoke_overrides as tiny,
+    CellRuns, Manifest, PlannedRun, RunKind, Shard, collect, report_markdown, run_planned,
+    smoke_overrides as tiny,
 };
 use std::path::{Path, PathBuf};
 
@@ -56,18 +57,15 @@ fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
     }
     eprintln!("not built here, skipped: {skipped:?}");
     let tmp = tempfile::tempdir().expect("tmp");
-    run_planned(&cells, tmp.path(), 2, &|_, _, _| {}).expect("every entry runs");
+    run_planned(&cells, tmp.path(), 2, &|_, _| {}).expect("every entry runs");
     let found = collect(&[tmp.path().to_path_buf()]).expect("collect");
     assert_eq!(found.len(), cells.len());
     for c in &found {
-        let last = c.seeds[0].records.last().expect("evaluated");
-        assert!(
-            last.one_demo.is_finite(),
-            "{}/{}/{}",
-            c.entry,
-            c.setting,
-            c.env
-        );
+        let score = match &c.runs {
+            CellRuns::OneDemo(seeds) => seeds[0].records.last().expect("evaluated").one_demo,
+            CellRuns::Rl(results) => results[0].rl.mean,
+        };
+        assert!(score.is_finite(), "{}/{}/{}", c.entry, c.setting, c.env);
     }
     let text = report_markdown(&found, Some(&m));
     for e in &m.entries {
@@ -85,7 +83,7 @@ fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
 fn shards_partition_the_plan_and_report_what_one_process_reports() {
     let m = Manifest::from_toml(&small_text(), "small").expect("manifest");
     let plan = m.plan(&[], &tiny()).expect("plan");
-    // (2 settings × 1 env × 2 seeds) + 1 run, in manifest order.
+    // (2 settings × 1 env × 2 seeds) + 2 runs, in manifest order.
     let names: Vec<String> = plan
         .iter()
         .map(|r| format!("{}/{}/{}/{}", r.entry, r.setting, r.env, r.seed))
@@ -97,21 +95,23 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
             "a/paper/point-multi-goal/1",
             "a/cbn/point-multi-goal/0",
             "a/cbn/point-multi-goal/1",
-            "b/default/point-chase/7"
+            "b/default/point-chase/7",
+            "b/rl/point-chase/7"
         ]
     );
+    assert_eq!(plan[5].kind, RunKind::Rl);
     let shards: Vec<Vec<PlannedRun>> = (0..3)
         .map(|i| Shard { index: i, count: 3 }.select(&plan))
         .collect();
-    assert_eq!(shards.iter().map(Vec::len).collect::<Vec<_>>(), [2, 2, 1]);
+    assert_eq!(shards.iter().map(Vec::len).collect::<Vec<_>>(), [2, 2, 2]);
     let tmp = tempfile::tempdir().expect("tmp");
     let whole = tmp.path().join("whole");
-    run_planned(&plan, &whole, 2, &|_, _, _| {}).expect("unsharded");
+    run_planned(&plan, &whole, 2, &|_, _| {}).expect("unsharded");
     let parts: Vec<PathBuf> = (0..3)
         .map(|i| tmp.path().join(format!("shard-{i}")))
         .collect();
     for (s, dir) in shards.iter().zip(&parts) {
-        run_planned(s, dir, 1, &|_, _, _| {}).expect("shard");
+        run_planned(s, dir, 1, &|_, _| {}).expect("shard");
     }
     let one = report_markdown(
         &collect(std::slice::from_ref(&whole)).expect("collect"),
@@ -120,8 +120,33 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
     let merged = report_markdown(&collect(&parts).expect("collect"), Some(&m));
     assert_eq!(one, merged);
     assert!(one.contains("| cbn | point-multi-goal | 0, 1 |"), "{one}");
+    // The RL line: its own column, nothing in One-Demo's, no criterion.
+    assert!(
+        one.contains(" hindsight π(s, g) | RL (true reward) | criterion |"),
+        "{one}"
+    );
+    assert!(
+        one.contains("| rl | point-chase | 7 | 800 | — | — | — | — | "),
+        "{one}"
+    );
+    assert!(
+        one.lines()
+            .any(|l| l.starts_with("| rl |") && l.ends_with(" | — |"))
+    );
+    // A directory of one kind is never trained as the other.
+    for (k, kind, why) in [
+        (5, RunKind::OneDemo, "holds an RL baseline run"),
+        (4, RunKind::Rl, "holds a One-Demo run"),
+    ] {
+        let wrong = PlannedRun {
+            kind,
+            ..plan[k].clone()
+        };
+        let e = run_planned(&[wrong], &whole, 1, &|_, _| {}).expect_err("other kind");
+        assert!(e.to_string().contains(why), "{e}");
+    }
     // Running again resumes (re-reads) and changes nothing.
-    run_planned(&plan, &whole, 2, &|_, _, _| {}).expect("re-run");
+    run_planned(&plan, &whole, 2, &|_, _| {}).expect("re-run");
     assert_eq!(
         one,
         report_markdown(
@@ -136,7 +161,7 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
     let other = m
         .plan(&[], &[tiny(), vec!["sac.gamma=0.9".into()]].concat())
         .expect("plan");
-    let e = run_planned(&other, &whole, 1, &|_, _, _| {}).expect_err("other settings");
+    let e = run_planned(&other, &whole, 1, &|_, _| {}).expect_err("other settings");
     assert!(e.to_string().contains("sac.gamma"), "{e}");
 }
 
@@ -172,6 +197,10 @@ fn bad_manifests_are_one_line_errors_naming_the_entry_or_key() {
         (
             "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n[[entry.setting]]\nlabel = \"s\"\npreset = \"best\"\n",
             "best",
+        ),
+        (
+            "[[entry]]\nname = \"x\"\ntitle = \"X\"\nenvs = [\"point-chase\"]\n[[entry.setting]]\nlabel = \"s\"\nkind = \"ppo\"\n",
+            "ppo",
         ),
     ];
     for (text, key) in cases {
@@ -231,8 +260,8 @@ fn the_report_leaves_out_runs_that_have_not_finished() {
     let tmp = tempfile::tempdir().expect("tmp");
     let out = tmp.path().to_path_buf();
     let m = Manifest::from_toml(&small_text(), "small").expect("manifest");
-    let plan = m.plan(&["b".into()], &tiny()).expect("plan");
-    run_planned(&plan, &out, 1, &|_, _, _| {}).expect("run");
+    let plan = m.plan(&["b/default".into()], &tiny()).expect("plan");
+    run_planned(&plan, &out, 1, &|_, _| {}).expect("run");
     assert_eq!(
         collect(std::slice::from_ref(&out)).expect("collect").len(),
         1
@@ -270,13 +299,13 @@ fn a_run_differing_only_in_eval_demos_is_rescored_and_equals_training_it() {
         tempfile::tempdir().expect("tmp"),
         tempfile::tempdir().expect("tmp"),
     );
-    run_planned(&one, reused_out.path(), 1, &|_, _, _| {}).expect("train one");
+    run_planned(&one, reused_out.path(), 1, &|_, _| {}).expect("train one");
     let every: Vec<PlannedRun> = one.iter().chain(&two).cloned().collect();
     let reused =
         onedemo_train::manifest::reuse_finished(&two, &every, reused_out.path()).expect("reuse");
     assert_eq!(reused.len(), 1);
     assert!(reused[0].rescored);
-    run_planned(&two, direct_out.path(), 1, &|_, _, _| {}).expect("train two directly");
+    run_planned(&two, direct_out.path(), 1, &|_, _| {}).expect("train two directly");
 
     let cell = |dir: &Path, entry: &str| {
         collect(&[dir.to_path_buf()])
@@ -291,7 +320,11 @@ fn a_run_differing_only_in_eval_demos_is_rescored_and_equals_training_it() {
         cell(reused_out.path(), "one"),
     );
     assert_eq!(rescored.config, direct.config);
-    let (r, d, s) = (&rescored.seeds[0], &direct.seeds[0], &source.seeds[0]);
+    let (r, d, s) = (
+        &rescored.one_demo_seeds()[0],
+        &direct.one_demo_seeds()[0],
+        &source.one_demo_seeds()[0],
+    );
     assert_eq!(r.references, d.references);
     let pooled = r.references.bc_pooled.as_ref().expect("BC (2 demos)");
     assert_eq!(pooled.demos, 2);

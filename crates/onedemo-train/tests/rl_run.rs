@@ -9,6 +9,7 @@ use onedemo_train::training::{Start, Training, train};
 fn tiny(seed: u64, steps: usize) -> RlConfig {
     RlConfig {
         env: "pendulum".into(),
+        backend: None,
         seed,
         steps,
         eval_every: 200,

@@ -2,7 +2,8 @@
 //! aggregated into a results table (mean ± 95% CI over seeds) and a plot.
 
 use onedemo_train::experiment::{results_markdown, run_experiment};
-use onedemo_train::manifest::{Manifest, Shard, reuse_finished, run_planned};
+use onedemo_train::manifest::{Manifest, Shard, Update, reuse_finished, run_planned};
+use onedemo_train::training::Training as _;
 use std::path::PathBuf;
 
 /// Arguments of `onedemo experiment`.
@@ -170,19 +171,30 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         threads(args),
         args.out.display()
     );
-    run_planned(&runs, &args.out, threads(args), &|r, run, evaluated| {
-        if let Some(e) = run.records().last().filter(|_| evaluated) {
-            println!(
-                "{}/{}/{} seed {}: iteration {}/{}: one-demo normalised {:.2}",
-                r.entry,
-                r.setting,
-                r.env,
-                r.seed,
-                e.iteration,
-                run.config().iterations,
-                e.one_demo_normalised
-            );
+    run_planned(&runs, &args.out, threads(args), &|r, update| match update {
+        Update::OneDemo(run, true) => {
+            if let Some(e) = run.records().last() {
+                println!(
+                    "{}/{}/{} seed {}: iteration {}/{}: one-demo normalised {:.2}",
+                    r.entry,
+                    r.setting,
+                    r.env,
+                    r.seed,
+                    e.iteration,
+                    run.config().iterations,
+                    e.one_demo_normalised
+                );
+            }
         }
+        Update::Rl(task, run, true) => {
+            if let Some(line) = run.evaluation_line() {
+                println!(
+                    "{}/{}/{} seed {}: RL baseline, task {task:?}: {line}",
+                    r.entry, r.setting, r.env, r.seed
+                );
+            }
+        }
+        _ => {}
     })?;
     println!(
         "done: {} runs; `onedemo report --manifest {} {}` writes the tables",

@@ -77,6 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         Start::Fresh(Box::new(RlConfig {
             env,
+            backend: None,
             seed: args.seed,
             steps: args.steps.unwrap_or(20_000),
             eval_every: args.eval_every,
