@@ -159,6 +159,8 @@ pub fn smoke_overrides() -> Vec<String> {
         "encoder.latent=4",
         "policy.hidden=16",
         "baselines.bc_steps=5",
+        // The RL line's SACs (`kind = "rl"`), whatever budget a setting names.
+        "baselines.rl_steps=400",
     ]
     .map(String::from)
     .to_vec()

@@ -97,9 +97,15 @@ impl RlBaselineResult {
         normalised_score(self.rl.mean, self.random.mean, self.expert.mean).unwrap_or(f64::NAN)
     }
 
-    /// Env steps over all tasks.
+    /// Env steps taken over all tasks (each SAC ends with the episode that
+    /// reaches `steps_per_task`, so a task with early terminations may take
+    /// a few more).
     pub fn env_steps(&self) -> u64 {
-        (self.steps_per_task * self.tasks.len()) as u64
+        self.tasks
+            .iter()
+            .filter_map(|t| t.records.last())
+            .map(|r| r.env_steps as u64)
+            .sum()
     }
 }
 
@@ -381,7 +387,7 @@ pub fn curves(env: &str, results: &[RlBaselineResult]) -> Chart {
         })
         .collect();
     series.push(Series {
-        name: "SAC on the true reward ± 95% CI".into(),
+        name: "RL ± 95% CI".into(),
         points: mean.iter().map(|(x, i)| (*x, i.mean)).collect(),
         band: mean
             .iter()

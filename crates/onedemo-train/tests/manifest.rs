@@ -126,7 +126,7 @@ fn shards_partition_the_plan_and_report_what_one_process_reports() {
         "{one}"
     );
     assert!(
-        one.contains("| rl | point-chase | 7 | 800 | — | — | — | — | "),
+        one.contains("| rl | point-chase | 7 | 400 | — | — | — | — | "),
         "{one}"
     );
     assert!(
