@@ -31,7 +31,7 @@ fn experiment(manifest: &Path, out: &Path, shard: Option<&str>) {
 #[test]
 fn three_shard_processes_report_what_one_process_reports() {
     let tmp = tempfile::tempdir().expect("tmp");
-    // Entries `a` (2 settings × 2 seeds) and `b` (1 run, seed 7).
+    // Entries `a` (2 settings × 2 seeds) and `b` (One-Demo and the RL line, seed 7).
     let manifest =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/examples/small.toml");
     let whole = tmp.path().join("whole");
@@ -48,6 +48,11 @@ fn three_shard_processes_report_what_one_process_reports() {
     assert!(shards[2].join("a/cbn/point-multi-goal/seed-0").exists());
     assert!(shards[0].join("a/cbn/point-multi-goal/seed-1").exists());
     assert!(shards[1].join("b/default/point-chase/seed-7").exists());
+    assert!(
+        shards[2]
+            .join("b/rl/point-chase/seed-7/rl_baseline.json")
+            .exists()
+    );
     let m = manifest.to_str().expect("utf-8");
     let (r1, r2) = (tmp.path().join("r1"), tmp.path().join("r2"));
     onedemo(&[
@@ -70,7 +75,7 @@ fn three_shard_processes_report_what_one_process_reports() {
     let read = |d: &Path| std::fs::read_to_string(d.join("report.md")).expect("report.md");
     assert_eq!(read(&r1), read(&r2));
     assert!(
-        read(&r1).starts_with("# Report: 5 runs in 3 cells"),
+        read(&r1).starts_with("# Report: 6 runs in 4 cells"),
         "{}",
         read(&r1)
     );
@@ -97,9 +102,10 @@ fn only_and_only_env_pick_settings_and_envs_of_the_plan() {
         "--out",
         o,
     ]);
-    // a runs on point-multi-goal only: just b's one run is left.
-    assert!(text.contains("1 of 1 runs"), "{text}");
+    // a runs on point-multi-goal only: just b's two runs are left.
+    assert!(text.contains("2 of 2 runs"), "{text}");
     assert!(out.join("b/default/point-chase/seed-7").exists());
+    assert!(out.join("b/rl/point-chase/seed-7").exists());
     assert!(!out.join("a").exists());
     let bad = Command::new(env!("CARGO_BIN_EXE_onedemo"))
         .args(["experiment", "--manifest", m, "--smoke", "--only", "a/cbn"])
