@@ -1,5 +1,6 @@
 //! onedemo-nn benchmarks: encoder throughput (T = 200, batch 20 and 250,
-//! forward and forward+backward), one imitation step, a batch-1 policy
+//! forward and forward+backward, burn and the fused encoder), one imitation step
+//! (burn and fused), a batch-1 policy
 //! forward, and the 3×64 MLP training step at batch 64 (the reference shape).
 //! With `--features ndarray` the encoder and MLP benches also run on ndarray.
 
@@ -19,6 +20,8 @@ use onedemo_nn::context_policy::ContextPolicyConfig;
 use onedemo_nn::convert::{tensor2, tensor3};
 use onedemo_nn::device::{CpuBackend, cpu_device};
 use onedemo_nn::encoder::GaussianEncoderConfig;
+use onedemo_nn::fused::encoder::{EncoderPass, FusedEncoder};
+use onedemo_nn::fused::imitation::{FusedImitation, FusedImitationBatch};
 use onedemo_nn::imitation::{ImitationBatch, ImitationConfig, ImitationLearner, euclidean_loss};
 use onedemo_nn::mlp::MlpConfig;
 use std::hint::black_box;
@@ -68,6 +71,37 @@ fn encoder_throughput(c: &mut Criterion) {
             );
         }
     }
+    // The fused encoder (onedemo_nn::fused::encoder) on the same data and loss.
+    for batch in [20usize, 250] {
+        g.throughput(Throughput::Elements(batch as u64));
+        let data = vec![0.1f32; batch * T * (OBS + ACT)];
+        let mask = vec![1.0f32; batch * T];
+        let burn_enc = GaussianEncoderConfig::new(OBS, ACT).init(&Device::flex());
+        let mut enc = FusedEncoder::from_burn(&burn_enc).expect("ReLU encoder");
+        // Buffers kept between calls, as a training loop keeps them.
+        let mut pass = EncoderPass::default();
+        g.bench_function(BenchmarkId::new("fused/forward", batch), |b| {
+            b.iter(|| {
+                enc.encode_into(black_box(&data), &mask, batch, &mut pass)
+                    .expect("sizes");
+                pass.posterior.mean[0]
+            })
+        });
+        let (mut d_mean, mut d_var) = (Vec::new(), Vec::new());
+        g.bench_function(BenchmarkId::new("fused/forward_backward", batch), |b| {
+            b.iter(|| {
+                enc.forward_into(black_box(&data), &mask, batch, &mut pass)
+                    .expect("sizes");
+                // ∂/∂μ and ∂/∂σ² of Σ μ + Σ ln σ², the burn bench's loss.
+                d_mean.clear();
+                d_mean.resize(pass.posterior.mean.len(), 1.0);
+                d_var.clear();
+                d_var.extend(pass.posterior.var.iter().map(|v| v.recip()));
+                enc.zero_grad();
+                enc.backward(&pass, &d_mean, &d_var).expect("sizes");
+            })
+        });
+    }
     g.finish();
 }
 
@@ -88,6 +122,21 @@ fn imitation_step(c: &mut Criterion) {
             let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
             let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &dev).expect("batch");
             learner.step(&batch)
+        })
+    });
+    // The fused step (onedemo_nn::fused::imitation) on the same kind of
+    // batches: same sampling, same networks' shapes.
+    let enc = GaussianEncoderConfig::new(OBS, ACT).init(&Device::flex());
+    let pol = ContextPolicyConfig::new(OBS, 16, ACT).init(&Device::flex());
+    let mut fused =
+        FusedImitation::from_burn(&enc, &pol, ImitationConfig::new(), Seeds::new(0).rng("z"))
+            .expect("default networks");
+    c.bench_function("imitation_step_20x1_T200_fused", |b| {
+        b.iter(|| {
+            let ids = buffer.sample_ids(20, &mut rng).expect("ids");
+            let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
+            let batch = FusedImitationBatch::from_buffer(&buffer, &steps, 1, None).expect("batch");
+            fused.step(&batch).expect("fits")
         })
     });
     let pol = ContextPolicyConfig::new(OBS, 16, ACT).init(&Device::flex());

@@ -105,6 +105,11 @@ impl ContextPolicyConfig {
 }
 
 impl ContextPolicy {
+    /// How z enters the policy.
+    pub fn conditioning(&self) -> Conditioning {
+        self.conditioning
+    }
+
     /// `obs` `[batch, obs_dim]`, `z` `[batch, d]` → actions `[batch, act_dim]`.
     pub fn forward(&self, obs: Tensor<2>, z: Tensor<2>) -> Tensor<2> {
         use burn::tensor::activation::relu;

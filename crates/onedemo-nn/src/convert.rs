@@ -62,6 +62,25 @@ pub struct PaddedSteps {
     pub last_obs: Tensor<2>,
 }
 
+/// [`PaddedSteps`] as plain row-major buffers (the fused networks' input).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PaddedBuffers {
+    /// `[batch, t_max, width]`: (s_k, a_k) for k < T_i, zeros after.
+    pub steps: Vec<f32>,
+    /// `[batch, t_max]`: 1 for real steps, 0 for padding.
+    pub mask: Vec<f32>,
+    /// `[batch, obs_dim]`: each trajectory's last observation.
+    pub last_obs: Vec<f32>,
+    /// Trajectories.
+    pub batch: usize,
+    /// The longest (kept) length.
+    pub t_max: usize,
+    /// obs_dim + act_dim.
+    pub width: usize,
+    /// obs_dim.
+    pub obs_dim: usize,
+}
+
 /// Pads trajectories to the longest one. Only the last `last_k` steps of
 /// each are kept when given (paper App. Q8, `encode_last_k`).
 ///
@@ -72,6 +91,19 @@ pub fn pad_trajectories(
     last_k: Option<usize>,
     device: &Device,
 ) -> PaddedSteps {
+    let p = pad_buffers(trajectories, last_k);
+    PaddedSteps {
+        steps: tensor3(&p.steps, [p.batch, p.t_max, p.width], device),
+        mask: tensor2(&p.mask, p.batch, p.t_max, device),
+        last_obs: tensor2(&p.last_obs, p.batch, p.obs_dim, device),
+    }
+}
+
+/// [`pad_trajectories`] into plain buffers (same layout, same panics).
+pub fn pad_buffers(
+    trajectories: &[&onedemo_core::trajectory::Trajectory],
+    last_k: Option<usize>,
+) -> PaddedBuffers {
     let first = trajectories.first().expect("at least one trajectory");
     let (od, ad) = (first.obs_dim(), first.act_dim());
     let width = od + ad;
@@ -99,10 +131,14 @@ pub fn pad_trajectories(
         }
         last.extend_from_slice(tr.obs(tr.len()));
     }
-    PaddedSteps {
-        steps: tensor3(&steps, [b, t_max, width], device),
-        mask: tensor2(&mask, b, t_max, device),
-        last_obs: tensor2(&last, b, od, device),
+    PaddedBuffers {
+        steps,
+        mask,
+        last_obs: last,
+        batch: b,
+        t_max,
+        width,
+        obs_dim: od,
     }
 }
 

@@ -142,6 +142,16 @@ impl GaussianEncoder {
     pub fn latent(&self) -> usize {
         self.latent
     }
+
+    /// Whether an N(0, I) prior factor is multiplied in.
+    pub fn prior(&self) -> bool {
+        self.prior
+    }
+
+    /// f_φ.
+    pub fn net(&self) -> &Mlp {
+        &self.net
+    }
 }
 
 impl ContextEncoder for GaussianEncoder {

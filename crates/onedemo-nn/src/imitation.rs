@@ -68,27 +68,7 @@ impl ImitationBatch {
         last_k: Option<usize>,
         device: &Device,
     ) -> Result<Self, BatchError> {
-        let per = rows_per_trajectory.max(1);
-        if steps.trajectory.is_empty() {
-            return Err(BatchError::Empty);
-        }
-        if !steps.trajectory.len().is_multiple_of(per)
-            || steps
-                .trajectory
-                .chunks(per)
-                .any(|c| c.iter().any(|id| *id != c[0]))
-        {
-            return Err(BatchError::Layout { per });
-        }
-        let trajs = steps
-            .trajectory
-            .chunks(per)
-            .map(|c| {
-                buffer
-                    .get(c[0])
-                    .ok_or(onedemo_core::buffer::BufferError::UnknownId(c[0]))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let (trajs, per) = batch_trajectories(buffer, steps, rows_per_trajectory)?;
         let rows = steps.trajectory.len();
         let (od, ad) = (trajs[0].obs_dim(), trajs[0].act_dim());
         Ok(Self {
@@ -98,6 +78,38 @@ impl ImitationBatch {
             rows_per_trajectory: per,
         })
     }
+}
+
+/// The trajectories of a [`StepBatch`] whose rows come in groups of
+/// `rows_per_trajectory` (at least 1) from one trajectory, one per group,
+/// and that group size.
+pub fn batch_trajectories<'b>(
+    buffer: &'b TrajectoryBuffer,
+    steps: &StepBatch,
+    rows_per_trajectory: usize,
+) -> Result<(Vec<&'b onedemo_core::trajectory::Trajectory>, usize), BatchError> {
+    let per = rows_per_trajectory.max(1);
+    if steps.trajectory.is_empty() {
+        return Err(BatchError::Empty);
+    }
+    if !steps.trajectory.len().is_multiple_of(per)
+        || steps
+            .trajectory
+            .chunks(per)
+            .any(|c| c.iter().any(|id| *id != c[0]))
+    {
+        return Err(BatchError::Layout { per });
+    }
+    let trajs = steps
+        .trajectory
+        .chunks(per)
+        .map(|c| {
+            buffer
+                .get(c[0])
+                .ok_or(onedemo_core::buffer::BufferError::UnknownId(c[0]))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((trajs, per))
 }
 
 /// Σ_dims (â − a)², averaged over the rows (docs/algorithm.md).

@@ -18,6 +18,7 @@
 //! | [`hindsight`] | the goal-conditioned hindsight (GCSL-style) baseline π(s, g), g = a trajectory's final observation |
 //! | [`icm`], [`gail`] | curiosity module (all three networks trained) and z-conditioned GAIL discriminator |
 //! | [`checkpoint`] | burnpack save/load of modules and optimizer state, atomic writes |
+//! | [`fused`] | plain-buffer layers, ReLU stacks and Adam with hand-written backward passes (`gemm`): SAC's fused engine and the fused Gaussian encoder |
 //! | [`convert`], [`device`] | the one place for buffer ↔ tensor conversion; backend choice |
 //!
 //! ```
@@ -68,6 +69,7 @@ pub mod context_policy;
 pub mod convert;
 pub mod device;
 pub mod encoder;
+pub mod fused;
 pub mod gail;
 pub mod gaussian_head;
 pub mod gru_encoder;

@@ -70,6 +70,11 @@ impl Mlp {
         self.output.forward(x)
     }
 
+    /// The hidden nonlinearity.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
     /// The layers as plain numbers, input first (for [`onedemo_core::mlp_policy`]).
     pub fn dense_layers(&self) -> Vec<onedemo_core::mlp_policy::DenseLayer> {
         self.hidden

@@ -108,9 +108,20 @@ impl Dense {
 
     /// y (rows × output) = x (rows × input) W + b.
     pub fn forward(&self, x: &[f32], rows: usize, y: &mut Vec<f32>) {
-        y.clear();
-        for _ in 0..rows {
-            y.extend_from_slice(&self.b);
+        self.forward_act(x, rows, y, false);
+    }
+
+    /// y = x W + b, then ReLU when `relu`: the product, then one pass over y
+    /// for the bias and the ReLU. `y` is reused when it already has the
+    /// size (the product overwrites it), so a caller that keeps its buffers
+    /// pays no allocation or page faults (issue 13's profile). The bias is
+    /// added after the product, b + Σ x w in one rounding either way, so
+    /// the result is the same as gemm accumulating onto b.
+    pub fn forward_act(&self, x: &[f32], rows: usize, y: &mut Vec<f32>, relu: bool) {
+        let n = rows * self.output;
+        if y.len() != n {
+            y.clear();
+            y.resize(n, 0.0);
         }
         matmul(
             y,
@@ -119,8 +130,14 @@ impl Dense {
             (self.input, 1),
             &self.w,
             (self.output, 1),
-            true,
+            false,
         );
+        for row in y.chunks_exact_mut(self.output) {
+            for (v, b) in row.iter_mut().zip(&self.b) {
+                let s = *v + b;
+                *v = if relu { s.max(0.0) } else { s };
+            }
+        }
     }
 
     /// Back-propagates `dy` (rows × output) at input `x`: accumulates ∂W,
@@ -145,8 +162,11 @@ impl Dense {
             }
         }
         if let Some(dx) = dx {
-            dx.clear();
-            dx.resize(rows * i, 0.0);
+            // Overwritten by the product: reuse a buffer of the right size.
+            if dx.len() != rows * i {
+                dx.clear();
+                dx.resize(rows * i, 0.0);
+            }
             // ∂x = dy Wᵀ: Wᵀ is W read with strides (1, output).
             matmul(dx, (rows, i, o), dy, (o, 1), &self.w, (1, o), false);
         }

@@ -17,7 +17,7 @@ pub struct Stack {
 
 /// Each layer's input, and the output (after the last ReLU if any), of one
 /// forward pass over `rows` rows.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Tape {
     /// `acts[l]` is layer l's input; the last entry is the output.
     acts: Vec<Vec<f32>>,
@@ -28,12 +28,6 @@ impl Tape {
     /// The stack's output, rows × output.
     pub fn output(&self) -> &[f32] {
         self.acts.last().map_or(&[], Vec::as_slice)
-    }
-}
-
-fn relu(x: &mut [f32]) {
-    for v in x {
-        *v = v.max(0.0);
     }
 }
 
@@ -49,17 +43,21 @@ impl Stack {
 
     /// The forward pass over `rows` rows of `x`.
     pub fn forward(&self, x: &[f32], rows: usize) -> Tape {
-        let mut acts = Vec::with_capacity(self.layers.len() + 1);
-        acts.push(x.to_vec());
+        let mut tape = Tape::default();
+        self.forward_into(x, rows, &mut tape);
+        tape
+    }
+
+    /// [`Stack::forward`] into `tape`, reusing its buffers.
+    pub fn forward_into(&self, x: &[f32], rows: usize, tape: &mut Tape) {
+        tape.acts.resize_with(self.layers.len() + 1, Vec::new);
+        tape.acts[0].clear();
+        tape.acts[0].extend_from_slice(x);
         for (l, layer) in self.layers.iter().enumerate() {
-            let mut y = Vec::new();
-            layer.forward(&acts[l], rows, &mut y);
-            if self.relu_after(l) {
-                relu(&mut y);
-            }
-            acts.push(y);
+            let (done, rest) = tape.acts.split_at_mut(l + 1);
+            layer.forward_act(&done[l], rows, &mut rest[0], self.relu_after(l));
         }
-        Tape { acts, rows }
+        tape.rows = rows;
     }
 
     /// Back-propagates `dy` (∂L/∂output) through the pass in `tape`:
@@ -72,9 +70,23 @@ impl Stack {
         params: bool,
         input_grad: bool,
     ) -> Option<Vec<f32>> {
-        let rows = tape.rows;
         let mut g = dy.to_vec();
-        let mut dx = Vec::new();
+        self.backward_into(tape, &mut g, params, input_grad, &mut Vec::new());
+        input_grad.then_some(g)
+    }
+
+    /// [`Stack::backward`] in place: `g` holds ∂L/∂output on entry and
+    /// ∂L/∂x on return when `input_grad`; `scratch` is a reusable buffer.
+    pub fn backward_into(
+        &mut self,
+        tape: &Tape,
+        g: &mut Vec<f32>,
+        params: bool,
+        input_grad: bool,
+        scratch: &mut Vec<f32>,
+    ) {
+        let rows = tape.rows;
+        let dx = scratch;
         for l in (0..self.layers.len()).rev() {
             if self.relu_after(l) {
                 // ReLU passes the gradient where its output is positive
@@ -85,12 +97,11 @@ impl Stack {
                 }
             }
             let want_dx = l > 0 || input_grad;
-            self.layers[l].backward(&tape.acts[l], &g, rows, params, want_dx.then_some(&mut dx));
+            self.layers[l].backward(&tape.acts[l], g, rows, params, want_dx.then_some(&mut *dx));
             if want_dx {
-                std::mem::swap(&mut g, &mut dx);
+                std::mem::swap(g, dx);
             }
         }
-        input_grad.then_some(g)
     }
 
     /// Zeroes every layer's gradients.
