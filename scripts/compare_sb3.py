@@ -9,8 +9,9 @@ reference stack (issue 13): one invocation, the same machine, one thread each.
    12 + 2 inputs, softplus variances, the masked precision-weighted product)
    at the criterion bench's shapes (T = 200, batch 20 and 250) in PyTorch,
    forward and forward+backward of `mean.sum() + log(var).sum()`, printed
-   next to our bench's medians (target/criterion, from `cargo bench -p
-   onedemo-nn --bench nn -- encoder_T200/flex`) when they exist.
+   next to our bench's medians for burn and the fused encoder
+   (target/criterion, from `cargo bench -p onedemo-nn --bench nn --
+   encoder_T200`) when they exist.
 
 Optional reference, never run in CI (PyPI's torch is a multi-GB build):
     python3 -m venv /tmp/sb3venv
@@ -118,10 +119,11 @@ def median_ms(fn, repeats):
     return statistics.median(times)
 
 
-def ours_ms(name, batch):
-    est = ROOT / "target/criterion/encoder_T200" / f"flex_{name}" / str(batch) / "new/estimates.json"
+def ours_ms(name, batch, engine="flex"):
+    """Our criterion median (ms) for engine "flex" (burn) or "fused", if benched."""
+    est = ROOT / "target/criterion/encoder_T200" / f"{engine}_{name}" / str(batch) / "new/estimates.json"
     if not est.exists():
-        est = ROOT / "target/criterion/encoder_T200" / "flex" / name / str(batch) / "new/estimates.json"
+        est = ROOT / "target/criterion/encoder_T200" / engine / name / str(batch) / "new/estimates.json"
     if not est.exists():
         return None
     return json.loads(est.read_text())["median"]["point_estimate"] / 1e6
@@ -144,7 +146,8 @@ def encoder_rows(repeats):
             (mean.sum() + var.log().sum()).backward()
 
         for name, fn in (("forward", fwd), ("forward_backward", fwd_bwd)):
-            rows.append((name, batch, median_ms(fn, repeats), ours_ms(name, batch)))
+            rows.append((name, batch, median_ms(fn, repeats),
+                         ours_ms(name, batch), ours_ms(name, batch, "fused")))
     return rows
 
 
@@ -166,11 +169,13 @@ def main():
         for engine in ("burn", "fused"):
             ours = onedemo_rl(a.binary, a.steps, a.random_steps, engine, a.seed)
             print(f"onedemo rl --env hopper ({engine:5}):   {ours:8.0f} env steps/s  = {ours / sb3:5.1f}x SB3")
-    print("encoder, T = 200 (ms, median)        PyTorch    onedemo (criterion)")
-    for name, batch, torch_ms, ours in encoder_rows(a.repeats):
-        ratio = f"  = {torch_ms / ours:4.2f}x PyTorch's speed" if ours else ""
-        ours_s = f"{ours:8.2f}" if ours else "     n/a"
-        print(f"  {name:17} batch {batch:3}     {torch_ms:8.2f}   {ours_s}{ratio}")
+    print("encoder, T = 200 (ms, median)        PyTorch    onedemo burn (criterion)      onedemo fused (criterion)")
+    for name, batch, torch_ms, burn, fused in encoder_rows(a.repeats):
+        cells = []
+        for ours in (burn, fused):
+            ratio = f" = {torch_ms / ours:4.2f}x PyTorch" if ours else "                "
+            cells.append((f"{ours:8.2f}" if ours else "     n/a") + ratio)
+        print(f"  {name:17} batch {batch:3}     {torch_ms:8.2f}   {cells[0]}   {cells[1]}")
     sys.stdout.flush()
 
 

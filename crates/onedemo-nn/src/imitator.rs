@@ -3,6 +3,8 @@
 
 use crate::convert::tensor2;
 use crate::convert::values;
+use crate::convert::with_parameters;
+use crate::fused::imitation::{FusedImitation, FusedImitationBatch};
 use crate::imitation::{ImitationBatch, ImitationLearner, LatentRecovery};
 use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::prelude::*;
@@ -23,6 +25,11 @@ pub struct GaussianImitator {
     /// Encode only each trajectory's last k steps (paper Q8, Fig. 10) in
     /// training batches and posteriors alike; `None`: every step.
     pub last_k: Option<usize>,
+    /// The fused engine's copy of E and π ([`GaussianImitator::enable_fused`]):
+    /// when present it takes the BC steps and `learner`'s networks and
+    /// noise stream are set from it after each, so everything that reads
+    /// `learner` (encodings, evaluation, checkpoints) sees the trained networks.
+    pub fused: Option<FusedImitation>,
 }
 
 impl Imitator for GaussianImitator {
@@ -61,8 +68,55 @@ impl GaussianImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<(f64, ImitationBatch), ComponentError> {
+        if self.fused.is_some() {
+            return self.fused_step(buffer, ids, rng);
+        }
         let batch = self.sample(buffer, ids, rng)?;
         Ok((f64::from(self.learner.step(&batch)), batch))
+    }
+
+    /// From now on the BC steps run on the fused engine (`imitation.engine =
+    /// "fused"`), starting from `learner`'s current networks and noise
+    /// stream (Adam from zero moments: restore a checkpoint's with
+    /// [`FusedImitation::restore`]). The Gaussian-factor encoder only.
+    pub fn enable_fused(&mut self) -> Result<(), ComponentError> {
+        let TrajectoryEncoder::Gaussian(e) = &self.learner.encoder else {
+            return Err("the fused imitation engine needs the Gaussian-factor encoder".into());
+        };
+        self.fused = Some(
+            FusedImitation::from_burn(
+                e,
+                &self.learner.policy,
+                self.learner.config().clone(),
+                self.learner.rng().clone(),
+            )
+            .map_err(|e| e.to_string())?,
+        );
+        Ok(())
+    }
+
+    /// One fused step on the same rows [`GaussianImitator::sample`] draws,
+    /// then `learner` set from it; the batch (as tensors) for the baselines.
+    fn fused_step(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<(f64, ImitationBatch), ComponentError> {
+        let Some(fused) = &mut self.fused else {
+            return Err("fused engine not enabled".into());
+        };
+        let steps = buffer.sample_steps(ids, rng)?;
+        let batch = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
+        let loss = fused.step(&batch).map_err(|e| e.to_string())?;
+        let l = &mut self.learner;
+        l.encoder = with_parameters(l.encoder.clone(), &fused.encoder.net.parameter_values())?;
+        l.policy = with_parameters(l.policy.clone(), &fused.policy.parameter_values())?;
+        l.set_rng(fused.rng().clone());
+        Ok((
+            f64::from(loss),
+            ImitationBatch::from_fused(&batch, &self.device),
+        ))
     }
 
     /// The minibatch of [`GaussianImitator::step_on_sample`] (one sampled
@@ -93,6 +147,9 @@ impl GaussianImitator {
         recovery: LatentRecovery,
         rng: &mut Rng,
     ) -> Result<(f64, ImitationBatch), ComponentError> {
+        if self.fused.is_some() {
+            return Err("the latent-recovery term runs on the burn imitation engine only".into());
+        }
         let d = self.learner.encoder.latent();
         if targets.len() != ids.len() || targets.iter().any(|c| c.len() != d) {
             return Err(format!(

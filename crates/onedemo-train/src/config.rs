@@ -223,6 +223,8 @@ pub struct ImitationSettings {
     pub sample_z: bool,
     /// How π(s, z) and E learn from B.
     pub learner: ImitationLearnerKind,
+    /// Which implementation runs the BC step (the same function).
+    pub engine: ImitationEngine,
 }
 
 impl Default for ImitationSettings {
@@ -232,8 +234,27 @@ impl Default for ImitationSettings {
             lr_encoder: 1e-3,
             sample_z: true,
             learner: ImitationLearnerKind::Bc,
+            engine: ImitationEngine::Burn,
         }
     }
+}
+
+/// The implementation of the joint E + π(s, z) BC step. Both compute the
+/// same loss from the same weights, batch and noise with the same Adam; they
+/// differ in f32 summation order only (`onedemo_nn::fused::imitation`'s test
+/// bounds the difference to 1e-5 after 5 steps).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImitationEngine {
+    /// burn modules, autodiff and optimizers: the reference and the default
+    /// (every result in docs/results.md).
+    #[default]
+    Burn,
+    /// Hand-written backward passes on plain buffers (`onedemo_nn::fused`),
+    /// ~2.5× burn's steps per second (docs/benchmarks.md). The default
+    /// networks only: the Gaussian-factor encoder with ReLU and π with
+    /// `concat` conditioning, learning by BC without the DIAYN term.
+    Fused,
 }
 
 /// How the context policy and E learn from B (paper Q3, Fig. 6).
@@ -475,6 +496,25 @@ impl TrainConfig {
                     "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
                      with imitation.learner = \"gail\" E learns only through the discriminator",
                 );
+            }
+        }
+        if self.imitation.engine == ImitationEngine::Fused {
+            let why = if self.encoder.kind != EncoderKind::Gaussian {
+                Some("encoder.kind = \"gaussian\"")
+            } else if self.policy.conditioning != ConditioningMode::Concat {
+                Some("policy.conditioning = \"concat\"")
+            } else if self.imitation.learner != ImitationLearnerKind::Bc {
+                Some("imitation.learner = \"bc\"")
+            } else if self.explorer == ExplorerKind::LatentSac && self.latent.recovery_weight > 0.0
+            {
+                Some("latent.recovery_weight = 0")
+            } else {
+                None
+            };
+            if let Some(need) = why {
+                return Err(ConfigError::Invalid(format!(
+                    "imitation.engine = \"fused\" implements the default networks only: it needs {need}"
+                )));
             }
         }
         if self.time_fraction

@@ -8,7 +8,7 @@ use crate::agents::{
     PooledBcAgent, RandomAgent,
 };
 use crate::config::{
-    ConditioningMode, EncoderKind, ExplorerKind, ImitationLearnerKind, TrainConfig,
+    ConditioningMode, EncoderKind, ExplorerKind, ImitationEngine, ImitationLearnerKind, TrainConfig,
 };
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
@@ -75,6 +75,9 @@ pub enum RunError {
     /// A diagnostic computation failed.
     #[error("diagnostics: {0}")]
     Diagnostics(String),
+    /// The imitation engine could not be set up (`imitation.engine`).
+    #[error("imitation engine: {0}")]
+    Imitation(String),
     /// A checkpoint could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
@@ -439,7 +442,13 @@ impl Run {
                 )))
             }
         };
-        let imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
+        let mut imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
+        if config.imitation.engine == ImitationEngine::Fused {
+            imitator
+                .main
+                .enable_fused()
+                .map_err(|e| RunError::Imitation(e.to_string()))?;
+        }
         let gail = (config.imitation.learner == ImitationLearnerKind::Gail).then(|| {
             GailLearner::new(
                 spec.obs_dim,
@@ -820,6 +829,9 @@ impl Run {
             let (enc_opt, pol_opt) = l.optimizers();
             save_optimizer(enc_opt, &tmp.join("encoder_optim.bpk"))?;
             save_optimizer(pol_opt, &tmp.join("policy_optim.bpk"))?;
+            if let Some(f) = &self.imitator.main.fused {
+                write_json(&tmp.join("imitation_fused.json"), &f.state())?;
+            }
             save_module(
                 &self.imitator.no_encoder.policy,
                 &tmp.join("no_encoder.bpk"),
@@ -930,6 +942,20 @@ impl Run {
         let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
         let pol_opt = load_optimizer(pol_opt.clone(), &dir.join("policy_optim.bpk"))?;
         l.set_optimizers(enc_opt, pol_opt);
+        if config.imitation.engine == ImitationEngine::Fused {
+            // The loaded networks and noise stream, then the fused Adam state.
+            imitator
+                .main
+                .enable_fused()
+                .map_err(|e| RunError::Imitation(e.to_string()))?;
+            let saved = read_json(&dir.join("imitation_fused.json"))?;
+            if let Some(f) = &mut imitator.main.fused {
+                f.restore(saved).map_err(|e| RunError::Mismatch {
+                    path: dir.join("imitation_fused.json").display().to_string(),
+                    what: e.to_string(),
+                })?;
+            }
+        }
         let ne = &mut imitator.no_encoder;
         ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
         let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
@@ -1119,6 +1145,7 @@ fn build_imitator(
             ),
             device,
             last_k: e.last_k,
+            fused: None,
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,

@@ -134,6 +134,13 @@ fn old_schedule_keys_and_missing_demos_are_typed_errors() {
 /// explorer at this budget it does not: docs/results.md.)
 #[test]
 fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
+    // On both imitation engines: the same function, different summation order.
+    for engine in ["burn", "fused"] {
+        learns_one_shot_imitation_on_a_covering_buffer(engine);
+    }
+}
+
+fn learns_one_shot_imitation_on_a_covering_buffer(engine: &str) {
     let tmp = tempfile::tempdir().expect("tmp");
     let config = TrainConfig::default()
         .with_overrides(&[
@@ -142,10 +149,18 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
             "eval_every=150".into(),
             "checkpoint_every=150".into(),
             "baselines.bc_steps=10".into(),
+            format!("imitation.engine=\"{engine}\""),
         ])
         .expect("config");
     let run = train_fresh(config, tmp.path());
     let last = run.records().last().expect("evaluated");
+    eprintln!(
+        "imitation engine {engine}: One-Demo {:.3}, no encoder {:.3}, own-z loss {:.3} vs shuffled {:.3}",
+        last.one_demo_normalised,
+        last.no_encoder_normalised,
+        last.diagnostics.loss_own_z,
+        last.diagnostics.loss_shuffled_z
+    );
     assert!(
         last.one_demo_normalised >= 0.5,
         "One-Demo normalised {:.3}",
@@ -176,8 +191,10 @@ fn encoder_and_policy_learn_one_shot_imitation_on_a_covering_buffer() {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 16] = [
+    let variants: [&[&str]; 17] = [
         &["explorer=\"goal_sac\""],
+        // The fused imitation engine: its Adam state is checkpointed.
+        &["explorer=\"goal_sac\"", "imitation.engine=\"fused\""],
         // Fig. 6: GAIL in place of BC (π by SAC on D's reward, its rollouts,
         // the discriminator and its FIFO all checkpointed).
         &[
@@ -255,7 +272,16 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 21] = [
+    let cases: [(&[&str], &str); 23] = [
+        // The fused imitation engine implements the default networks only.
+        (
+            &["imitation.engine=\"fused\"", "encoder.kind=\"vae\""],
+            "imitation.engine",
+        ),
+        (
+            &["imitation.engine=\"fused\"", "imitation.learner=\"gail\""],
+            "imitation.engine",
+        ),
         (
             &["imitation.learner=\"gail\"", "gail.rollouts=0"],
             "gail.rollouts",
@@ -455,4 +481,37 @@ fn gail_trains_the_discriminator_e_and_its_policy_and_not_the_bc_policy() {
         last.one_demo,
         plain.records().last().expect("record").one_demo
     );
+}
+
+/// `imitation.engine = "fused"` takes the BC steps itself (its Adam state is
+/// in the checkpoint; the burn engine writes none) and computes the same
+/// function: the first imitation losses of the two engines agree to f32
+/// summation order, though the runs are not bit-identical copies.
+#[test]
+fn the_fused_imitation_engine_takes_the_bc_steps_and_checkpoints_its_adam() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let burn = train_fresh(tiny(3), &tmp.path().join("burn"));
+    let fused_config = tiny(3)
+        .with_overrides(&["imitation.engine=\"fused\"".into()])
+        .expect("config");
+    let fused = train_fresh(fused_config, &tmp.path().join("fused"));
+    assert!(
+        tmp.path()
+            .join("fused/checkpoint/imitation_fused.json")
+            .exists()
+    );
+    assert!(
+        !tmp.path()
+            .join("burn/checkpoint/imitation_fused.json")
+            .exists()
+    );
+    let (b, f) = (&burn.records()[0], &fused.records()[0]);
+    assert!(
+        (b.imitation_loss - f.imitation_loss).abs() <= 1e-3 * b.imitation_loss.abs().max(1e-3),
+        "first imitation loss: burn {} vs fused {}",
+        b.imitation_loss,
+        f.imitation_loss
+    );
+    let all = |r: &Run| r.records().iter().map(learned).collect::<Vec<_>>();
+    assert_ne!(all(&burn), all(&fused), "the fused engine did not run");
 }

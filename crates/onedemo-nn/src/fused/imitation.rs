@@ -71,6 +71,17 @@ pub struct FusedImitation {
     scratch: Vec<f32>,
 }
 
+/// Both optimizers' state, for checkpoints (`imitation_fused.json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FusedImitationState {
+    /// Adam steps taken.
+    pub steps: u64,
+    /// E's moments, per tensor in burn's order.
+    pub encoder: Vec<super::adam::Moments>,
+    /// π's moments, per tensor in burn's order.
+    pub policy: Vec<super::adam::Moments>,
+}
+
 /// Why a fused imitation step could not be built or taken.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FusedImitationError {
@@ -120,6 +131,30 @@ impl FusedImitation {
     /// The noise stream's state.
     pub fn rng(&self) -> &Rng {
         &self.rng
+    }
+
+    /// What a checkpoint needs beyond the parameters and the noise stream:
+    /// both optimizers' moments and step count.
+    pub fn state(&self) -> FusedImitationState {
+        FusedImitationState {
+            steps: self.steps,
+            encoder: self.encoder.net.moments(),
+            policy: self.policy.moments(),
+        }
+    }
+
+    /// Restores [`FusedImitation::state`]; errors (nothing changed) when the
+    /// moments do not fit these networks.
+    pub fn restore(&mut self, state: FusedImitationState) -> Result<(), FusedImitationError> {
+        let (mut enc, mut pol) = (self.encoder.net.clone(), self.policy.clone());
+        enc.set_moments(state.encoder)
+            .map_err(|e| FusedImitationError::Shape(format!("encoder optimizer: {e}")))?;
+        pol.set_moments(state.policy)
+            .map_err(|e| FusedImitationError::Shape(format!("policy optimizer: {e}")))?;
+        self.encoder.net = enc;
+        self.policy = pol;
+        self.steps = state.steps;
+        Ok(())
     }
 
     fn policy_input(&self) -> usize {
@@ -302,6 +337,45 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_restored_state_continues_exactly() {
+        let device = Device::flex();
+        let enc = GaussianEncoderConfig::new(3, 2)
+            .with_latent(4)
+            .init(&device);
+        let pol = ContextPolicyConfig::new(3, 4, 2).init(&device);
+        let mut a =
+            FusedImitation::from_burn(&enc, &pol, ImitationConfig::new(), Seeds::new(0).rng("z"))
+                .expect("builds");
+        let buf = buffer();
+        let mut rng = Seeds::new(1).rng("minibatch");
+        let mut batch = || {
+            let ids = buf.sample_ids(3, &mut rng).expect("ids");
+            let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
+            FusedImitationBatch::from_buffer(&buf, &steps, 1, None).expect("batch")
+        };
+        let (b1, b2, b3) = (batch(), batch(), batch());
+        a.step(&b1).expect("fits");
+        // A copy rebuilt from a's parameters, noise stream and state.
+        let enc_b = crate::convert::with_parameters(enc, &a.encoder.net.parameter_values())
+            .expect("same shapes");
+        let pol_b =
+            crate::convert::with_parameters(pol, &a.policy.parameter_values()).expect("same");
+        let mut b =
+            FusedImitation::from_burn(&enc_b, &pol_b, ImitationConfig::new(), a.rng().clone())
+                .expect("builds");
+        b.restore(a.state()).expect("fits");
+        for batch in [&b2, &b3] {
+            assert_eq!(a.step(batch).expect("fits"), b.step(batch).expect("fits"));
+        }
+        assert_eq!(a.state(), b.state());
+        // Moments of other networks are refused, nothing changed.
+        let mut wrong = a.state();
+        wrong.policy.pop();
+        assert!(b.restore(wrong).is_err());
+        assert_eq!(a.state(), b.state());
     }
 
     #[test]
