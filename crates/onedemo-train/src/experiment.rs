@@ -227,12 +227,19 @@ pub(crate) fn seed_result(seed: u64, run: &Run) -> SeedResult {
 }
 
 /// Whether the run in `dir` (if any) is `config` with `seed`, except for
-/// its number of iterations, which may only grow.
+/// its number of iterations, which may only grow. A directory holding an RL
+/// baseline run (`crate::rl_baseline`) is never a One-Demo run's.
 pub(crate) fn check_reusable(
     dir: &RunDir,
     config: &TrainConfig,
     seed: u64,
 ) -> Result<(), RunError> {
+    if crate::rl_baseline::is_rl_baseline(dir) {
+        return Err(RunError::Mismatch {
+            path: dir.root.display().to_string(),
+            what: "holds an RL baseline run, not a One-Demo run; use another --out".into(),
+        });
+    }
     if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
         return Ok(());
     }

@@ -500,16 +500,7 @@ pub fn run_planned(
     for r in runs {
         let dir = r.dir(out);
         match r.kind {
-            RunKind::OneDemo => {
-                if rl_baseline::is_rl_baseline(&dir) {
-                    return Err(RunError::Mismatch {
-                        path: dir.root.display().to_string(),
-                        what: "holds an RL baseline run, not a One-Demo run; use another --out"
-                            .into(),
-                    });
-                }
-                check_reusable(&dir, &r.config, r.seed)?;
-            }
+            RunKind::OneDemo => check_reusable(&dir, &r.config, r.seed)?,
             RunKind::Rl => rl_baseline::check_reusable(&dir, &r.config)?,
         }
     }

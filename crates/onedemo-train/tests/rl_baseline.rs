@@ -141,4 +141,13 @@ fn an_rl_directory_holding_another_run_is_refused_naming_why() {
         .expect_err("One-Demo directory")
         .to_string();
     assert!(e.contains("One-Demo run"), "{e}");
+    // And the other way: a plain `onedemo experiment` (no manifest) refuses
+    // an RL baseline's directory as a seed's before training anything.
+    let exp = tmp.path().join("experiment");
+    run(&exp.join("seed-3"), &long);
+    let e = onedemo_train::experiment::run_experiment(&long, &[3], &exp, 1, &|_, _, _| {})
+        .expect_err("RL baseline directory")
+        .to_string();
+    assert!(e.contains("holds an RL baseline run"), "{e}");
+    assert!(!exp.join("seed-3/checkpoint").exists(), "nothing trained");
 }
