@@ -47,8 +47,10 @@ pub mod fused;
 pub mod networks;
 pub mod polyak;
 pub mod sac;
+pub mod shadow;
 pub mod trainer;
 
 pub use config::{Engine, SacConfig, Temperature};
-pub use sac::{Sac, SacParameters, UpdateStats};
+pub use sac::{Sac, SacParameters, ShadowError, UpdateStats};
+pub use shadow::{Divergence, ShadowConfig};
 pub use trainer::{RlTrainer, SacPolicy, TrainError};

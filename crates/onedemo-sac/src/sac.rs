@@ -6,6 +6,7 @@ use crate::checkpoint::CheckpointError;
 use crate::config::{Engine, SacConfig, Temperature};
 use crate::fused::FusedSac;
 use crate::fused::adam::Moments;
+use crate::shadow::{Divergence, ShadowConfig};
 use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::seed::{Rng, Seeds, standard_normal};
 
@@ -86,6 +87,31 @@ pub struct Sac {
     updates: u64,
     /// The last update's statistics (not checkpointed: a numerics check).
     last_update: Option<UpdateStats>,
+    /// The lockstep diagnostic's second copy (`crate::shadow`; never
+    /// checkpointed, never acts).
+    shadow: Option<Box<Shadow>>,
+}
+
+/// A shadow's networks, settings and record.
+struct Shadow {
+    networks: Networks,
+    config: SacConfig,
+    every: u64,
+    log: Vec<Divergence>,
+    /// max |a_primary − a_shadow| over the actions since the last record.
+    action_diff: f32,
+}
+
+/// Why a shadow cannot be attached.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ShadowError {
+    /// The primary has already been updated: the shadow would not start from
+    /// the same networks and optimizer state.
+    #[error("a shadow must be attached before the first update (this agent has {0})")]
+    AfterUpdates(u64),
+    /// A bad setting.
+    #[error("shadow: {0}")]
+    Invalid(String),
 }
 
 impl Sac {
@@ -117,7 +143,51 @@ impl Sac {
             rng: seeds.rng("sac-noise"),
             updates: 0,
             last_update: None,
+            shadow: None,
         }
+    }
+
+    /// Attaches the lockstep diagnostic's shadow (`crate::shadow`): networks
+    /// built from the same seed as this agent's (so identical to them), on
+    /// `shadow.engine` with `shadow.tau`, updated after every update of this
+    /// agent with the same batch and noise. `seeds` must be the ones this
+    /// agent was built from. Only before the first update.
+    pub fn attach_shadow(
+        &mut self,
+        shadow: ShadowConfig,
+        seeds: &Seeds,
+    ) -> Result<(), ShadowError> {
+        if self.updates > 0 {
+            return Err(ShadowError::AfterUpdates(self.updates));
+        }
+        if shadow.every == 0 {
+            return Err(ShadowError::Invalid("every must be at least 1".into()));
+        }
+        let config = shadow.sac_config(&self.config);
+        config.validate().map_err(ShadowError::Invalid)?;
+        let twin = Sac::new(self.obs_dim, self.act_dim, config.clone(), seeds);
+        if twin.parameters() != self.parameters() {
+            return Err(ShadowError::Invalid(
+                "the seeds given are not this agent's: the networks differ".into(),
+            ));
+        }
+        self.shadow = Some(Box::new(Shadow {
+            networks: twin.networks,
+            config,
+            every: shadow.every,
+            log: Vec::new(),
+            action_diff: 0.0,
+        }));
+        Ok(())
+    }
+
+    /// The shadow's divergence records since the last call (empty without a
+    /// shadow).
+    pub fn take_shadow_log(&mut self) -> Vec<Divergence> {
+        self.shadow
+            .as_mut()
+            .map(|s| std::mem::take(&mut s.log))
+            .unwrap_or_default()
     }
 
     /// The settings.
@@ -163,13 +233,16 @@ impl Sac {
     /// or tanh(μ) for evaluation.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Vec<f32> {
         let noise = (!deterministic).then(|| self.noise(1));
-        match &mut self.networks {
-            Networks::Burn(b) => b.act(obs, noise.as_deref()),
-            Networks::Fused(f) => match noise {
-                None => f.actor.deterministic(obs, 1),
-                Some(n) => f.actor.sample(obs, 1, &n).action,
-            },
+        let action = self.networks.act(obs, noise.as_deref());
+        if let Some(shadow) = &mut self.shadow {
+            // The shadow acts on the same observation and noise only to
+            // measure the acting path; its action is never used.
+            let theirs = shadow.networks.act(obs, noise.as_deref());
+            for (a, b) in action.iter().zip(&theirs) {
+                shadow.action_diff = shadow.action_diff.max((a - b).abs());
+            }
         }
+        action
     }
 
     /// One SAC update on a replay batch, in Stable-Baselines3's order:
@@ -204,12 +277,27 @@ impl Sac {
             self.act_dim
         );
         let (config, h) = (&self.config, self.target_entropy);
-        let stats = match &mut self.networks {
-            Networks::Burn(b) => b.update(batch, eps_pi, eps_next, config, h),
-            Networks::Fused(f) => f.update(batch, eps_pi, eps_next, config, h),
-        };
+        let stats = self.networks.update(batch, eps_pi, eps_next, config, h);
         self.updates += 1;
         self.last_update = Some(stats);
+        if let Some(shadow) = &mut self.shadow {
+            let theirs = shadow
+                .networks
+                .update(batch, eps_pi, eps_next, &shadow.config, h);
+            if self.updates.is_multiple_of(shadow.every) {
+                let record = Divergence {
+                    action_diff: std::mem::take(&mut shadow.action_diff),
+                    ..Divergence::between(
+                        self.updates,
+                        &self.networks.parameters(),
+                        &shadow.networks.parameters(),
+                        &stats,
+                        &theirs,
+                    )
+                };
+                shadow.log.push(record);
+            }
+        }
         stats
     }
 
@@ -248,22 +336,7 @@ impl Sac {
 
     /// Every network's parameters (the same layout on both engines).
     pub fn parameters(&self) -> SacParameters {
-        match &self.networks {
-            Networks::Burn(b) => b.parameters(),
-            Networks::Fused(f) => {
-                let twin = |t: &[crate::fused::stack::Stack; 2]| {
-                    let mut v = t[0].parameter_values();
-                    v.extend(t[1].parameter_values());
-                    v
-                };
-                SacParameters {
-                    actor: f.actor.parameter_values(),
-                    critic: twin(&f.critics),
-                    target: twin(&f.targets),
-                    log_alpha: f.log_alpha,
-                }
-            }
-        }
+        self.networks.parameters()
     }
 
     /// Writes the checkpoint into `dir`, each file atomically: the networks
@@ -408,6 +481,51 @@ impl Sac {
             Networks::Fused(f) => {
                 let [q1, _] = f.q_values(obs, actions);
                 q1
+            }
+        }
+    }
+}
+
+impl Networks {
+    fn act(&mut self, obs: &[f32], noise: Option<&[f32]>) -> Vec<f32> {
+        match self {
+            Networks::Burn(b) => b.act(obs, noise),
+            Networks::Fused(f) => match noise {
+                None => f.actor.deterministic(obs, 1),
+                Some(n) => f.actor.sample(obs, 1, n).action,
+            },
+        }
+    }
+
+    fn update(
+        &mut self,
+        batch: &TransitionBatch,
+        eps_pi: &[f32],
+        eps_next: &[f32],
+        config: &SacConfig,
+        target_entropy: f64,
+    ) -> UpdateStats {
+        match self {
+            Networks::Burn(b) => b.update(batch, eps_pi, eps_next, config, target_entropy),
+            Networks::Fused(f) => f.update(batch, eps_pi, eps_next, config, target_entropy),
+        }
+    }
+
+    fn parameters(&self) -> SacParameters {
+        match self {
+            Networks::Burn(b) => b.parameters(),
+            Networks::Fused(f) => {
+                let twin = |t: &[crate::fused::stack::Stack; 2]| {
+                    let mut v = t[0].parameter_values();
+                    v.extend(t[1].parameter_values());
+                    v
+                };
+                SacParameters {
+                    actor: f.actor.parameter_values(),
+                    critic: twin(&f.critics),
+                    target: twin(&f.targets),
+                    log_alpha: f.log_alpha,
+                }
             }
         }
     }

@@ -243,3 +243,70 @@ fn over_many_updates_the_engines_drift_apart_no_faster_than_rounding_does() {
     assert!(rounding > 0.0, "the control must differ in rounding");
     assert!(engines <= 10.0 * rounding, "{engines} vs {rounding}");
 }
+
+/// The lockstep diagnostic (issue 24, `onedemo_sac::shadow`): a shadow on the
+/// other engine follows the primary's updates and acting to rounding; one on
+/// the same engine and settings is bit-identical (so any divergence it shows
+/// on a real run is the engines' arithmetic, not the harness).
+#[test]
+fn a_shadow_follows_the_primary_and_records_its_divergence() {
+    use onedemo_sac::{ShadowConfig, ShadowError};
+    let seeds = Seeds::new(9);
+    let config = SacConfig::default();
+    let mut rng = Seeds::new(10).rng("batches");
+    let batches: Vec<_> = (0..12).map(|_| batch(32, 11, 3, &mut rng)).collect();
+    let obs: Vec<f32> = (0..11).map(|k| (k as f32 * 0.4).cos()).collect();
+    for (shadow_engine, every) in [(Engine::Fused, 1), (Engine::Burn, 4)] {
+        let mut sac = Sac::new(11, 3, config.clone(), &seeds);
+        let mut alone = Sac::new(11, 3, config.clone(), &seeds);
+        let shadow = ShadowConfig {
+            engine: shadow_engine,
+            tau: config.tau,
+            every,
+        };
+        assert!(matches!(
+            sac.attach_shadow(shadow, &Seeds::new(11)),
+            Err(ShadowError::Invalid(_))
+        ));
+        sac.attach_shadow(shadow, &seeds).expect("attach");
+        for b in &batches {
+            sac.act(&obs, false);
+            alone.act(&obs, false);
+            // The shadow changes nothing the primary computes.
+            assert_eq!(sac.update(b), alone.update(b));
+        }
+        assert_eq!(sac.parameters(), alone.parameters());
+        let log = sac.take_shadow_log();
+        assert_eq!(log.len(), 12 / every as usize, "{log:?}");
+        assert_eq!(log.last().map(|d| d.update), Some(12));
+        assert!(sac.take_shadow_log().is_empty(), "taken once");
+        for d in &log {
+            if shadow_engine == Engine::Burn {
+                assert_eq!(d.max_abs, 0.0, "{d:?}");
+                assert_eq!(d.action_diff, 0.0, "{d:?}");
+            } else {
+                assert!(d.max_abs < 1e-5, "{d:?}");
+                assert!(d.action_diff < 1e-5, "{d:?}");
+                assert!((d.critic_loss - d.shadow_critic_loss).abs() < 1e-4, "{d:?}");
+            }
+        }
+        if shadow_engine == Engine::Fused {
+            // Not a copy: the other engine's summation order shows.
+            assert!(log.iter().any(|d| d.max_abs > 0.0), "{log:?}");
+        }
+        assert_eq!(
+            sac.attach_shadow(shadow, &seeds),
+            Err(ShadowError::AfterUpdates(12))
+        );
+    }
+    let mut sac = Sac::new(11, 3, config.clone(), &seeds);
+    let zero = ShadowConfig {
+        engine: Engine::Fused,
+        tau: config.tau,
+        every: 0,
+    };
+    assert!(matches!(
+        sac.attach_shadow(zero, &seeds),
+        Err(ShadowError::Invalid(_))
+    ));
+}

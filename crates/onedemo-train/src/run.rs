@@ -128,6 +128,9 @@ pub enum RunError {
         /// The error.
         source: std::io::Error,
     },
+    /// The lockstep shadow could not be attached (issue 24's diagnostic).
+    #[error(transparent)]
+    Shadow(#[from] onedemo_sac::ShadowError),
     /// A checkpoint belongs to another configuration.
     #[error("checkpoint {path}: {what}")]
     Mismatch {
@@ -250,6 +253,15 @@ impl RunExplorer {
             RunExplorer::Sac(s) => Some(s),
             RunExplorer::Conditioned(c) => Some(&c.sac),
             RunExplorer::Curious(c) => Some(&c.sac),
+            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => None,
+        }
+    }
+
+    fn sac_mut(&mut self) -> Option<&mut Sac> {
+        match self {
+            RunExplorer::Sac(s) => Some(s),
+            RunExplorer::Conditioned(c) => Some(&mut c.sac),
+            RunExplorer::Curious(c) => Some(&mut c.sac),
             RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => None,
         }
     }
@@ -636,6 +648,27 @@ impl Run {
         last.hindsight_normalised = refs.normalise(e.hindsight.mean);
         last.per_demo = e.one_demo.episodes.iter().map(|x| x.score).collect();
         Ok(())
+    }
+
+    /// Attaches the lockstep diagnostic (issue 24, `onedemo_sac::shadow`) to
+    /// the explorer's SAC: a second copy of its networks, on `shadow.engine`,
+    /// fed the same batches and noise. Only before the first iteration; an
+    /// explorer without SAC is an error.
+    pub fn attach_sac_shadow(&mut self, shadow: onedemo_sac::ShadowConfig) -> Result<(), RunError> {
+        let seeds = Seeds::new(self.config.seed).child("sac");
+        let sac = self.sac.sac_mut().ok_or_else(|| {
+            onedemo_sac::ShadowError::Invalid("this run's explorer has no SAC".into())
+        })?;
+        sac.attach_shadow(shadow, &seeds)?;
+        Ok(())
+    }
+
+    /// The shadow's divergence records since the last call (empty without one).
+    pub fn take_sac_shadow_log(&mut self) -> Vec<onedemo_sac::Divergence> {
+        self.sac
+            .sac_mut()
+            .map(Sac::take_shadow_log)
+            .unwrap_or_default()
     }
 
     /// Whether the configured iterations are done.

@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Issue 24's lockstep diagnostic: summarise and plot the CSVs written by
+`cargo run --release -p onedemo-train --example lockstep`.
+
+Usage: scripts/lockstep_summary.py OUT.png LABEL=FILE.csv [LABEL=FILE.csv ...]
+
+For each run: the update of the first jump (the record whose max |Δθ| is more
+than 3× the previous one's and above 1e-6: a discrete event such as a tie or
+clamp flipping, amplified by Adam), and the divergence at fixed updates. The
+plot has the actor's and the critics' relative divergence per update, one curve
+per file (needs matplotlib).
+"""
+import csv
+import sys
+
+CHECKPOINTS = [100, 500, 1000, 2000, 5000, 10000, 20000, 40000, 80000]
+
+
+def load(path):
+    with open(path) as f:
+        return [
+            {k: float(v) for k, v in row.items()}
+            for row in csv.DictReader(f)
+        ]
+
+
+def first_jump(rows):
+    prev = None
+    for r in rows:
+        m = r["max_abs"]
+        if prev is not None and m > 3 * prev and m > 1e-6:
+            return int(r["update"])
+        prev = m
+    return None
+
+
+def at(rows, update, key):
+    best = min(rows, key=lambda r: abs(r["update"] - update))
+    return best[key] if abs(best["update"] - update) <= 20 else float("nan")
+
+
+def main():
+    out, specs = sys.argv[1], sys.argv[2:]
+    runs = []
+    for s in specs:
+        label, path = s.split("=", 1)
+        runs.append((label, load(path)))
+    head = "| run | first jump (update) | " + " | ".join(
+        f"actor rel. @ {c}" for c in CHECKPOINTS
+    ) + " |"
+    print(head)
+    print("|---|---:|" + "---:|" * len(CHECKPOINTS))
+    for label, rows in runs:
+        cells = [f"{at(rows, c, 'actor_rel'):.1e}" for c in CHECKPOINTS]
+        print(f"| {label} | {first_jump(rows)} | " + " | ".join(cells) + " |")
+    print()
+    print("| run | " + " | ".join(f"critic rel. @ {c}" for c in CHECKPOINTS) + " |")
+    print("|---|" + "---:|" * len(CHECKPOINTS))
+    for label, rows in runs:
+        cells = [f"{at(rows, c, 'critic_rel'):.1e}" for c in CHECKPOINTS]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("(matplotlib not installed: no plot)", file=sys.stderr)
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for ax, key, title in (
+        (axes[0], "actor_rel", "actor ‖θ_p − θ_s‖ / ‖θ_p‖"),
+        (axes[1], "critic_rel", "critics ‖θ_p − θ_s‖ / ‖θ_p‖"),
+    ):
+        for label, rows in runs:
+            style = "--" if "control" in label or "tau" in label else "-"
+            ax.plot(
+                [r["update"] for r in rows],
+                [max(r[key], 1e-10) for r in rows],
+                style,
+                label=label,
+                linewidth=1,
+            )
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("SAC update")
+        ax.set_title(title)
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0].set_ylabel("relative divergence from the primary")
+    axes[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
