@@ -246,8 +246,12 @@ impl Default for ImitationSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ImitationEngine {
+    /// `fused` where the fused engine implements the configured networks
+    /// (the Gaussian-factor encoder, `concat` conditioning, BC without the
+    /// DIAYN term), else `burn` ([`TrainConfig::imitation_engine`]).
+    Auto,
     /// burn modules, autodiff and optimizers: the reference and the default
-    /// (every result in docs/results.md).
+    /// (every result in docs/results.md before issue 24).
     #[default]
     Burn,
     /// Hand-written backward passes on plain buffers (`onedemo_nn::fused`),
@@ -472,6 +476,34 @@ impl TrainConfig {
         Self::from_toml(&text, "--set")
     }
 
+    /// The engine the BC step runs on: `imitation.engine`, with `auto`
+    /// resolved (`fused` where it implements the configured networks).
+    pub fn imitation_engine(&self) -> ImitationEngine {
+        match self.imitation.engine {
+            ImitationEngine::Auto if self.fused_imitation_needs().is_none() => {
+                ImitationEngine::Fused
+            }
+            ImitationEngine::Auto => ImitationEngine::Burn,
+            engine => engine,
+        }
+    }
+
+    /// The setting the fused imitation engine needs and this config lacks
+    /// (`None`: it implements these networks).
+    fn fused_imitation_needs(&self) -> Option<&'static str> {
+        if self.encoder.kind != EncoderKind::Gaussian {
+            Some("encoder.kind = \"gaussian\"")
+        } else if self.policy.conditioning != ConditioningMode::Concat {
+            Some("policy.conditioning = \"concat\"")
+        } else if self.imitation.learner != ImitationLearnerKind::Bc {
+            Some("imitation.learner = \"bc\"")
+        } else if self.explorer == ExplorerKind::LatentSac && self.latent.recovery_weight > 0.0 {
+            Some("latent.recovery_weight = 0")
+        } else {
+            None
+        }
+    }
+
     /// Checks ranges serde cannot.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |what: &str| Err(ConfigError::Invalid(what.to_string()));
@@ -498,24 +530,12 @@ impl TrainConfig {
                 );
             }
         }
-        if self.imitation.engine == ImitationEngine::Fused {
-            let why = if self.encoder.kind != EncoderKind::Gaussian {
-                Some("encoder.kind = \"gaussian\"")
-            } else if self.policy.conditioning != ConditioningMode::Concat {
-                Some("policy.conditioning = \"concat\"")
-            } else if self.imitation.learner != ImitationLearnerKind::Bc {
-                Some("imitation.learner = \"bc\"")
-            } else if self.explorer == ExplorerKind::LatentSac && self.latent.recovery_weight > 0.0
-            {
-                Some("latent.recovery_weight = 0")
-            } else {
-                None
-            };
-            if let Some(need) = why {
-                return Err(ConfigError::Invalid(format!(
-                    "imitation.engine = \"fused\" implements the default networks only: it needs {need}"
-                )));
-            }
+        if self.imitation.engine == ImitationEngine::Fused
+            && let Some(need) = self.fused_imitation_needs()
+        {
+            return Err(ConfigError::Invalid(format!(
+                "imitation.engine = \"fused\" implements the default networks only: it needs {need}"
+            )));
         }
         if self.time_fraction
             && matches!(self.explorer, ExplorerKind::IcmSac | ExplorerKind::Random)
@@ -797,6 +817,34 @@ fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
 mod tests {
     use super::*;
     use onedemo_core::schedule::OffPolicySchedule;
+
+    #[test]
+    fn the_auto_imitation_engine_is_fused_where_it_implements_the_networks() {
+        let auto = TrainConfig::default()
+            .with_overrides(&["imitation.engine=\"auto\"".into()])
+            .expect("auto parses");
+        assert_eq!(auto.imitation_engine(), ImitationEngine::Fused);
+        for other in [
+            &["encoder.kind=\"gru\"", "loop.reward={kind=\"euclidean\"}"][..],
+            &["policy.conditioning=\"cbn\""],
+            &["imitation.learner=\"gail\""],
+        ] {
+            let sets: Vec<String> = other.iter().map(|s| s.to_string()).collect();
+            let c = auto.with_overrides(&sets).expect("override parses");
+            c.validate()
+                .expect("auto falls back to burn, never an error");
+            assert_eq!(c.imitation_engine(), ImitationEngine::Burn, "{other:?}");
+            let err = c
+                .with_overrides(&["imitation.engine=\"fused\"".into()])
+                .expect_err("fused refuses these networks")
+                .to_string();
+            assert!(err.contains("imitation.engine"), "{err}");
+        }
+        let burn = auto
+            .with_overrides(&["imitation.engine=\"burn\"".into()])
+            .expect("parses");
+        assert_eq!(burn.imitation_engine(), ImitationEngine::Burn);
+    }
 
     #[test]
     fn defaults_are_the_papers() {

@@ -455,7 +455,7 @@ impl Run {
             }
         };
         let mut imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
-        if config.imitation.engine == ImitationEngine::Fused {
+        if config.imitation_engine() == ImitationEngine::Fused {
             imitator
                 .main
                 .enable_fused()
@@ -917,7 +917,23 @@ impl Run {
     /// the checkpoint's manifest (a corrupt file is a typed error naming it).
     pub fn load(dir: &Path) -> Result<Self, RunError> {
         let dir = &onedemo_sac::checkpoint::open_checkpoint(dir)?;
-        let state: RunState = read_json(&dir.join("state.json"))?;
+        let path = dir.join("state.json");
+        let raw: serde_json::Value = read_json(&path)?;
+        // A checkpoint written before a key existed ran on burn, whatever
+        // today's default engine is (issue 24 made the fused engines default).
+        let legacy_sac = raw.pointer("/config/sac/engine").is_none();
+        let legacy_imitation = raw.pointer("/config/imitation/engine").is_none();
+        let mut state: RunState =
+            serde_json::from_value(raw).map_err(|e| CheckpointError::Json {
+                path: path.clone(),
+                what: e.to_string(),
+            })?;
+        if legacy_sac {
+            state.config.sac.engine = onedemo_sac::Engine::Burn;
+        }
+        if legacy_imitation {
+            state.config.imitation.engine = ImitationEngine::Burn;
+        }
         let config = state.config;
         let env = onedemo_envs::make(&config.env, config.backend)?;
         let spec = env.spec().clone();
@@ -975,7 +991,7 @@ impl Run {
         let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
         let pol_opt = load_optimizer(pol_opt.clone(), &dir.join("policy_optim.bpk"))?;
         l.set_optimizers(enc_opt, pol_opt);
-        if config.imitation.engine == ImitationEngine::Fused {
+        if config.imitation_engine() == ImitationEngine::Fused {
             // The loaded networks and noise stream, then the fused Adam state.
             imitator
                 .main
