@@ -5,6 +5,7 @@ use crate::convert::tensor2;
 use crate::convert::values;
 use crate::convert::with_parameters;
 use crate::fused::imitation::{FusedImitation, FusedImitationBatch};
+use crate::fused::shadow::{ImitationDivergence, ImitationShadow};
 use crate::imitation::{ImitationBatch, ImitationLearner, LatentRecovery};
 use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::prelude::*;
@@ -30,6 +31,10 @@ pub struct GaussianImitator {
     /// noise stream are set from it after each, so everything that reads
     /// `learner` (encodings, evaluation, checkpoints) sees the trained networks.
     pub fused: Option<FusedImitation>,
+    /// The lockstep diagnostic (issue 24): a fused copy stepped on the burn
+    /// learner's batches and noise, never read back
+    /// ([`GaussianImitator::attach_fused_shadow`]).
+    pub shadow: Option<ImitationShadow>,
 }
 
 impl Imitator for GaussianImitator {
@@ -71,8 +76,57 @@ impl GaussianImitator {
         if self.fused.is_some() {
             return self.fused_step(buffer, ids, rng);
         }
-        let batch = self.sample(buffer, ids, rng)?;
-        Ok((f64::from(self.learner.step(&batch)), batch))
+        let steps = buffer.sample_steps(ids, rng)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
+        let loss = self.learner.step(&batch);
+        if let Some(shadow) = &mut self.shadow {
+            let b = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
+            let theirs = shadow.engine.step(&b).map_err(|e| e.to_string())?;
+            let TrajectoryEncoder::Gaussian(e) = &self.learner.encoder else {
+                return Err("the imitation shadow needs the Gaussian-factor encoder".into());
+            };
+            let values = |p: Vec<(Vec<usize>, Vec<f32>)>| -> Vec<Vec<f32>> {
+                p.into_iter().map(|(_, v)| v).collect()
+            };
+            shadow.record(
+                &values(crate::convert::parameters(e.net())),
+                &values(crate::convert::parameters(&self.learner.policy)),
+                loss,
+                theirs,
+            );
+        }
+        Ok((f64::from(loss), batch))
+    }
+
+    /// Attaches the lockstep diagnostic (issue 24): a fused copy of the burn
+    /// learner's current networks and noise stream, stepped on the same
+    /// batches after every burn step. Call it before the first step (the
+    /// copy's Adam starts from zero moments, as the learner's does then);
+    /// only on the burn engine with the Gaussian-factor encoder.
+    pub fn attach_fused_shadow(&mut self) -> Result<(), ComponentError> {
+        if self.fused.is_some() {
+            return Err("the imitation shadow follows the burn engine; this one is fused".into());
+        }
+        let TrajectoryEncoder::Gaussian(e) = &self.learner.encoder else {
+            return Err("the imitation shadow needs the Gaussian-factor encoder".into());
+        };
+        let engine = FusedImitation::from_burn(
+            e,
+            &self.learner.policy,
+            self.learner.config().clone(),
+            self.learner.rng().clone(),
+        )
+        .map_err(|e| e.to_string())?;
+        self.shadow = Some(ImitationShadow::new(engine));
+        Ok(())
+    }
+
+    /// The imitation shadow's records since the last call (empty without one).
+    pub fn take_shadow_log(&mut self) -> Vec<ImitationDivergence> {
+        self.shadow
+            .as_mut()
+            .map(ImitationShadow::take_log)
+            .unwrap_or_default()
     }
 
     /// From now on the BC steps run on the fused engine (`imitation.engine =
@@ -210,5 +264,101 @@ impl GaussianImitator {
         let mean = values(post.mean).into_iter().map(f64::from).collect();
         let var = values(post.var).into_iter().map(f64::from).collect();
         Ok(GaussianBatch::new(d, mean, var)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::context_policy::ContextPolicyConfig;
+    use crate::encoder::GaussianEncoderConfig;
+    use crate::imitation::ImitationConfig;
+    use onedemo_core::prelude::*;
+
+    fn imitator() -> GaussianImitator {
+        let device = Device::flex().autodiff();
+        let mut init = Seeds::new(3).rng("init");
+        let enc = crate::init::seeded(
+            GaussianEncoderConfig::new(3, 2)
+                .with_latent(4)
+                .with_hidden(8)
+                .init(&device),
+            &mut init,
+        );
+        let pol = crate::init::seeded(
+            ContextPolicyConfig::new(3, 4, 2)
+                .with_hidden(8)
+                .init(&device),
+            &mut init,
+        );
+        GaussianImitator {
+            learner: ImitationLearner::new(
+                TrajectoryEncoder::Gaussian(enc),
+                pol,
+                ImitationConfig::new(),
+                Seeds::new(4).rng("z"),
+            ),
+            device,
+            last_k: None,
+            fused: None,
+            shadow: None,
+        }
+    }
+
+    fn buffer() -> TrajectoryBuffer {
+        let mut b = TrajectoryBuffer::new(100);
+        for i in 0..6usize {
+            let len = 5 + i % 3;
+            let f = |k: usize| ((k * 31 + i * 17) % 29) as f32 / 14.5 - 1.0;
+            b.push(
+                Trajectory::new(TrajectoryParts {
+                    obs_dim: 3,
+                    act_dim: 2,
+                    observations: (0..(len + 1) * 3).map(f).collect(),
+                    actions: (0..len * 2).map(|k| 0.9 * f(k + 1).tanh()).collect(),
+                    rewards: vec![0.0; len],
+                    terminated: false,
+                    truncated: true,
+                    task: Task::Empty,
+                })
+                .expect("trajectory"),
+            )
+            .expect("push");
+        }
+        b
+    }
+
+    /// The imitation shadow (issue 24) follows the burn learner to rounding,
+    /// changes nothing the learner computes, and refuses a fused learner.
+    #[test]
+    fn the_fused_shadow_follows_the_burn_learner() {
+        let buf = buffer();
+        let (mut with, mut alone) = (imitator(), imitator());
+        with.attach_fused_shadow().expect("attach");
+        let mut rng = Seeds::new(1).rng("minibatch");
+        for _ in 0..6 {
+            let ids = buf.sample_ids(4, &mut rng).expect("ids");
+            let (mut r1, mut r2) = (rng.clone(), rng.clone());
+            let (a, _) = with.step_on_sample(&buf, &ids, &mut r1).expect("step");
+            let (b, _) = alone.step_on_sample(&buf, &ids, &mut r2).expect("step");
+            assert_eq!(a, b, "the shadow changed the learner's loss");
+            rng = r1;
+        }
+        let log = with.take_shadow_log();
+        assert_eq!(
+            log.iter().map(|d| d.step).collect::<Vec<_>>(),
+            [1, 2, 3, 4, 5, 6]
+        );
+        for d in &log {
+            assert!(d.encoder_rel < 1e-4 && d.policy_rel < 1e-4, "{d:?}");
+            assert!(
+                (d.loss - d.shadow_loss).abs() <= 1e-4 * d.loss.abs().max(1.0),
+                "{d:?}"
+            );
+        }
+        assert!(with.take_shadow_log().is_empty());
+        let mut fused = imitator();
+        fused.enable_fused().expect("fused");
+        assert!(fused.attach_fused_shadow().is_err());
     }
 }

@@ -12,6 +12,7 @@
 
 use crate::config::{Engine, SacConfig};
 use crate::sac::{SacParameters, UpdateStats};
+use onedemo_nn::fused::shadow::relative_distance as relative;
 
 /// What the shadow is: the engine it runs on, and its τ (the control moves
 /// τ by a few ulps on the primary's engine).
@@ -54,21 +55,6 @@ pub struct Divergence {
     /// record, each engine acting on the same observation and noise (the
     /// acting path: the collected data are the primary's).
     pub action_diff: f32,
-}
-
-fn relative(a: &[Vec<f32>], b: &[Vec<f32>]) -> f64 {
-    let (mut num, mut den) = (0.0f64, 0.0f64);
-    for (x, y) in a.iter().zip(b) {
-        for (p, q) in x.iter().zip(y) {
-            num += (f64::from(*p) - f64::from(*q)).powi(2);
-            den += f64::from(*p).powi(2);
-        }
-    }
-    if den == 0.0 {
-        num.sqrt()
-    } else {
-        (num / den).sqrt()
-    }
 }
 
 fn max_abs(a: &[Vec<f32>], b: &[Vec<f32>]) -> f32 {

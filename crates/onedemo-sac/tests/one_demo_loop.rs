@@ -49,6 +49,7 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
         device,
         last_k: None,
         fused: None,
+        shadow: None,
     };
     let mut buffer = TrajectoryBuffer::new(50_000);
     let mut streams = LoopStreams::new(&seeds);

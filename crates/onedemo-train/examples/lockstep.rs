@@ -13,7 +13,8 @@
 //! Flags: `--config FILE` (default: the built-in point-multi-goal config),
 //! `--set KEY=VALUE` (repeatable, as `onedemo train`), `--iterations N`,
 //! `--every K` (record every K-th update, default 10), `--eval` (score the
-//! primary's One-Demo agent at the end).
+//! primary's One-Demo agent at the end), `--imitation-shadow` (also a fused
+//! copy of E and π following the burn BC step: OUT.imitation.csv).
 use onedemo_sac::{Engine, ShadowConfig};
 use onedemo_train::config::{TrainConfig, default_config};
 use onedemo_train::run::Run;
@@ -39,6 +40,7 @@ fn main() {
     let mut config_path: Option<String> = None;
     let mut overrides: Vec<String> = Vec::new();
     let mut eval = false;
+    let mut imitation_shadow = false;
     let mut it = args.into_iter();
     while let Some(flag) = it.next() {
         let mut value = || it.next().unwrap_or_else(|| panic!("{flag} needs a value"));
@@ -53,6 +55,7 @@ fn main() {
             "--config" => config_path = Some(value()),
             "--set" => overrides.push(value()),
             "--eval" => eval = true,
+            "--imitation-shadow" => imitation_shadow = true,
             other => panic!("unknown flag {other}"),
         }
     }
@@ -76,6 +79,14 @@ fn main() {
         every,
     })
     .expect("shadow");
+    let mut imitation_file = imitation_shadow.then(|| {
+        run.attach_imitation_shadow().expect("imitation shadow");
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(format!("{out}.imitation.csv")).expect("--out"),
+        );
+        writeln!(f, "iteration,step,encoder_rel,policy_rel,loss,shadow_loss").expect("write");
+        f
+    });
     let mut file = std::io::BufWriter::new(std::fs::File::create(&out).expect("--out"));
     writeln!(
         file,
@@ -85,6 +96,21 @@ fn main() {
     let start = std::time::Instant::now();
     while !run.finished() {
         run.iterate().expect("iteration");
+        if let Some(f) = &mut imitation_file {
+            for d in run.take_imitation_shadow_log() {
+                writeln!(
+                    f,
+                    "{},{},{:e},{:e},{},{}",
+                    run.iterations_done(),
+                    d.step,
+                    d.encoder_rel,
+                    d.policy_rel,
+                    d.loss,
+                    d.shadow_loss
+                )
+                .expect("write");
+            }
+        }
         let log = run.take_sac_shadow_log();
         for d in &log {
             writeln!(
@@ -118,6 +144,9 @@ fn main() {
         }
     }
     file.flush().expect("write");
+    if let Some(f) = &mut imitation_file {
+        f.flush().expect("write");
+    }
     if eval {
         let r = run.record_evaluation().expect("evaluation");
         println!(

@@ -671,6 +671,29 @@ impl Run {
             .unwrap_or_default()
     }
 
+    /// Attaches the imitation lockstep diagnostic (issue 24,
+    /// `onedemo_nn::fused::shadow`): a fused copy of E and π stepped on the
+    /// burn learner's batches. Only before the first iteration, on the burn
+    /// imitation engine.
+    pub fn attach_imitation_shadow(&mut self) -> Result<(), RunError> {
+        if self.iteration > 0 {
+            return Err(RunError::Imitation(
+                "the imitation shadow must be attached before the first iteration".into(),
+            ));
+        }
+        self.imitator
+            .main
+            .attach_fused_shadow()
+            .map_err(|e| RunError::Imitation(e.to_string()))
+    }
+
+    /// The imitation shadow's records since the last call.
+    pub fn take_imitation_shadow_log(
+        &mut self,
+    ) -> Vec<onedemo_nn::fused::shadow::ImitationDivergence> {
+        self.imitator.main.take_shadow_log()
+    }
+
     /// Whether the configured iterations are done.
     pub fn finished(&self) -> bool {
         self.iteration >= self.config.iterations
@@ -1195,6 +1218,7 @@ fn build_imitator(
             device,
             last_k: e.last_k,
             fused: None,
+            shadow: None,
         },
         no_encoder: BcLearner::new(no_encoder, i.lr_policy),
         last_no_encoder_loss: f64::NAN,

@@ -11,10 +11,12 @@
 //! | [`encoder`] | the Gaussian-factor encoder (Eqs. 3–5), forward and backward |
 //! | [`imitation`] | one joint step of E and π(s, z) with the BC loss and both Adams (Alg. 1 lines 5–10) |
 //! | [`math`] | branch-free exp and softplus that vectorise |
+//! | [`shadow`] | the lockstep diagnostic: a fused copy of E and π following the burn learner (issue 24) |
 
 pub mod adam;
 pub mod dense;
 pub mod encoder;
 pub mod imitation;
 pub mod math;
+pub mod shadow;
 pub mod stack;
