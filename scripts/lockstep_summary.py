@@ -4,6 +4,9 @@
 
 Usage: scripts/lockstep_summary.py OUT.png LABEL=FILE.csv [LABEL=FILE.csv ...]
 
+FILE.csv.imitation.csv files (written with --imitation-shadow) are summarised
+per BC step instead (E's and π's relative divergence), in a table of their own.
+
 For each run: the update of the first jump (the record whose max |Δθ| is more
 than 3× the previous one's and above 1e-6: a discrete event such as a tie or
 clamp flipping, amplified by Adam), and the divergence at fixed updates. The
@@ -39,12 +42,30 @@ def at(rows, update, key):
     return best[key] if abs(best["update"] - update) <= 20 else float("nan")
 
 
+IMITATION_STEPS = [1, 10, 50, 100, 200, 500, 1000, 2000]
+
+
+def imitation_table(runs):
+    print("| run (BC step) | " + " | ".join(f"E / π rel. @ {c}" for c in IMITATION_STEPS) + " |")
+    print("|---|" + "---:|" * len(IMITATION_STEPS))
+    for label, rows in runs:
+        by = {int(r["step"]): r for r in rows}
+        cells = [
+            f"{by[c]['encoder_rel']:.1e} / {by[c]['policy_rel']:.1e}" if c in by else ""
+            for c in IMITATION_STEPS
+        ]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    print()
+
+
 def main():
     out, specs = sys.argv[1], sys.argv[2:]
-    runs = []
+    runs, imitation = [], []
     for s in specs:
         label, path = s.split("=", 1)
-        runs.append((label, load(path)))
+        (imitation if path.endswith(".imitation.csv") else runs).append((label, load(path)))
+    if imitation:
+        imitation_table(imitation)
     head = "| run | first jump (update) | " + " | ".join(
         f"actor rel. @ {c}" for c in CHECKPOINTS
     ) + " |"

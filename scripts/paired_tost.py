@@ -10,7 +10,7 @@ Usage:
 SRC is a comma-separated list of `onedemo experiment` output directories (each
 has results.json; per-seed scores are the final evaluation's normalised
 One-Demo), or `@seed:score,seed:score,...` for scores recorded in
-docs/results.md by an earlier binary. Every group is compared with REF (the
+docs/results.md by an earlier binary; a NAME given twice pools its sources. Every group is compared with REF (the
 first group by default) on the seeds both have. Standard library only.
 """
 import json
@@ -81,7 +81,14 @@ def main():
             i += 2
             continue
         name, src = a.split("=", 1)
-        groups.append((name, load(src)))
+        # A name given twice pools its sources (e.g. seeds 0–9 from
+        # docs/results.md and seeds 10–19 from a new run directory).
+        for n, scores in groups:
+            if n == name:
+                scores.update(load(src))
+                break
+        else:
+            groups.append((name, load(src)))
         i += 1
     if not groups:
         sys.exit(__doc__)
@@ -103,6 +110,9 @@ def main():
         if name == ref:
             continue
         seeds = sorted(set(s) & set(base))
+        if len(seeds) < 2:
+            print(f"| {name} | {len(seeds)} | (fewer than 2 paired seeds) | | | | | |")
+            continue
         d = [s[k] - base[k] for k in seeds]
         n, m, sd = summary(d)
         se = sd / math.sqrt(n)

@@ -5,7 +5,7 @@ use crate::convert::tensor2;
 use crate::convert::values;
 use crate::convert::with_parameters;
 use crate::fused::imitation::{FusedImitation, FusedImitationBatch};
-use crate::fused::shadow::{ImitationDivergence, ImitationShadow};
+use crate::fused::shadow::{ImitationDivergence, ImitationShadow, ShadowEngine};
 use crate::imitation::{ImitationBatch, ImitationLearner, LatentRecovery};
 use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::prelude::*;
@@ -80,8 +80,19 @@ impl GaussianImitator {
         let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
         let loss = self.learner.step(&batch);
         if let Some(shadow) = &mut self.shadow {
-            let b = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
-            let theirs = shadow.engine.step(&b).map_err(|e| e.to_string())?;
+            let theirs = match &mut shadow.engine {
+                ShadowEngine::Fused(f) => {
+                    let b = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
+                    f.step(&b).map_err(|e| e.to_string())?
+                }
+                ShadowEngine::Burn(l) => l.step(&ImitationBatch::from_buffer(
+                    buffer,
+                    &steps,
+                    1,
+                    self.last_k,
+                    &self.device,
+                )?),
+            };
             let TrajectoryEncoder::Gaussian(e) = &self.learner.encoder else {
                 return Err("the imitation shadow needs the Gaussian-factor encoder".into());
             };
@@ -117,7 +128,25 @@ impl GaussianImitator {
             self.learner.rng().clone(),
         )
         .map_err(|e| e.to_string())?;
-        self.shadow = Some(ImitationShadow::new(engine));
+        self.shadow = Some(ImitationShadow::new(ShadowEngine::Fused(Box::new(engine))));
+        Ok(())
+    }
+
+    /// [`GaussianImitator::attach_fused_shadow`] with a second burn learner
+    /// as the copy (the rounding control): `learner` must hold the same
+    /// networks and noise stream as this one's, typically built from the
+    /// same seeds with one setting moved by a few ulps.
+    pub fn attach_burn_shadow(
+        &mut self,
+        learner: ImitationLearner<TrajectoryEncoder>,
+    ) -> Result<(), ComponentError> {
+        if self.fused.is_some() {
+            return Err("the imitation shadow follows the burn engine; this one is fused".into());
+        }
+        if !matches!(self.learner.encoder, TrajectoryEncoder::Gaussian(_)) {
+            return Err("the imitation shadow needs the Gaussian-factor encoder".into());
+        }
+        self.shadow = Some(ImitationShadow::new(ShadowEngine::Burn(Box::new(learner))));
         Ok(())
     }
 
@@ -357,6 +386,19 @@ mod tests {
             );
         }
         assert!(with.take_shadow_log().is_empty());
+        // A burn copy with the same settings is bit-identical.
+        let mut control = imitator();
+        let copy = imitator().learner;
+        control.attach_burn_shadow(copy).expect("attach");
+        let mut rng = Seeds::new(1).rng("minibatch");
+        for _ in 0..3 {
+            let ids = buf.sample_ids(4, &mut rng).expect("ids");
+            control.step_on_sample(&buf, &ids, &mut rng).expect("step");
+        }
+        for d in control.take_shadow_log() {
+            assert_eq!((d.encoder_rel, d.policy_rel), (0.0, 0.0), "{d:?}");
+            assert_eq!(d.loss, d.shadow_loss);
+        }
         let mut fused = imitator();
         fused.enable_fused().expect("fused");
         assert!(fused.attach_fused_shadow().is_err());

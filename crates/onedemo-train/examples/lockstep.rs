@@ -14,7 +14,9 @@
 //! `--set KEY=VALUE` (repeatable, as `onedemo train`), `--iterations N`,
 //! `--every K` (record every K-th update, default 10), `--eval` (score the
 //! primary's One-Demo agent at the end), `--imitation-shadow` (also a fused
-//! copy of E and π following the burn BC step: OUT.imitation.csv).
+//! copy of E and π following the burn BC step: OUT.imitation.csv),
+//! `--imitation-control-lr LR` (that copy is a burn learner with π's learning
+//! rate LR instead: the rounding control, e.g. 0.0010000001).
 use onedemo_sac::{Engine, ShadowConfig};
 use onedemo_train::config::{TrainConfig, default_config};
 use onedemo_train::run::Run;
@@ -41,6 +43,7 @@ fn main() {
     let mut overrides: Vec<String> = Vec::new();
     let mut eval = false;
     let mut imitation_shadow = false;
+    let mut imitation_control: Option<f64> = None;
     let mut it = args.into_iter();
     while let Some(flag) = it.next() {
         let mut value = || it.next().unwrap_or_else(|| panic!("{flag} needs a value"));
@@ -56,6 +59,10 @@ fn main() {
             "--set" => overrides.push(value()),
             "--eval" => eval = true,
             "--imitation-shadow" => imitation_shadow = true,
+            "--imitation-control-lr" => {
+                imitation_shadow = true;
+                imitation_control = Some(value().parse().expect("--imitation-control-lr"));
+            }
             other => panic!("unknown flag {other}"),
         }
     }
@@ -80,7 +87,8 @@ fn main() {
     })
     .expect("shadow");
     let mut imitation_file = imitation_shadow.then(|| {
-        run.attach_imitation_shadow().expect("imitation shadow");
+        run.attach_imitation_shadow(imitation_control)
+            .expect("imitation shadow");
         let mut f = std::io::BufWriter::new(
             std::fs::File::create(format!("{out}.imitation.csv")).expect("--out"),
         );

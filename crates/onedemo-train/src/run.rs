@@ -675,16 +675,30 @@ impl Run {
     /// `onedemo_nn::fused::shadow`): a fused copy of E and π stepped on the
     /// burn learner's batches. Only before the first iteration, on the burn
     /// imitation engine.
-    pub fn attach_imitation_shadow(&mut self) -> Result<(), RunError> {
+    ///
+    /// With `control_lr_policy`, the copy is instead a second burn learner
+    /// built from the same seeds with π's learning rate set to it (a few ulps
+    /// from `imitation.lr_policy`: the rounding control).
+    pub fn attach_imitation_shadow(
+        &mut self,
+        control_lr_policy: Option<f64>,
+    ) -> Result<(), RunError> {
         if self.iteration > 0 {
             return Err(RunError::Imitation(
                 "the imitation shadow must be attached before the first iteration".into(),
             ));
         }
-        self.imitator
-            .main
-            .attach_fused_shadow()
-            .map_err(|e| RunError::Imitation(e.to_string()))
+        let attached = match control_lr_policy {
+            None => self.imitator.main.attach_fused_shadow(),
+            Some(lr) => {
+                let mut config = self.config.clone();
+                config.imitation.lr_policy = lr;
+                let seeds = Seeds::new(config.seed);
+                let copy = build_imitator(&config, &self.spec, &seeds, seeds.rng("z-noise"));
+                self.imitator.main.attach_burn_shadow(copy.main.learner)
+            }
+        };
+        attached.map_err(|e| RunError::Imitation(e.to_string()))
     }
 
     /// The imitation shadow's records since the last call.

@@ -1,10 +1,45 @@
-//! The lockstep diagnostic of issue 24 for the BC step: a fused copy of E and
-//! π stepped on exactly the burn learner's batches and z noise (the burn
+//! The lockstep diagnostic of issue 24 for the BC step: a copy of E and π
+//! stepped on exactly the burn learner's batches and z noise (the burn
 //! learner drives; the copy never feeds anything back), recording after each
-//! step how far its parameters are from the burn learner's. The SAC
-//! counterpart is `onedemo_sac::shadow`.
+//! step how far its parameters are from the burn learner's. The copy is the
+//! fused engine (the engine comparison) or a second burn learner with one
+//! setting moved by a few ulps (the rounding control). The SAC counterpart is
+//! `onedemo_sac::shadow`.
 
 use super::imitation::FusedImitation;
+use crate::imitation::ImitationLearner;
+use crate::trajectory_encoder::TrajectoryEncoder;
+
+/// The copy that follows the burn learner.
+pub enum ShadowEngine {
+    /// The fused engine (the comparison).
+    Fused(Box<FusedImitation>),
+    /// A second burn learner (the control: e.g. its learning rate moved by
+    /// 2 ulps), built from the same seeds as the learner it follows.
+    Burn(Box<ImitationLearner<TrajectoryEncoder>>),
+}
+
+impl ShadowEngine {
+    /// E's and π's parameters in burn's order.
+    pub fn parameters(&self) -> (Vec<Vec<f32>>, Vec<Vec<f32>>) {
+        let values = |p: Vec<(Vec<usize>, Vec<f32>)>| -> Vec<Vec<f32>> {
+            p.into_iter().map(|(_, v)| v).collect()
+        };
+        match self {
+            ShadowEngine::Fused(f) => (
+                f.encoder.net.parameter_values(),
+                f.policy.parameter_values(),
+            ),
+            ShadowEngine::Burn(l) => (
+                match &l.encoder {
+                    TrajectoryEncoder::Gaussian(e) => values(crate::convert::parameters(e.net())),
+                    other => values(crate::convert::parameters(other)),
+                },
+                values(crate::convert::parameters(&l.policy)),
+            ),
+        }
+    }
+}
 
 /// How far the fused copy is from the burn learner after one step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -21,20 +56,19 @@ pub struct ImitationDivergence {
     pub shadow_loss: f32,
 }
 
-/// The fused copy and its record.
-#[derive(Debug, Clone)]
+/// The copy and its record.
 pub struct ImitationShadow {
     /// The copy.
-    pub engine: FusedImitation,
+    pub engine: ShadowEngine,
     /// Records since the last [`ImitationShadow::take_log`].
     log: Vec<ImitationDivergence>,
     steps: u64,
 }
 
 impl ImitationShadow {
-    /// A shadow starting from `engine` (built from the burn learner's
-    /// current networks and noise stream, before its first step).
-    pub fn new(engine: FusedImitation) -> Self {
+    /// A shadow starting from `engine` (the burn learner's current networks
+    /// and noise stream, before its first step).
+    pub fn new(engine: ShadowEngine) -> Self {
         Self {
             engine,
             log: Vec::new(),
@@ -52,10 +86,11 @@ impl ImitationShadow {
         shadow_loss: f32,
     ) {
         self.steps += 1;
+        let (e, p) = self.engine.parameters();
         self.log.push(ImitationDivergence {
             step: self.steps,
-            encoder_rel: relative_distance(encoder, &self.engine.encoder.net.parameter_values()),
-            policy_rel: relative_distance(policy, &self.engine.policy.parameter_values()),
+            encoder_rel: relative_distance(encoder, &e),
+            policy_rel: relative_distance(policy, &p),
             loss,
             shadow_loss,
         });
