@@ -11,7 +11,11 @@ SRC is a comma-separated list of `onedemo experiment` output directories (each
 has results.json; per-seed scores are the final evaluation's normalised
 One-Demo), or `@seed:score,seed:score,...` for scores recorded in
 docs/results.md by an earlier binary; a NAME given twice pools its sources. Every group is compared with REF (the
-first group by default) on the seeds both have. Standard library only.
+first group by default) on the seeds both have; and, unpaired (Welch), on all
+seeds of each: under training chaos two engines' runs from one seed are not
+paired in any deeper sense, so the unpaired interval is the honest one when
+the paired differences are no less variable than the scores. Standard library
+only.
 """
 import json
 import math
@@ -127,6 +131,28 @@ def main():
             f"| {name} | {n} | {m:+.3f} | {m - q95 * se:+.3f} … {m + q95 * se:+.3f} | "
             f"{lo90:+.3f} … {hi90:+.3f} | {m / se:+.2f} | {below} of {n} | "
             f"{verdict} (p = {max(p_lo, p_hi):.3f}) |"
+        )
+
+    print()
+    print(f"| group − {ref} (unpaired, Welch) | seeds | mean diff | 95% CI | 90% CI | TOST ±{margin} |")
+    print("|---|---:|---:|---:|---:|---|")
+    nb, mb, sb = summary(list(base.values()))
+    for name, s in groups:
+        if name == ref:
+            continue
+        na, ma, sa = summary(list(s.values()))
+        va, vb = sa * sa / na, sb * sb / nb
+        se = math.sqrt(va + vb)
+        df = (va + vb) ** 2 / (va * va / (na - 1) + vb * vb / (nb - 1))
+        m = ma - mb
+        q95, q90 = t_quantile(0.975, df), t_quantile(0.95, df)
+        lo90, hi90 = m - q90 * se, m + q90 * se
+        p_lo = 1 - t_cdf((m + margin) / se, df)
+        p_hi = t_cdf((m - margin) / se, df)
+        verdict = "equivalent" if -margin < lo90 and hi90 < margin else "not shown"
+        print(
+            f"| {name} | {na} vs {nb} | {m:+.3f} | {m - q95 * se:+.3f} … {m + q95 * se:+.3f} | "
+            f"{lo90:+.3f} … {hi90:+.3f} | {verdict} (p = {max(p_lo, p_hi):.3f}) |"
         )
 
 

@@ -34,16 +34,17 @@ pub struct SacConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Engine {
-    /// burn modules, autodiff and optimizer: the reference and the default
-    /// (the engine every result in docs/results.md was computed on;
-    /// checkpoints that name no engine are its).
-    #[default]
+    /// burn modules, autodiff and optimizer: the reference (every result in
+    /// docs/results.md before issue 24 was computed on it; checkpoints that
+    /// name no engine are its).
     Burn,
     /// Hand-derived backward passes on contiguous buffers (`crate::fused`),
     /// a few `gemm` products per layer: no per-operation framework cost,
     /// ~3.4× the burn engine's updates per second (docs/benchmarks.md).
-    /// Not the default yet: on the default One-Demo config its 10-seed
-    /// result is below burn's (docs/results.md §6), unexplained so far.
+    /// The default since issue 24: on the default One-Demo run it follows
+    /// burn to rounding, and its scores over 20 seeds differ from burn's no
+    /// more than burn's own under a 2-ulp change (docs/results.md §12).
+    #[default]
     Fused,
 }
 

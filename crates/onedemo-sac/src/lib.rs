@@ -4,9 +4,11 @@
 //! automatic temperature toward −dim(A)), built from `onedemo-nn` parts. It is One-Demo's explorer ρ and the paper's RL
 //! baseline. Defaults are the paper's Table 1 ([`SacConfig`]).
 //!
-//! Two engines compute the same SAC ([`Engine`], ADR 0008): `Burn` (burn
-//! modules and autodiff: the reference and the default) and `Fused`
-//! (hand-derived backward passes on contiguous buffers, ~3.4× faster).
+//! Two engines compute the same SAC ([`Engine`], ADR 0008, 0010): `Fused`
+//! (hand-derived backward passes on contiguous buffers, ~3.4× faster: the
+//! default) and `Burn` (burn modules and autodiff: the reference).
+//! [`shadow`] runs one beside the other on the same batches and noise, to
+//! see where they part (issue 24's lockstep diagnostic).
 //! Both read and write the same network files.
 //!
 //! One-Demo's explorers beyond plain SAC: [`conditioned`] (SAC on [s, t/T],

@@ -234,7 +234,7 @@ impl Default for ImitationSettings {
             lr_encoder: 1e-3,
             sample_z: true,
             learner: ImitationLearnerKind::Bc,
-            engine: ImitationEngine::Burn,
+            engine: ImitationEngine::Auto,
         }
     }
 }
@@ -248,11 +248,12 @@ impl Default for ImitationSettings {
 pub enum ImitationEngine {
     /// `fused` where the fused engine implements the configured networks
     /// (the Gaussian-factor encoder, `concat` conditioning, BC without the
-    /// DIAYN term), else `burn` ([`TrainConfig::imitation_engine`]).
-    Auto,
-    /// burn modules, autodiff and optimizers: the reference and the default
-    /// (every result in docs/results.md before issue 24).
+    /// DIAYN term), else `burn` ([`TrainConfig::imitation_engine`]): the
+    /// default since issue 24 (docs/results.md §12).
     #[default]
+    Auto,
+    /// burn modules, autodiff and optimizers: the reference (every result in
+    /// docs/results.md before issue 24).
     Burn,
     /// Hand-written backward passes on plain buffers (`onedemo_nn::fused`),
     /// ~2.5× burn's steps per second (docs/benchmarks.md). The default

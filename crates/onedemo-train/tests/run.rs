@@ -490,7 +490,10 @@ fn gail_trains_the_discriminator_e_and_its_policy_and_not_the_bc_policy() {
 #[test]
 fn the_fused_imitation_engine_takes_the_bc_steps_and_checkpoints_its_adam() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let burn = train_fresh(tiny(3), &tmp.path().join("burn"));
+    let burn_config = tiny(3)
+        .with_overrides(&["imitation.engine=\"burn\"".into()])
+        .expect("config");
+    let burn = train_fresh(burn_config, &tmp.path().join("burn"));
     let fused_config = tiny(3)
         .with_overrides(&["imitation.engine=\"fused\"".into()])
         .expect("config");
@@ -514,4 +517,75 @@ fn the_fused_imitation_engine_takes_the_bc_steps_and_checkpoints_its_adam() {
     );
     let all = |r: &Run| r.records().iter().map(learned).collect::<Vec<_>>();
     assert_ne!(all(&burn), all(&fused), "the fused engine did not run");
+}
+
+/// The fused engines are the default (issue 24): a plain config's BC step
+/// runs on the fused imitation engine (its Adam state is in the checkpoint)
+/// and its SAC on the fused SAC engine; networks the fused imitation engine
+/// does not implement fall back to burn without an error.
+#[test]
+fn the_default_engines_are_fused_where_they_apply() {
+    use onedemo_train::config::ImitationEngine;
+    let c = TrainConfig::default();
+    assert_eq!(c.sac.engine, onedemo_sac::Engine::Fused);
+    assert_eq!(c.imitation_engine(), ImitationEngine::Fused);
+    let tmp = tempfile::tempdir().expect("tmp");
+    let mut config = tiny(2);
+    config.iterations = 2;
+    train_fresh(config, &tmp.path().join("default"));
+    let ckpt = tmp.path().join("default/checkpoint");
+    assert!(ckpt.join("imitation_fused.json").exists());
+    assert!(ckpt.join("sac/fused_adam.json").exists());
+    let gru = tiny(2)
+        .with_overrides(&[
+            "encoder.kind=\"gru\"".into(),
+            "loop.reward={kind=\"euclidean\"}".into(),
+            "iterations=2".into(),
+        ])
+        .expect("a gru encoder with the default engines is valid");
+    assert_eq!(gru.imitation_engine(), ImitationEngine::Burn);
+    train_fresh(gru, &tmp.path().join("gru"));
+    assert!(
+        !tmp.path()
+            .join("gru/checkpoint/imitation_fused.json")
+            .exists()
+    );
+}
+
+/// A run checkpoint written before the engine keys existed ran on burn: it
+/// resumes on burn, whatever today's default (issue 24 made it fused).
+#[test]
+fn a_run_checkpoint_that_names_no_engine_resumes_on_burn() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let burn = tiny(5)
+        .with_overrides(&[
+            "sac.engine=\"burn\"".into(),
+            "imitation.engine=\"burn\"".into(),
+            "iterations=2".into(),
+        ])
+        .expect("config");
+    let dir = tmp.path().join("old");
+    train_fresh(burn, &dir);
+    let ckpt = dir.join("checkpoint");
+    // As written before the keys (and manifests) existed.
+    let state = ckpt.join("state.json");
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&state).expect("read")).expect("json");
+    for key in ["sac", "imitation"] {
+        json["config"][key]
+            .as_object_mut()
+            .expect("section")
+            .remove("engine")
+            .expect("engine key");
+    }
+    std::fs::write(&state, serde_json::to_vec(&json).expect("json")).expect("write");
+    std::fs::remove_file(ckpt.join("MANIFEST.json")).expect("manifest");
+    let mut run = Run::load(&ckpt).expect("a legacy checkpoint loads");
+    assert_eq!(run.config().sac.engine, onedemo_sac::Engine::Burn);
+    assert_eq!(
+        run.config().imitation_engine(),
+        onedemo_train::config::ImitationEngine::Burn
+    );
+    run.set_iterations(3).expect("extend");
+    run.iterate().expect("continues on burn");
 }
