@@ -20,10 +20,12 @@ CHECKPOINTS = [100, 500, 1000, 2000, 5000, 10000, 20000, 40000, 80000]
 
 
 def load(path):
+    """The rows of a CSV (a last line still being written is skipped)."""
     with open(path) as f:
         return [
             {k: float(v) for k, v in row.items()}
             for row in csv.DictReader(f)
+            if all(v not in (None, "") for v in row.values())
         ]
 
 

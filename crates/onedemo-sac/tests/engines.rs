@@ -252,7 +252,11 @@ fn over_many_updates_the_engines_drift_apart_no_faster_than_rounding_does() {
 fn a_shadow_follows_the_primary_and_records_its_divergence() {
     use onedemo_sac::{ShadowConfig, ShadowError};
     let seeds = Seeds::new(9);
-    let config = SacConfig::default();
+    // burn drives, as in the diagnostic's runs.
+    let config = SacConfig {
+        engine: Engine::Burn,
+        ..SacConfig::default()
+    };
     let mut rng = Seeds::new(10).rng("batches");
     let batches: Vec<_> = (0..12).map(|_| batch(32, 11, 3, &mut rng)).collect();
     let obs: Vec<f32> = (0..11).map(|k| (k as f32 * 0.4).cos()).collect();

@@ -961,7 +961,12 @@ mod tests {
             let text = std::fs::read_to_string(&path).expect("read");
             let c: SacConfig =
                 toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            assert_ne!(c, SacConfig::default(), "{}", path.display());
+            c.validate()
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            // Each file sets something (it may pin a value that is also today's
+            // default, as rl-baseline.toml pins the fused engine).
+            let table: toml::Table = toml::from_str(&text).expect("a table");
+            assert!(!table.is_empty(), "{} sets nothing", path.display());
             n += 1;
         }
         assert!(n >= 1);
