@@ -5,7 +5,7 @@ use crate::config::{SacConfig, Temperature};
 use crate::fused::FusedSac;
 use crate::networks::{Actor, LogAlpha, TwinCritic};
 use crate::polyak::polyak_update;
-use crate::sac::{SacParameters, UpdateStats};
+use crate::stats::{SacParameters, UpdateStats};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use onedemo_core::buffer::TransitionBatch;

@@ -50,9 +50,11 @@ pub mod networks;
 pub mod polyak;
 pub mod sac;
 pub mod shadow;
+pub mod stats;
 pub mod trainer;
 
 pub use config::{Engine, SacConfig, Temperature};
-pub use sac::{Sac, SacParameters, ShadowError, UpdateStats};
-pub use shadow::{Divergence, ShadowConfig};
+pub use sac::Sac;
+pub use shadow::{Divergence, ShadowConfig, ShadowError};
+pub use stats::{SacParameters, UpdateStats};
 pub use trainer::{RlTrainer, SacPolicy, TrainError};

@@ -6,44 +6,13 @@ use crate::checkpoint::CheckpointError;
 use crate::config::{Engine, SacConfig, Temperature};
 use crate::fused::FusedSac;
 use crate::fused::adam::Moments;
-use crate::shadow::{Divergence, ShadowConfig};
+use crate::shadow::{Divergence, ShadowConfig, ShadowError};
+pub use crate::stats::{SacParameters, UpdateStats};
 use onedemo_core::buffer::TransitionBatch;
 use onedemo_core::seed::{Rng, Seeds, standard_normal};
 
 /// The fused engine's optimizer file in a checkpoint.
 const FUSED_OPTIMIZERS: &str = "fused_adam.json";
-
-/// What one update measured.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct UpdateStats {
-    /// ½ (MSE(Q1, y) + MSE(Q2, y)).
-    pub critic_loss: f32,
-    /// E[α log π(a|s) − min Q(s, a)].
-    pub actor_loss: f32,
-    /// −E[log α (log π + H̄)] (0 with a fixed α).
-    pub alpha_loss: f32,
-    /// α after the update.
-    pub alpha: f32,
-    /// −E[log π(a|s)]: the policy's entropy estimate.
-    pub entropy: f32,
-    /// E[Q1(s, a)] on the batch.
-    pub q_mean: f32,
-}
-
-/// Every network's parameters, each tensor in burn's order (a `Linear`'s
-/// weight `[input, output]` row-major, then its bias): the same numbers
-/// whichever engine holds them.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SacParameters {
-    /// π's trunk, μ head, log σ head.
-    pub actor: Vec<Vec<f32>>,
-    /// Q1's layers, then Q2's.
-    pub critic: Vec<Vec<f32>>,
-    /// Q1' and Q2', as `critic`.
-    pub target: Vec<Vec<f32>>,
-    /// log α.
-    pub log_alpha: f32,
-}
 
 /// The scalar part of a SAC checkpoint.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -100,18 +69,6 @@ struct Shadow {
     log: Vec<Divergence>,
     /// max |a_primary − a_shadow| over the actions since the last record.
     action_diff: f32,
-}
-
-/// Why a shadow cannot be attached.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum ShadowError {
-    /// The primary has already been updated: the shadow would not start from
-    /// the same networks and optimizer state.
-    #[error("a shadow must be attached before the first update (this agent has {0})")]
-    AfterUpdates(u64),
-    /// A bad setting.
-    #[error("shadow: {0}")]
-    Invalid(String),
 }
 
 impl Sac {

@@ -11,8 +11,20 @@
 //! primary engine alone.
 
 use crate::config::{Engine, SacConfig};
-use crate::sac::{SacParameters, UpdateStats};
+use crate::stats::{SacParameters, UpdateStats};
 use onedemo_nn::fused::shadow::relative_distance as relative;
+
+/// Why a shadow cannot be attached.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ShadowError {
+    /// The primary has already been updated: the shadow would not start from
+    /// the same networks and optimizer state.
+    #[error("a shadow must be attached before the first update (this agent has {0})")]
+    AfterUpdates(u64),
+    /// A bad setting.
+    #[error("shadow: {0}")]
+    Invalid(String),
+}
 
 /// What the shadow is: the engine it runs on, and its τ (the control moves
 /// τ by a few ulps on the primary's engine).

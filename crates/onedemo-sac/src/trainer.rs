@@ -9,7 +9,8 @@
 //! rewards can be relabelled (docs/algorithm.md).
 
 use crate::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
-use crate::sac::{Sac, UpdateStats};
+use crate::sac::Sac;
+use crate::stats::UpdateStats;
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
 use onedemo_core::env::Env;
 use onedemo_core::policy::{Policy, RandomPolicy};

@@ -8,7 +8,7 @@ use super::actor::{Actor, Sample};
 use super::adam::{AdamStep, Moments};
 use super::stack::Stack;
 use crate::config::{SacConfig, Temperature};
-use crate::sac::UpdateStats;
+use crate::stats::UpdateStats;
 use onedemo_core::buffer::TransitionBatch;
 
 /// Actor, twin critics Q1/Q2, their targets, log α, and the optimizers'
