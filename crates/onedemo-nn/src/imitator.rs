@@ -299,27 +299,12 @@ impl GaussianImitator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::context_policy::ContextPolicyConfig;
-    use crate::encoder::GaussianEncoderConfig;
     use crate::imitation::ImitationConfig;
     use onedemo_core::prelude::*;
 
     fn imitator() -> GaussianImitator {
         let device = Device::flex().autodiff();
-        let mut init = Seeds::new(3).rng("init");
-        let enc = crate::init::seeded(
-            GaussianEncoderConfig::new(3, 2)
-                .with_latent(4)
-                .with_hidden(8)
-                .init(&device),
-            &mut init,
-        );
-        let pol = crate::init::seeded(
-            ContextPolicyConfig::new(3, 4, 2)
-                .with_hidden(8)
-                .init(&device),
-            &mut init,
-        );
+        let (enc, pol) = crate::fused::imitation::tests::networks(3, &device);
         GaussianImitator {
             learner: ImitationLearner::new(
                 TrajectoryEncoder::Gaussian(enc),
@@ -334,34 +319,11 @@ mod tests {
         }
     }
 
-    fn buffer() -> TrajectoryBuffer {
-        let mut b = TrajectoryBuffer::new(100);
-        for i in 0..6usize {
-            let len = 5 + i % 3;
-            let f = |k: usize| ((k * 31 + i * 17) % 29) as f32 / 14.5 - 1.0;
-            b.push(
-                Trajectory::new(TrajectoryParts {
-                    obs_dim: 3,
-                    act_dim: 2,
-                    observations: (0..(len + 1) * 3).map(f).collect(),
-                    actions: (0..len * 2).map(|k| 0.9 * f(k + 1).tanh()).collect(),
-                    rewards: vec![0.0; len],
-                    terminated: false,
-                    truncated: true,
-                    task: Task::Empty,
-                })
-                .expect("trajectory"),
-            )
-            .expect("push");
-        }
-        b
-    }
-
     /// The imitation shadow (issue 24) follows the burn learner to rounding,
     /// changes nothing the learner computes, and refuses a fused learner.
     #[test]
     fn the_fused_shadow_follows_the_burn_learner() {
-        let buf = buffer();
+        let buf = crate::fused::imitation::tests::buffer();
         let (mut with, mut alone) = (imitator(), imitator());
         with.attach_fused_shadow().expect("attach");
         let mut rng = Seeds::new(1).rng("minibatch");

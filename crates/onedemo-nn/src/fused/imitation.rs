@@ -243,7 +243,7 @@ impl FusedImitation {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::context_policy::ContextPolicyConfig;
     use crate::encoder::GaussianEncoderConfig;
@@ -251,7 +251,35 @@ mod tests {
     use burn::prelude::*;
     use onedemo_core::prelude::*;
 
-    fn buffer() -> TrajectoryBuffer {
+    /// E (obs 3, act 2, d = 4, hidden 8) and π on it, from `seed`: the
+    /// networks the fused step's tests and `crate::imitator`'s share.
+    pub(crate) fn networks(
+        seed: u64,
+        device: &Device,
+    ) -> (
+        crate::encoder::GaussianEncoder,
+        crate::context_policy::ContextPolicy,
+    ) {
+        let mut init = Seeds::new(seed).rng("init");
+        let enc = crate::init::seeded(
+            GaussianEncoderConfig::new(3, 2)
+                .with_latent(4)
+                .with_hidden(8)
+                .init(device),
+            &mut init,
+        );
+        let pol = crate::init::seeded(
+            ContextPolicyConfig::new(3, 4, 2)
+                .with_hidden(8)
+                .init(device),
+            &mut init,
+        );
+        (enc, pol)
+    }
+
+    /// Six short trajectories (obs 3, act 2) of varied lengths: the fixture
+    /// the fused step's tests and `crate::imitator`'s share.
+    pub(crate) fn buffer() -> TrajectoryBuffer {
         let mut b = TrajectoryBuffer::new(100);
         for i in 0..6usize {
             let len = 5 + i % 3;
@@ -278,20 +306,7 @@ mod tests {
     fn steps_match_the_burn_learner() {
         for sample_z in [true, false] {
             let device = Device::flex().autodiff();
-            let mut init = Seeds::new(5).rng("init");
-            let enc = crate::init::seeded(
-                GaussianEncoderConfig::new(3, 2)
-                    .with_latent(4)
-                    .with_hidden(8)
-                    .init(&device),
-                &mut init,
-            );
-            let pol = crate::init::seeded(
-                ContextPolicyConfig::new(3, 4, 2)
-                    .with_hidden(8)
-                    .init(&device),
-                &mut init,
-            );
+            let (enc, pol) = networks(5, &device);
             let config = ImitationConfig::new().with_sample_z(sample_z);
             let mut fused =
                 FusedImitation::from_burn(&enc, &pol, config.clone(), Seeds::new(9).rng("z"))
