@@ -131,3 +131,88 @@ fn mujoco_tasks_run_on_a_one_mib_stack() {
             .unwrap_or_else(|_| panic!("{id} failed on a 1 MiB stack"));
     }
 }
+
+/// Reach's goal is its task (version 2, issue 31): the same drawn task from
+/// two reset seeds poses the same goal from different block positions; no
+/// task means the reset seed's own draw; Pick has no drawn task.
+#[test]
+fn reach_poses_the_drawn_task_from_any_start() {
+    let mut env = Sawyer::new(SawyerTask::Reach).expect("env");
+    assert_eq!(env.spec().version, 2);
+    let a = env.reset(11, Some(Task::Drawn { seed: 5 })).expect("reset");
+    assert_eq!(env.task(), Task::Drawn { seed: 5 });
+    let b = env.reset(12, Some(Task::Drawn { seed: 5 })).expect("reset");
+    assert_eq!(a[15..18], b[15..18], "the same goal");
+    assert_ne!(a[9..11], b[9..11], "another block position");
+    let c = env.reset(5, None).expect("reset");
+    assert_eq!(env.task(), Task::Drawn { seed: 5 });
+    assert_eq!(a[15..18], c[15..18]);
+    let d = env.reset(6, None).expect("reset");
+    assert_ne!(a[15..18], d[15..18]);
+    let mut pick = Sawyer::new(SawyerTask::Pick).expect("env");
+    assert!(pick.reset(1, Some(Task::Drawn { seed: 1 })).is_err());
+    assert_eq!(pick.task(), Task::Empty);
+}
+
+/// The covering explorer (issue 31 § 3) reaches the target it drew: the
+/// episode ends within 2 cm of it, and targets differ between episodes. On
+/// Pick it closes the gripper near the block.
+#[test]
+fn the_covering_explorer_reaches_its_own_targets() {
+    use onedemo_envs::covering::covering_explorer;
+    use onedemo_envs::sawyer_expert::SawyerCoverExplorer;
+    let mut env = Sawyer::new(SawyerTask::Reach).expect("env");
+    let mut ex = SawyerCoverExplorer::new(
+        SawyerTask::Reach,
+        onedemo_core::seed::Seeds::new(3).rng("cover"),
+    );
+    let mut ends = vec![];
+    for seed in 0..4 {
+        let ep = rollout(&mut env, &mut ex, seed, None).expect("rollout");
+        let t = &ep.trajectory;
+        let last = t.obs(t.len());
+        let target = ex.target();
+        let miss: f64 = (0..3)
+            .map(|k| (f64::from(last[k]) - target[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(miss < 0.02, "ended {miss} m from its target {target:?}");
+        ends.push([last[0], last[1], last[2]]);
+    }
+    for w in ends.windows(2) {
+        let d: f32 = (0..3)
+            .map(|k| (w[0][k] - w[1][k]).powi(2))
+            .sum::<f32>()
+            .sqrt();
+        assert!(d > 0.02, "the episodes end at different places: {ends:?}");
+    }
+    // Every end lies in the workspace (the hand tracks the clipped target).
+    for e in &ends {
+        for (k, [lo, hi]) in WORKSPACE.iter().enumerate() {
+            assert!(
+                f64::from(e[k]) > lo - 0.03 && f64::from(e[k]) < hi + 0.03,
+                "{e:?}"
+            );
+        }
+    }
+    assert!(covering_explorer("sawyer-pick", onedemo_core::seed::Seeds::new(1).rng("c")).is_some());
+    assert!(covering_explorer("hopper", onedemo_core::seed::Seeds::new(1).rng("c")).is_none());
+}
+
+/// The view without the task entries on the real env: 18 entries, the
+/// hand and block where they were (the scripted explorers read them there).
+#[test]
+fn the_view_without_task_keeps_hand_and_block_in_place() {
+    use onedemo_envs::view::{ObservationView, Viewed};
+    let env = Sawyer::new(SawyerTask::Reach).expect("env");
+    let view = ObservationView::without_task(env.spec()).expect("view");
+    assert_eq!(view.spec().obs_dim, 18);
+    assert_eq!(view.spec().goal_space, vec![0, 1, 2]);
+    let mut full = Sawyer::new(SawyerTask::Reach).expect("env");
+    let o = full.reset(4, None).expect("reset");
+    let mut seen = Viewed::new(Box::new(env), view);
+    let v = seen.reset(4, None).expect("reset");
+    assert_eq!(v.len(), 18);
+    assert_eq!(v[..15], o[..15]);
+    assert_eq!(v[15..18], o[18..21]);
+}

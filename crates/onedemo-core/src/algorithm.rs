@@ -595,6 +595,7 @@ mod tests {
                     obs_high: vec![10.0],
                     goal_space: vec![0],
                     goal_reference: vec![],
+                    task_entries: vec![],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,

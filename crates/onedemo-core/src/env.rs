@@ -104,6 +104,15 @@ pub struct EnvSpec {
     /// `goal_space`. Like `goal_space` it is a fixed selection of entries.
     #[serde(default)]
     pub goal_reference: Vec<usize>,
+    /// The observation entries that carry the task the env poses this
+    /// episode and nothing of the agent's own state: a goal's position, the
+    /// offset to it (Gymnasium-Robotics' `desired_goal` and what is derived
+    /// from it). An explorer may leave them out of its input
+    /// (`goal.hide_task_entries`, issue 31): to a task-agnostic explorer
+    /// they are noise that changes every episode. Empty when the env
+    /// declares none (the task is hidden, or not separable).
+    #[serde(default)]
+    pub task_entries: Vec<usize>,
 }
 
 impl EnvSpec {

@@ -259,6 +259,7 @@ mod tests {
                     obs_high: vec![5.0],
                     goal_space: vec![],
                     goal_reference: vec![],
+                    task_entries: vec![],
                 },
                 clock: EpisodeClock::default(),
                 x: 0.0,

@@ -88,6 +88,7 @@ impl Hopper {
             // observation omits: no goal space.
             goal_space: vec![],
             goal_reference: vec![],
+            task_entries: vec![],
         }
     }
 

@@ -35,6 +35,7 @@
 //! ```
 
 mod agent_physics;
+pub mod covering;
 pub mod cylinder;
 pub mod error;
 #[cfg(feature = "mujoco")]
@@ -54,6 +55,7 @@ pub mod sawyer;
 #[cfg(feature = "mujoco")]
 pub mod sawyer_expert;
 mod scene;
+pub mod view;
 
 pub use error::{BuildError, PhysicsError};
 pub use registry::{

@@ -64,6 +64,7 @@ impl Pendulum {
             // The pole's angle (cos, sin).
             goal_space: vec![0, 1],
             goal_reference: vec![],
+            task_entries: vec![],
         }
     }
 

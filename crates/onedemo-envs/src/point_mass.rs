@@ -97,6 +97,7 @@ pub(crate) fn point_spec(id: &str, layout: &[Dim], horizon: usize, num_tasks: us
         // an object override it.
         goal_space: vec![0, 1],
         goal_reference: vec![],
+        task_entries: vec![],
     }
 }
 

@@ -81,6 +81,7 @@ impl Reacher {
             // fingertip's place without the target.
             goal_space: vec![0, 1, 2, 3],
             goal_reference: vec![],
+            task_entries: vec![],
         }
     }
 

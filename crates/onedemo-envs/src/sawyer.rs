@@ -35,6 +35,8 @@ const GRIP_OFFSET: f64 = 0.215;
 const FINGER_TRAVEL: f64 = 0.04;
 /// Finger separation when open (inner faces, m).
 const OPEN_WIDTH: f64 = 0.09;
+/// Mixed into Reach's task seed, so the goal's draw is not the block's.
+const GOAL_STREAM: u64 = 0x5EED_6A0A_1000_0000;
 /// Simulated seconds the arm settles into its start pose when the env is built.
 const SETTLE_S: f64 = 1.0;
 
@@ -77,7 +79,12 @@ impl SawyerTask {
 /// * Reset: the arm in its settled start pose with the grip point at
 ///   (0, 0.6, 0.2), fingers open; the block flat on the table, uniform in
 ///   x ∈ [−0.15, 0.15], y ∈ [0.5, 0.75].
-///   Reach: goal uniform in the workspace; the block is a distractor.
+///   Reach: goal uniform in the workspace, drawn from the task's seed
+///   ([`Task::Drawn`], by default the reset seed): the task, so the
+///   protocol's evaluation episode poses the demo's goal from a fresh start
+///   (version 2; in version 1 it came from the reset seed, and every
+///   evaluation episode asked for another goal than its demo showed).
+///   The block is a distractor.
 ///   Pick: the goal is the block's start.
 /// * Reward, after the step. Reach: −‖hand − goal‖ (part `distance`).
 ///   Pick: −‖hand − block‖ (part `distance`) + 1 while both fingers touch
@@ -100,6 +107,8 @@ pub struct Sawyer {
     /// The grip point's target (the mocap, less the grip offset).
     target: [f64; 3],
     goal: [f64; 3],
+    /// The seed Reach's goal was drawn from ([`Task::Drawn`]).
+    task_seed: u64,
     last_hand: [f64; 3],
 }
 
@@ -135,7 +144,12 @@ impl Sawyer {
         high.extend([2.0; 6]);
         EnvSpec {
             id: task.id().into(),
-            version: 1,
+            // Reach 2: the goal is the episode's task (`Task::Drawn`), drawn
+            // from the task seed, so evaluation poses the demo's goal (issue 31).
+            version: match task {
+                SawyerTask::Reach => 2,
+                SawyerTask::Pick => 1,
+            },
             backend: Backend::Mujoco,
             obs_dim: 24,
             act_dim: 4,
@@ -154,6 +168,9 @@ impl Sawyer {
                 SawyerTask::Pick => vec![0, 1, 2, 9, 10, 11],
             },
             goal_reference: vec![],
+            // The goal (15..18) and the hand's offset to it (21..24): the
+            // task of the episode, not where the arm or block is.
+            task_entries: vec![15, 16, 17, 21, 22, 23],
         }
     }
 
@@ -197,6 +214,7 @@ impl Sawyer {
             home,
             target: HAND_START,
             goal: HAND_START,
+            task_seed: 0,
             last_hand: HAND_START,
             sim,
         };
@@ -266,16 +284,31 @@ impl Env for Sawyer {
     }
 
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
-        self.spec.require_empty_task(task)?;
+        let task_seed = match (self.task, task) {
+            (SawyerTask::Reach, Some(Task::Drawn { seed: t })) => t,
+            (_, None | Some(Task::Empty)) => seed,
+            (_, Some(task)) => {
+                return Err(EnvError::BadTask {
+                    env: self.spec.id.clone(),
+                    task,
+                });
+            }
+        };
         let mut rng = Rng::seed_from_u64(seed);
         let block = [
             uniform(&mut rng, BLOCK_RANGE[0][0], BLOCK_RANGE[0][1]),
             uniform(&mut rng, BLOCK_RANGE[1][0], BLOCK_RANGE[1][1]),
         ];
         self.goal = match self.task {
-            SawyerTask::Reach => WORKSPACE.map(|[lo, hi]| uniform(&mut rng, lo, hi)),
+            // Reach's task is its goal, drawn from the task's own seed
+            // (version 2): a demo's goal is posed again from another start.
+            SawyerTask::Reach => {
+                let mut goal_rng = Rng::seed_from_u64(task_seed ^ GOAL_STREAM);
+                WORKSPACE.map(|[lo, hi]| uniform(&mut goal_rng, lo, hi))
+            }
             SawyerTask::Pick => [block[0], block[1], BLOCK_HALF],
         };
+        self.task_seed = task_seed;
         self.sim.reset();
         self.sim.qpos_mut().copy_from_slice(&self.home);
         let b = self.block_q;
@@ -295,7 +328,12 @@ impl Env for Sawyer {
     }
 
     fn task(&self) -> Task {
-        Task::Empty
+        match self.task {
+            SawyerTask::Reach => Task::Drawn {
+                seed: self.task_seed,
+            },
+            SawyerTask::Pick => Task::Empty,
+        }
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {

@@ -18,8 +18,14 @@
 //!   φ(s) = s[goal_space] − s[goal_reference] (the env's declared moving
 //!   reference, e.g. point-chase's target), its box [low_g − high_r,
 //!   high_g − low_r].
-//! * Goal proposal (Skew-Fit, Pong et al. 2020; MEGA, Pitis et al. 2020):
-//!   candidates are the final achieved goals φ(s_T) of B's trajectories;
+//! * Goal proposal (`proposal`): `buffer` (the default) — Skew-Fit (Pong
+//!   et al. 2020) / MEGA (Pitis et al. 2020), below; `box` — g uniform in
+//!   the declared goal box; `mixture` — the box with probability
+//!   `box_fraction`, else the buffer rule. Drawn only from B's own endings,
+//!   proposals can feed on themselves: on sawyer-reach they drift into the
+//!   workspace's ceiling, where the clipped hand piles up and nothing ever
+//!   proposes lower (issue 31); the box keeps proposing the whole space.
+//!   The buffer rule: candidates are the final achieved goals φ(s_T) of B's trajectories;
 //!   each gets weight p_i ∝ (ρ̂(g_i) + ε)^α with the Gaussian kernel density
 //!   ρ̂(g_i) = mean_j exp(−‖g_i − g_j‖² / 2h²), h = `bandwidth`·D,
 //!   ε = 1e-6, α = `skew` (−1 by default: MEGA-like, toward the frontier;
@@ -40,7 +46,14 @@
 //! * Hindsight (HER "future", Andrychowicz et al. 2017): with probability
 //!   `relabel_probability` a replayed transition's goal is replaced by
 //!   φ(s_k') for k' uniform in k+1..=T of the same trajectory.
-//! * Input: [s, g] (and t/T when `time_fraction`).
+//! * Input: [s, g] (and t/T when `time_fraction`); with
+//!   `hide_task_entries`, s without the env's declared task entries
+//!   ([`EnvSpec::task_entries`]: sawyer's goal and hand − goal, which change
+//!   every episode and say nothing of where ρ's own goal is).
+//! * Competence (issue 31 § 1): for each episode ρ acted in, the distance
+//!   from its ending to the goal it pursued, ÷ D ([`ConditionedSac::goal_misses`]);
+//!   and [`ConditionedSac::reach_goals`] runs evaluation episodes toward
+//!   given goals (not added to B) with the mean action.
 //!
 //! * **latent-conditioned** (`explorer = "latent_sac"`) — DIAYN (Eysenbach
 //!   et al. 2019) with the encoder E as the discriminator: ρ(s, c) with c
@@ -87,6 +100,23 @@ pub struct GoalConfig {
     pub smoothness_cost: f64,
     /// Collect with the policy's mean action instead of a sample.
     pub deterministic: bool,
+    /// Where goals are proposed from.
+    pub proposal: GoalProposal,
+    /// `proposal = "mixture"`: the probability of a goal uniform in the box.
+    pub box_fraction: f64,
+    /// Leave the env's declared task entries ([`EnvSpec::task_entries`])
+    /// out of the explorer's input.
+    pub hide_task_entries: bool,
+    /// The goal reward's form.
+    pub reward: GoalReward,
+    /// How s and g enter the explorer's input.
+    pub input_scaling: InputScaling,
+    /// Also give the explorer g − φ(s), the offset still to go (scaled as
+    /// the goal is): the quantity its reward is a function of.
+    pub offset_input: bool,
+    /// Evaluation episodes toward goals uniform in the box at each
+    /// evaluation, for the competence diagnostic (issue 31 § 1; 0: none).
+    pub competence_episodes: usize,
     /// Goals relative to the env's declared moving reference:
     /// φ(s) = s[goal_space] − s[goal_reference] (point-chase: the agent's
     /// offset from the target, so reaching a goal is pursuit). An env that
@@ -103,9 +133,63 @@ impl Default for GoalConfig {
             action_cost: 0.0,
             smoothness_cost: 0.0,
             deterministic: false,
+            proposal: GoalProposal::Buffer,
+            box_fraction: 0.5,
+            hide_task_entries: false,
+            reward: GoalReward::Shifted,
+            input_scaling: InputScaling::Raw,
+            offset_input: false,
+            competence_episodes: 10,
             relative: false,
         }
     }
+}
+
+/// The goal reward's form (`goal.reward`); each less the control and jerk costs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalReward {
+    /// r = 1 − ‖φ(s') − g‖ / D: positive inside the box, so a terminating
+    /// env never rewards ending early. With γ = 0.995 every Q is ≈ 1/(1 − γ)
+    /// = 200 of which the distance is a small part.
+    #[default]
+    Shifted,
+    /// r = −‖φ(s') − g‖ / D: the same differences without the constant,
+    /// so Q is the distance's alone (for envs that never terminate).
+    Distance,
+    /// r = 0 within [`REACHED_FRACTION`] of the diagonal, else −1 (HER's own
+    /// sparse reward, Andrychowicz et al. 2017).
+    Sparse,
+}
+
+/// The sparse goal reward's tolerance, in goal-box diagonals.
+pub const REACHED_FRACTION: f64 = 0.05;
+
+/// How the goal explorer's input is scaled (`goal.input_scaling`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputScaling {
+    /// As observed (metres on the arm: a 3 cm miss is 0.03 in the input).
+    #[default]
+    Raw,
+    /// Each observation entry mapped from its declared bounds to [−1, 1],
+    /// g (and g − φ(s)) from the goal box's: the fixed counterpart of the
+    /// running normaliser HER's implementations (Andrychowicz et al. 2017;
+    /// OpenAI baselines) depend on, without statistics that would drift.
+    Bounds,
+}
+
+/// Where the goal explorer's goals come from (`goal.proposal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalProposal {
+    /// B's endings, weighted by (density + ε)^skew (Skew-Fit / MEGA).
+    #[default]
+    Buffer,
+    /// Uniform in the declared goal box.
+    Box,
+    /// The box with probability `box_fraction`, else `buffer`.
+    Mixture,
 }
 
 impl GoalConfig {
@@ -130,6 +214,12 @@ impl GoalConfig {
             return Err(format!(
                 "goal.action_cost = {} must be ≥ 0",
                 self.action_cost
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.box_fraction) {
+            return Err(format!(
+                "goal.box_fraction = {} must be in [0, 1]",
+                self.box_fraction
             ));
         }
         if !(self.smoothness_cost.is_finite() && self.smoothness_cost >= 0.0) {
@@ -230,6 +320,15 @@ pub struct ConditionedInputs {
     /// The latent space, when latent-conditioned.
     #[serde(default)]
     pub latent: Option<LatentSpace>,
+    /// Observation entries left out of the input (ascending).
+    #[serde(default)]
+    pub hidden: Vec<usize>,
+    /// The declared observation bounds (`goal.input_scaling = "bounds"`).
+    #[serde(default)]
+    pub obs_low: Vec<f32>,
+    /// See `obs_low`.
+    #[serde(default)]
+    pub obs_high: Vec<f32>,
 }
 
 /// The env's goal space as the explorer uses it.
@@ -243,6 +342,12 @@ pub struct GoalSpace {
     pub reference: Vec<usize>,
     /// The box's diagonal D.
     pub diameter: f64,
+    /// The box's lower corner (the `box` proposal draws in it).
+    #[serde(default)]
+    pub low: Vec<f32>,
+    /// Its upper corner.
+    #[serde(default)]
+    pub high: Vec<f32>,
     /// Proposal and relabelling settings.
     pub config: GoalConfig,
 }
@@ -255,6 +360,21 @@ impl ConditionedInputs {
         time_fraction: bool,
         goal: Option<GoalConfig>,
     ) -> Result<Self, String> {
+        let hidden = match &goal {
+            Some(g) if g.hide_task_entries => {
+                if spec.task_entries.is_empty() {
+                    return Err(format!(
+                        "goal.hide_task_entries = true needs declared task entries, and env `{}` declares none",
+                        spec.id
+                    ));
+                }
+                let mut h = spec.task_entries.clone();
+                h.sort_unstable();
+                h.dedup();
+                h
+            }
+            _ => Vec::new(),
+        };
         let goal = match goal {
             None => None,
             Some(config) => {
@@ -291,6 +411,8 @@ impl ConditionedInputs {
                     entries: spec.goal_space.clone(),
                     reference,
                     diameter,
+                    low,
+                    high,
                     config,
                 })
             }
@@ -301,6 +423,9 @@ impl ConditionedInputs {
             time_fraction,
             goal,
             latent: None,
+            hidden,
+            obs_low: spec.obs_low.clone(),
+            obs_high: spec.obs_high.clone(),
         })
     }
 
@@ -314,6 +439,13 @@ impl ConditionedInputs {
         Ok(self)
     }
 
+    /// Whether the input is the observation alone (the paper's explorer).
+    /// Not `input_dim() == obs_dim`: hidden task entries can make a
+    /// goal-conditioned input exactly as long as s.
+    pub fn is_plain(&self) -> bool {
+        !self.time_fraction && self.goal.is_none() && self.latent.is_none()
+    }
+
     /// Size of the per-episode condition (goal or latent; 0 for none).
     fn condition_dim(&self) -> usize {
         self.goal.as_ref().map_or(0, |g| g.entries.len())
@@ -322,18 +454,74 @@ impl ConditionedInputs {
 
     /// SAC's input size.
     pub fn input_dim(&self) -> usize {
-        self.obs_dim + usize::from(self.time_fraction) + self.condition_dim()
+        let offset = self
+            .goal
+            .as_ref()
+            .filter(|g| g.config.offset_input)
+            .map_or(0, |g| g.entries.len());
+        self.obs_dim - self.hidden.len()
+            + usize::from(self.time_fraction)
+            + self.condition_dim()
+            + offset
     }
 
-    /// Writes [s, g or c, t/T] into `out`.
+    fn scaled(&self) -> bool {
+        self.goal
+            .as_ref()
+            .is_some_and(|g| g.config.input_scaling == InputScaling::Bounds)
+    }
+
+    /// Writes [s (less the hidden entries), g or c, t/T] into `out`.
     fn write(&self, obs: &[f32], condition: &[f32], t: usize, out: &mut Vec<f32>) {
-        out.extend_from_slice(obs);
-        if self.condition_dim() > 0 {
-            out.extend_from_slice(condition);
+        let scaled = self.scaled();
+        if self.hidden.is_empty() && !scaled {
+            out.extend_from_slice(obs);
+        } else {
+            let mut hidden = self.hidden.iter().peekable();
+            for (i, x) in obs.iter().enumerate() {
+                if hidden.next_if_eq(&&i).is_none() {
+                    out.push(if scaled {
+                        to_unit(*x, self.obs_low[i], self.obs_high[i])
+                    } else {
+                        *x
+                    });
+                }
+            }
+        }
+        match &self.goal {
+            Some(goal) if scaled => out.extend(
+                condition
+                    .iter()
+                    .enumerate()
+                    .map(|(k, g)| to_unit(*g, goal.low[k], goal.high[k])),
+            ),
+            _ if self.condition_dim() > 0 => out.extend_from_slice(condition),
+            _ => {}
+        }
+        if let Some(goal) = self.goal.as_ref().filter(|g| g.config.offset_input) {
+            let at = goal.phi(obs);
+            for (k, (g, a)) in condition.iter().zip(&at).enumerate() {
+                let d = g - a;
+                let width = goal.high[k] - goal.low[k];
+                out.push(match (scaled, width > 0.0) {
+                    (true, true) => 2.0 * d / width,
+                    (true, false) => 0.0,
+                    (false, _) => d,
+                });
+            }
         }
         if self.time_fraction {
             out.push(t as f32 / self.horizon.max(1) as f32);
         }
+    }
+}
+
+/// x mapped from [lo, hi] to [−1, 1] (a degenerate range maps to 0).
+fn to_unit(x: f32, lo: f32, hi: f32) -> f32 {
+    if hi > lo {
+        2.0 * (x - lo) / (hi - lo) - 1.0
+    } else {
+        0.0
     }
 }
 
@@ -358,12 +546,42 @@ impl GoalSpace {
             .sqrt()
     }
 
-    /// r = 1 − ‖φ(s') − g‖ / D − c·mean(a²).
+    /// r = 1 − ‖φ(s') − g‖ / D − c·mean(a²) (or the other [`GoalReward`]s).
     pub fn reward(&self, next_obs: &[f32], goal: &[f32], action: &[f32]) -> f32 {
         let effort =
             action.iter().map(|a| f64::from(a * a)).sum::<f64>() / action.len().max(1) as f64;
-        (1.0 - self.distance(&self.phi(next_obs), goal) / self.diameter
-            - self.config.action_cost * effort) as f32
+        let d = self.distance(&self.phi(next_obs), goal) / self.diameter;
+        let r = match self.config.reward {
+            GoalReward::Shifted => 1.0 - d,
+            GoalReward::Distance => -d,
+            GoalReward::Sparse => {
+                if d <= REACHED_FRACTION {
+                    0.0
+                } else {
+                    -1.0
+                }
+            }
+        };
+        (r - self.config.action_cost * effort) as f32
+    }
+
+    /// A goal uniform in the declared box.
+    pub fn uniform_goal(&self, rng: &mut Rng) -> Vec<f32> {
+        self.low
+            .iter()
+            .zip(&self.high)
+            .map(|(l, h)| l + (h - l) * rng.random_range(0.0f32..1.0))
+            .collect()
+    }
+
+    /// ‖a − b‖ / D: how far apart two goals are, in box diagonals.
+    pub fn relative_distance(&self, a: &[f32], b: &[f32]) -> f64 {
+        self.distance(a, b) / self.diameter
+    }
+
+    /// φ(s): where `obs` is in the goal space.
+    pub fn achieved(&self, obs: &[f32]) -> Vec<f32> {
+        self.phi(obs)
     }
 
     /// Skewed proposal weights over `candidates` (normalised to sum 1).
@@ -400,6 +618,13 @@ pub struct ConditionedState {
     /// B's posterior means at the last relabelling (`latent.source = "buffer"`).
     #[serde(default)]
     means: Vec<Vec<f32>>,
+    /// How far each trajectory of B that ρ acted in ended from the goal it
+    /// pursued, ÷ D (absent in checkpoints written before issue 31).
+    #[serde(default)]
+    misses: BTreeMap<u64, f32>,
+    /// Whether ρ acted in the episode being collected (not Table 1's random steps).
+    #[serde(default)]
+    acted: bool,
     /// The goal of the episode being collected.
     pending: Option<Vec<f32>>,
     /// Steps of the current episode so far.
@@ -456,6 +681,47 @@ impl ConditionedSac {
         self.state.goals.get(&id.0).map(Vec::as_slice)
     }
 
+    /// Issue 31 § 1: (id, ‖φ(s_T) − g‖ / D) for each trajectory of B that ρ
+    /// acted in (the random warm-up episodes pursued nothing), in id order.
+    pub fn goal_misses(&self) -> impl Iterator<Item = (TrajectoryId, f32)> + '_ {
+        self.state
+            .misses
+            .iter()
+            .map(|(id, d)| (TrajectoryId(*id), *d))
+    }
+
+    /// Evaluation episodes toward `goals` on `env` (reset with `seeds`, one
+    /// per goal), acting with the mean action tanh(μ) so that neither SAC's
+    /// noise stream nor B nor the explorer's records change: returns each
+    /// episode's ‖φ(s_T) − g‖ / D. Only for the goal explorer.
+    pub fn reach_goals(
+        &mut self,
+        env: &mut dyn onedemo_core::env::Env,
+        goals: &[Vec<f32>],
+        seeds: &[u64],
+    ) -> Result<Vec<f64>, onedemo_core::env::EnvError> {
+        let Some(space) = self.inputs.goal.clone() else {
+            return Ok(vec![]);
+        };
+        let mut misses = Vec::with_capacity(goals.len());
+        let mut input = Vec::new();
+        for (g, seed) in goals.iter().zip(seeds) {
+            let mut obs = env.reset(*seed, None)?;
+            for t in 0..env.spec().horizon {
+                input.clear();
+                self.inputs.write(&obs, g, t, &mut input);
+                let action = self.sac.act(&input, true);
+                let out = env.step(&action)?;
+                obs = out.obs;
+                if out.terminated || out.truncated {
+                    break;
+                }
+            }
+            misses.push(space.relative_distance(&space.phi(&obs), g));
+        }
+        Ok(misses)
+    }
+
     /// Draws the next episode's latent c.
     fn draw_latent(&mut self, latent: &LatentSpace) -> Vec<f32> {
         if latent.config.source == LatentSource::Buffer && !self.state.means.is_empty() {
@@ -474,6 +740,14 @@ impl ConditionedSac {
             return Some(self.draw_latent(&latent));
         }
         let goal = self.inputs.goal.as_ref()?;
+        let from_box = match goal.config.proposal {
+            GoalProposal::Buffer => false,
+            GoalProposal::Box => true,
+            GoalProposal::Mixture => self.rng.random_range(0.0..1.0) < goal.config.box_fraction,
+        };
+        if from_box && !goal.low.is_empty() {
+            return Some(goal.uniform_goal(&mut self.rng));
+        }
         let candidates: Vec<Vec<f32>> = self.state.endings.values().cloned().collect();
         if candidates.is_empty() {
             return None;
@@ -571,7 +845,18 @@ impl ConditionedSac {
             return;
         };
         let first = |m: &BTreeMap<u64, Vec<f32>>| m.keys().next().is_some_and(|k| *k < oldest.0);
-        if first(&self.state.goals) || first(&self.state.endings) || first(&self.state.latents) {
+        let missed = self
+            .state
+            .misses
+            .keys()
+            .next()
+            .is_some_and(|k| *k < oldest.0);
+        if first(&self.state.goals)
+            || first(&self.state.endings)
+            || first(&self.state.latents)
+            || missed
+        {
+            self.state.misses.retain(|id, _| *id >= oldest.0);
             self.state.goals.retain(|id, _| *id >= oldest.0);
             self.state.endings.retain(|id, _| *id >= oldest.0);
             self.state.latents.retain(|id, _| *id >= oldest.0);
@@ -582,6 +867,7 @@ impl ConditionedSac {
 impl Policy for ConditionedSac {
     fn reset(&mut self, _task: Task) {
         self.state.t = 0;
+        self.state.acted = false;
         self.state.pending = self.propose();
     }
 
@@ -602,6 +888,7 @@ impl Policy for ConditionedSac {
         action.copy_from_slice(&self.sac.act(&input, deterministic));
         self.scratch = input;
         self.state.t += 1;
+        self.state.acted = true;
     }
 }
 
@@ -621,6 +908,10 @@ impl Explorer for ConditionedSac {
             // An episode ρ never acted in (Table 1's random steps) pursued
             // what it reached.
             let pursued = self.state.pending.take().unwrap_or_else(|| ending.clone());
+            if self.state.acted {
+                let miss = goal.relative_distance(&ending, &pursued) as f32;
+                self.state.misses.insert(id.0, miss);
+            }
             self.state.goals.insert(id.0, pursued);
             self.state.endings.insert(id.0, ending);
         }
@@ -714,6 +1005,7 @@ mod tests {
             obs_high: vec![1.0, 1.0, 5.0],
             goal_space,
             goal_reference: vec![],
+            task_entries: vec![],
         }
     }
 
@@ -815,6 +1107,114 @@ mod tests {
             .expect("goal space");
         assert_eq!(absolute.phi(&[0.25, -0.5, 7.0]), vec![0.25]);
         assert_eq!(absolute.diameter, 2.0);
+    }
+
+    /// Issue 31's options: box proposals stay in the declared box, hidden
+    /// task entries leave the input, bounds scaling maps to [−1, 1], the
+    /// offset input is g − φ(s), and the reward forms differ as documented.
+    #[test]
+    fn box_proposals_hidden_entries_scaling_offset_and_reward_forms() {
+        let with_task = EnvSpec {
+            task_entries: vec![2],
+            ..spec(vec![0, 1])
+        };
+        let config = GoalConfig {
+            proposal: GoalProposal::Box,
+            hide_task_entries: true,
+            input_scaling: InputScaling::Bounds,
+            offset_input: true,
+            ..GoalConfig::default()
+        };
+        let inputs =
+            ConditionedInputs::new(&with_task, false, Some(config.clone())).expect("inputs");
+        assert!(!inputs.is_plain());
+        // s without entry 2 (2), g (2), g − φ(s) (2): as long as s here.
+        assert_eq!(inputs.input_dim(), 6);
+        let mut out = vec![];
+        inputs.write(&[0.5, -1.0, 4.0], &[0.0, 1.0], 0, &mut out);
+        // s scaled from [−1, 1]: unchanged; g from the goal box [−1, 1]²;
+        // offset (−0.5, 2) × 2 / width 2.
+        assert_eq!(out, vec![0.5, -1.0, 0.0, 1.0, -0.5, 2.0]);
+        let e = ConditionedInputs::new(&spec(vec![0, 1]), false, Some(config.clone()))
+            .expect_err("no task entries");
+        assert!(e.contains("goal.hide_task_entries"), "{e}");
+        // Box proposals: never from B, always inside the box.
+        let sac = Sac::new(inputs.input_dim(), 1, SacConfig::default(), &Seeds::new(2));
+        let mut ex = ConditionedSac::new(sac, inputs, Seeds::new(2).rng("goals"));
+        let mut buffer = TrajectoryBuffer::new(100);
+        let id = buffer.push(trajectory(0.0)).expect("push");
+        Policy::reset(&mut ex, Task::Empty);
+        ex.collected(id, buffer.get(id).expect("stored"));
+        let goals: Vec<Vec<f32>> = (0..50).map(|_| ex.propose().expect("goal")).collect();
+        assert!(goals.iter().flatten().all(|x| (-1.0..=1.0).contains(x)));
+        assert!(goals.iter().any(|g| g != &goals[0]));
+        assert!(goals.iter().all(|g| g != &[0.4, -0.4]), "never B's ending");
+        // Reward forms: 1 − d/D, −d/D, sparse 0 / −1 at 5 % of D.
+        let space = |reward| GoalSpace {
+            config: GoalConfig {
+                reward,
+                ..GoalConfig::default()
+            },
+            ..ex.inputs().goal.clone().expect("goal space")
+        };
+        let d = 8f32.sqrt();
+        let (far, near) = ([1.0, 1.0, 0.0], [0.0, 0.0, 0.0]);
+        assert!(
+            (space(GoalReward::Shifted).reward(&far, &[0.0, 0.0], &[0.0])
+                - (1.0 - 2f32.sqrt() / d))
+                .abs()
+                < 1e-6
+        );
+        assert!(
+            (space(GoalReward::Distance).reward(&far, &[0.0, 0.0], &[0.0]) + 2f32.sqrt() / d).abs()
+                < 1e-6
+        );
+        assert_eq!(
+            space(GoalReward::Sparse).reward(&far, &[0.0, 0.0], &[0.0]),
+            -1.0
+        );
+        assert_eq!(
+            space(GoalReward::Sparse).reward(&near, &[0.1, 0.0], &[0.0]),
+            0.0
+        );
+        let bad = GoalConfig {
+            box_fraction: 1.5,
+            ..GoalConfig::default()
+        };
+        assert!(
+            bad.validate()
+                .expect_err("bad")
+                .starts_with("goal.box_fraction")
+        );
+    }
+
+    /// The competence records: only episodes ρ acted in count, each with its
+    /// miss ÷ D; evaluation episodes toward given goals leave B, the records
+    /// and the explorer's stream untouched.
+    #[test]
+    fn misses_are_recorded_for_acted_episodes_only() {
+        let mut ex = explorer(Some(GoalConfig::default()), false);
+        let mut buffer = TrajectoryBuffer::new(100);
+        // Warm-up: never acted.
+        Policy::reset(&mut ex, Task::Empty);
+        let id0 = buffer.push(trajectory(0.0)).expect("push");
+        ex.collected(id0, buffer.get(id0).expect("stored"));
+        // Acted, pursuing B's only ending (0.4, −0.4); it ends at (0.9, −0.4).
+        Policy::reset(&mut ex, Task::Empty);
+        let mut a = [0.0f32];
+        ex.act(&[0.5, 0.0, 0.0], &mut a);
+        let id1 = buffer.push(trajectory(0.5)).expect("push");
+        ex.collected(id1, buffer.get(id1).expect("stored"));
+        let misses: Vec<_> = ex.goal_misses().collect();
+        assert_eq!(misses.len(), 1);
+        assert_eq!(misses[0].0, id1);
+        let goal = ex.goal_of(id1).expect("goal").to_vec();
+        let end = [0.9f32, -0.4];
+        let expect = ((end[0] - goal[0]).powi(2) + (end[1] - goal[1]).powi(2)).sqrt() / 8f32.sqrt();
+        assert!(
+            (misses[0].1 - expect).abs() < 1e-6,
+            "{misses:?} vs {expect}"
+        );
     }
 
     #[test]

@@ -35,6 +35,11 @@ pub struct TrainConfig {
     pub demos: Option<PathBuf>,
     /// Who collects the trajectories of B.
     pub explorer: ExplorerKind,
+    /// What the agents trained on B (ρ, E, π and the baselines on B)
+    /// observe; the references always see the whole observation.
+    pub observation: ObservationKind,
+    /// How those agents' observations are scaled.
+    pub observation_scaling: ObservationScaling,
     /// Append the time fraction t/T to the explorer's input (π and E never
     /// see it): makes a whole-trajectory reward Markov (docs/algorithm.md).
     pub time_fraction: bool,
@@ -74,6 +79,8 @@ impl Default for TrainConfig {
             checkpoint_every: 5,
             demos: None,
             explorer: ExplorerKind::Sac,
+            observation: ObservationKind::Full,
+            observation_scaling: ObservationScaling::Raw,
             time_fraction: false,
             goal: GoalConfig::default(),
             latent: LatentConfig::default(),
@@ -112,10 +119,39 @@ pub enum ExplorerKind {
     IcmSac,
     /// Uniformly random actions, no learning: Fig. 5's "random" collection.
     Random,
-    /// Diagnostic, point tasks only: PD to a uniformly random target per
-    /// episode, no learning (`onedemo_envs::point_mass::RandomTargetExplorer`).
-    /// Tests the encoder and π on a buffer that covers the arena evenly.
+    /// Diagnostic, point and Sawyer tasks: a scripted covering explorer, no
+    /// learning (`onedemo_envs::covering`): on the point tasks PD to a
+    /// uniformly random target per episode; on Sawyer Reach steer to a
+    /// random target in the workspace, on Sawyer Pick approach a random
+    /// point near the block and close from a random step. Tests the
+    /// encoder and π on a buffer that covers the space evenly.
     RandomTargets,
+}
+
+/// What the agents trained on B observe (`observation`;
+/// `onedemo_envs::view`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObservationKind {
+    /// The env's whole observation (the paper).
+    #[default]
+    Full,
+    /// Without the env's declared task entries (`EnvSpec::task_entries`,
+    /// sawyer's goal and hand − goal): the task reaches One-Demo through
+    /// the demo's trajectory alone (issue 31, docs/adr/0011).
+    WithoutTask,
+}
+
+/// How the agents trained on B see each observation entry
+/// (`observation_scaling`; `onedemo_envs::view`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObservationScaling {
+    /// As the env reports it (the paper).
+    #[default]
+    Raw,
+    /// Mapped from the env's declared bounds to [−1, 1] (a fixed affine map).
+    Bounds,
 }
 
 /// Which encoder E is (`encoder.kind`).
@@ -511,6 +547,13 @@ impl TrainConfig {
         let l = &self.algorithm;
         if self.iterations == 0 {
             return bad("iterations must be ≥ 1");
+        }
+        if self.explorer == ExplorerKind::RandomTargets
+            && self.observation_scaling == ObservationScaling::Bounds
+        {
+            return bad(
+                "explorer = \"random_targets\" reads the env's own units: it cannot run with observation_scaling = \"bounds\"",
+            );
         }
         if self.eval_every == 0 || self.checkpoint_every == 0 {
             return bad("eval_every and checkpoint_every must be ≥ 1");

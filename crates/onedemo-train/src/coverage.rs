@@ -77,6 +77,26 @@ impl Endings {
             / self.diagonal()
     }
 
+    /// Median over demos of the distance (÷ diagonal) from demo i's ending
+    /// to the ending of B's trajectory `neighbours[i]` (iteration order).
+    pub fn neighbour_distance(&self, neighbours: &[usize]) -> f64 {
+        let d: Vec<f64> = self
+            .demos
+            .iter()
+            .zip(neighbours)
+            .filter_map(|(p, j)| self.buffer.get(*j).map(|q| (p, q)))
+            .map(|(p, q)| {
+                p.iter()
+                    .zip(q)
+                    .map(|(a, b)| f64::from(a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+                    / self.diagonal()
+            })
+            .collect();
+        median(d)
+    }
+
     /// The coverage numbers (NaN where undefined).
     pub fn coverage(&self) -> Coverage {
         let demo: Vec<f64> = self.demos.iter().map(|d| self.nearest(d, None)).collect();

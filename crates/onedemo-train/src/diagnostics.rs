@@ -55,6 +55,22 @@ pub struct Diagnostics {
     /// Fraction of demos with an ending in B within 5 % of the diagonal.
     #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
     pub demos_covered: f64,
+    /// Envs with a goal space (issue 31 § 3): median over demos of the
+    /// distance (÷ diagonal) from the demo's ending to the ending of the B
+    /// trajectory nearest to it *in z* (the `demo_nearest_kl` one). Near
+    /// `demo_nearest_end`: E places the demo by what it does; near the
+    /// distance between random endings: E places it by something else.
+    #[serde(default = "nan", deserialize_with = "crate::nan_json::nan_from_null")]
+    pub demo_z_neighbour_end: f64,
+}
+
+/// The diagnostics, and for each demo the position in B (iteration order)
+/// of its nearest trajectory in z.
+pub struct Diagnosed {
+    /// The statistics.
+    pub diagnostics: Diagnostics,
+    /// Nearest-in-KL B trajectory per demo.
+    pub demo_neighbours: Vec<usize>,
 }
 
 /// Absent from records written before these diagnostics existed.
@@ -71,10 +87,13 @@ pub fn diagnose(
     buffer: &TrajectoryBuffer,
     demos: &[&onedemo_core::trajectory::Trajectory],
     rng: &mut Rng,
-) -> Result<Diagnostics, ComponentError> {
+) -> Result<Diagnosed, ComponentError> {
     let all: Vec<_> = buffer.iter().map(|(_, t)| t).collect();
     if all.is_empty() {
-        return Ok(Diagnostics::default());
+        return Ok(Diagnosed {
+            diagnostics: Diagnostics::default(),
+            demo_neighbours: vec![],
+        });
     }
     let post = encode_with(&imitator.main, &all)?;
     let (n, d) = (post.len(), post.dim());
@@ -128,22 +147,28 @@ pub fn diagnose(
         ))[0],
     );
     let demo_post = encode_with(&imitator.main, demos)?;
-    let nearest = |m: &[f64], v: &[f64], skip: Option<usize>| -> Result<f64, ComponentError> {
-        let mut best = f64::INFINITY;
-        for j in 0..n {
-            if Some(j) != skip {
-                best = best.min(kl_diag(m, v, post.mean(j), post.var(j))?);
+    let nearest =
+        |m: &[f64], v: &[f64], skip: Option<usize>| -> Result<(f64, usize), ComponentError> {
+            let mut best = (f64::INFINITY, 0);
+            for j in 0..n {
+                if Some(j) != skip {
+                    let kl = kl_diag(m, v, post.mean(j), post.var(j))?;
+                    if kl < best.0 {
+                        best = (kl, j);
+                    }
+                }
             }
-        }
-        Ok(best)
-    };
-    let demo_nn = (0..demo_post.len())
+            Ok(best)
+        };
+    let (demo_nn, demo_neighbours): (Vec<f64>, Vec<usize>) = (0..demo_post.len())
         .map(|i| nearest(demo_post.mean(i), demo_post.var(i), None))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
     let buffer_nn = (0..n)
-        .map(|i| nearest(post.mean(i), post.var(i), Some(i)))
+        .map(|i| nearest(post.mean(i), post.var(i), Some(i)).map(|b| b.0))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(Diagnostics {
+    let diagnostics = Diagnostics {
         demo_nearest_kl: median(demo_nn),
         buffer_nearest_kl: median(buffer_nn),
         posterior_var: var_sum / (n * d) as f64,
@@ -158,5 +183,10 @@ pub fn diagnose(
         demo_nearest_end: f64::NAN,
         buffer_nearest_end: f64::NAN,
         demos_covered: f64::NAN,
+        demo_z_neighbour_end: f64::NAN,
+    };
+    Ok(Diagnosed {
+        diagnostics,
+        demo_neighbours,
     })
 }

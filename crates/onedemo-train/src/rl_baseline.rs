@@ -148,7 +148,9 @@ pub fn steps_per_task(config: &TrainConfig) -> Result<usize, RunError> {
 pub fn tasks_of(demos: &[Demonstration]) -> Vec<Task> {
     let mut tasks: Vec<Task> = vec![];
     for d in demos {
-        let t = d.trajectory.task();
+        // A drawn task (sawyer-reach's goal) is in the observation: one SAC
+        // learns them all, on fresh draws ([`Task::policy_key`]).
+        let t = d.trajectory.task().policy_key();
         if !tasks.contains(&t) {
             tasks.push(t);
         }
@@ -161,6 +163,7 @@ fn task_dir(task: Task) -> String {
     match task {
         Task::Empty => "task".into(),
         Task::Goal { index } => format!("goal-{index}"),
+        Task::Drawn { seed } => format!("drawn-{seed}"),
     }
 }
 
@@ -333,7 +336,9 @@ impl DemoAgent for RlAgent {
         demos: &[&Demonstration],
         _index: usize,
     ) -> Result<Box<dyn Policy + 'a>, ComponentError> {
-        let task = demos.first().map_or(Task::Empty, |d| d.trajectory.task());
+        let task = demos
+            .first()
+            .map_or(Task::Empty, |d| d.trajectory.task().policy_key());
         let policy = self
             .policies
             .iter()

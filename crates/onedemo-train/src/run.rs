@@ -27,7 +27,7 @@ use onedemo_core::policy::Policy;
 use onedemo_core::policy::RandomPolicy;
 use onedemo_core::seed::{Rng, Seeds};
 use onedemo_core::trajectory::Trajectory;
-use onedemo_envs::point_mass::RandomTargetExplorer;
+use onedemo_envs::covering::{CoveringExplorer, covering_explorer};
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
@@ -221,8 +221,65 @@ pub struct EvalRecord {
     pub alpha: f64,
     /// Buffer and encoder statistics.
     pub diagnostics: Diagnostics,
+    /// Episodes collected so far (0 in records written before issue 31).
+    #[serde(default)]
+    pub episodes: u64,
+    /// Goal-reaching competence (issue 31 § 1; NaN but for the goal
+    /// explorer): the explorer's episodes since the previous record, and
+    /// evaluation episodes toward goals uniform in the goal box.
+    #[serde(default)]
+    pub competence: Competence,
     /// Wall time per phase of Algorithm 1, summed over the run so far.
     pub phase_times: PhaseTimes,
+}
+
+/// Does the goal explorer reach the goals it pursues (issue 31 § 1)? A goal
+/// counts as reached when the episode ends within [`REACHED`] of it (in box
+/// diagonals, the coverage diagnostics' 5 %).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Competence {
+    /// Fraction of ρ's own episodes since the previous record that ended
+    /// within [`REACHED`] of their goal (the random warm-up excluded).
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
+    pub own_reached: f64,
+    /// Median over them of ‖φ(s_T) − g‖ / D.
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
+    pub own_miss: f64,
+    /// The same fraction for `goal.competence_episodes` evaluation episodes
+    /// toward goals uniform in the declared box, with the mean action (not
+    /// added to B).
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
+    pub box_reached: f64,
+    /// Median miss of those.
+    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
+    pub box_miss: f64,
+}
+
+impl Default for Competence {
+    fn default() -> Self {
+        Self {
+            own_reached: f64::NAN,
+            own_miss: f64::NAN,
+            box_reached: f64::NAN,
+            box_miss: f64::NAN,
+        }
+    }
+}
+
+/// A goal is reached within this fraction of the goal box's diagonal.
+pub const REACHED: f64 = 0.05;
+
+/// The evaluation episodes toward box goals reset with seeds from here on
+/// (above demo seeds 1000+, evaluation seeds 1 000 000+ and the held-out sets).
+const COMPETENCE_SEED_BASE: u64 = 3_000_000;
+
+/// (fraction within [`REACHED`], median) of `misses` (NaN, NaN when empty).
+fn reached_and_median(misses: Vec<f64>) -> (f64, f64) {
+    if misses.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let reached = misses.iter().filter(|m| **m <= REACHED).count() as f64 / misses.len() as f64;
+    (reached, crate::coverage::median(misses))
 }
 
 /// One evaluation of the agents trained in a run, on the same demos and seeds.
@@ -243,7 +300,7 @@ enum RunExplorer {
     Conditioned(Box<ConditionedSac>),
     Curious(Box<CuriousSac>),
     Random(Box<RandomPolicy>),
-    RandomTargets(Box<RandomTargetExplorer>),
+    RandomTargets(Box<dyn CoveringExplorer>),
 }
 
 impl RunExplorer {
@@ -386,6 +443,69 @@ pub struct Run {
     pending_losses: Vec<f64>,
     last_report: Option<(f64, f64)>,
     demo_fingerprint: String,
+    /// The references' env and demos when the agents see a view
+    /// (`observation = "without_task"`); `None`: `env` and `demos` are theirs.
+    full: Option<FullObservation>,
+}
+
+/// The whole observation, for the references (random, expert, BC (1 demo)),
+/// beside a run whose agents see a view of it.
+struct FullObservation {
+    env: Box<dyn Env>,
+    demos: Vec<Demonstration>,
+    view: onedemo_envs::view::ObservationView,
+}
+
+/// The agents' env and demos under `config.observation`, and the full ones
+/// for the references when they differ.
+fn observed(
+    config: &TrainConfig,
+    env: Box<dyn Env>,
+    demos: Vec<Demonstration>,
+) -> Result<(Box<dyn Env>, Vec<Demonstration>, Option<FullObservation>), RunError> {
+    use crate::config::{ObservationKind, ObservationScaling};
+    let view = match config.observation {
+        ObservationKind::Full if config.observation_scaling == ObservationScaling::Raw => {
+            return Ok((env, demos, None));
+        }
+        ObservationKind::Full => onedemo_envs::view::ObservationView::full(env.spec()),
+        ObservationKind::WithoutTask => {
+            onedemo_envs::view::ObservationView::without_task(env.spec())
+                .map_err(|e| crate::config::ConfigError::Invalid(e.to_string()))?
+        }
+    };
+    let view = match config.observation_scaling {
+        ObservationScaling::Raw => view,
+        ObservationScaling::Bounds => view.scaled(),
+    };
+    let seen = view_demos(&view, &demos, config)?;
+    let full = FullObservation {
+        env: onedemo_envs::make(&config.env, config.backend)?,
+        demos,
+        view: view.clone(),
+    };
+    Ok((
+        Box::new(onedemo_envs::view::Viewed::new(env, view)),
+        seen,
+        Some(full),
+    ))
+}
+
+/// `demos` as `view` sees them.
+fn view_demos(
+    view: &onedemo_envs::view::ObservationView,
+    demos: &[Demonstration],
+    config: &TrainConfig,
+) -> Result<Vec<Demonstration>, RunError> {
+    demos
+        .iter()
+        .map(|d| {
+            view.demo(d).map_err(|e| RunError::Mismatch {
+                path: config.demo_source().to_string(),
+                what: format!("a demo seen without its task entries: {e}"),
+            })
+        })
+        .collect()
 }
 
 impl Run {
@@ -394,12 +514,14 @@ impl Run {
     pub fn new(config: TrainConfig) -> Result<Self, RunError> {
         config.validate()?;
         let env = onedemo_envs::make(&config.env, config.backend)?;
-        let spec = env.spec().clone();
-        let demos = load_demos(&config, &spec)?;
+        let demos = load_demos(&config, env.spec())?;
         // The protocol's settings against the demo set, before any training
         // (evaluation seeds distinct from demo seeds; enough demos per task).
         onedemo_core::evaluation::eval_seeds(&demos, &config.eval.settings())?;
         onedemo_core::evaluation::demo_groups(&demos, config.eval.demos)?;
+        let fingerprint = demo_fingerprint(&demos);
+        let (env, demos, full) = observed(&config, env, demos)?;
+        let spec = env.spec().clone();
         let seeds = Seeds::new(config.seed);
         let sac = match config.explorer {
             ExplorerKind::Sac | ExplorerKind::GoalSac | ExplorerKind::LatentSac => {
@@ -410,7 +532,7 @@ impl Run {
                     config.sac.clone(),
                     &seeds.child("sac"),
                 );
-                if inputs.input_dim() > spec.obs_dim {
+                if !inputs.is_plain() {
                     RunExplorer::Conditioned(Box::new(ConditionedSac::new(
                         sac,
                         inputs,
@@ -441,18 +563,16 @@ impl Run {
             ExplorerKind::Random => {
                 RunExplorer::Random(Box::new(RandomPolicy::new(seeds.rng("random-explorer"))))
             }
-            ExplorerKind::RandomTargets => {
-                if !config.env.starts_with("point-") {
-                    return Err(crate::config::ConfigError::Invalid(format!(
-                        "explorer = \"random_targets\" is for the point-mass tasks, not `{}`",
-                        config.env
-                    ))
-                    .into());
-                }
-                RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(
-                    seeds.rng("random-target-explorer"),
-                )))
-            }
+            ExplorerKind::RandomTargets => RunExplorer::RandomTargets(
+                covering_explorer(&config.env, seeds.rng("random-target-explorer")).ok_or_else(
+                    || {
+                        crate::config::ConfigError::Invalid(format!(
+                            "explorer = \"random_targets\" is for the point-mass and Sawyer tasks, not `{}`",
+                            config.env
+                        ))
+                    },
+                )?,
+            ),
         };
         let mut imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
         if config.imitation_engine() == ImitationEngine::Fused {
@@ -495,9 +615,9 @@ impl Run {
             phase_times: PhaseTimes::default(),
             pending_losses: vec![],
             last_report: None,
-            demo_fingerprint: String::new(),
+            demo_fingerprint: fingerprint,
+            full,
         };
-        run.demo_fingerprint = demo_fingerprint(&run.demos);
         run.references = run.evaluate_references(&seeds)?;
         Ok(run)
     }
@@ -508,32 +628,30 @@ impl Run {
             demos: 1,
             ..settings.clone()
         };
-        let (random, expert) = score_scale(
-            self.env.as_mut(),
-            &self.demos,
-            &self.config.env,
-            &one,
-            seeds,
-        )?;
+        let (env, demos) = match &mut self.full {
+            Some(f) => (f.env.as_mut(), &f.demos),
+            None => (self.env.as_mut(), &self.demos),
+        };
+        let (random, expert) = score_scale(env, demos, &self.config.env, &one, seeds)?;
         let bc_settings = BcSettings {
             hidden: self.config.policy.hidden,
             layers: self.config.policy.layers,
             steps: self.config.baselines.bc_steps,
             lr: self.config.baselines.bc_lr,
         };
-        let mut bc = BcAgent::train(&self.demos, &bc_settings, &seeds.child("bc-1-demo"));
-        let bc = evaluate(self.env.as_mut(), &self.demos, &mut bc, &one)?;
+        let mut bc = BcAgent::train(demos, &bc_settings, &seeds.child("bc-1-demo"));
+        let bc = evaluate(env, demos, &mut bc, &one)?;
         let bc_pooled = match settings.demos {
             0 | 1 => None,
             n => {
                 let mut pooled = PooledBcAgent::new(bc_settings, seeds.child("bc-n-demos"));
                 Some(PooledBcReport {
                     demos: n,
-                    report: evaluate(self.env.as_mut(), &self.demos, &mut pooled, &settings)?,
+                    report: evaluate(env, demos, &mut pooled, &settings)?,
                 })
             }
         };
-        let demos = self.demos.iter().map(|d| d.meta.score).sum::<f64>() / self.demos.len() as f64;
+        let demos = demos.iter().map(|d| d.meta.score).sum::<f64>() / demos.len() as f64;
         Ok(References {
             random,
             expert,
@@ -605,8 +723,16 @@ impl Run {
     /// seeds.
     pub fn use_demos(&mut self, dir: &Path) -> Result<(), RunError> {
         self.config.demos = Some(dir.to_path_buf());
-        self.demos = load_demos(&self.config, &self.spec)?;
-        self.demo_fingerprint = demo_fingerprint(&self.demos);
+        let spec = self.full.as_ref().map_or(&self.spec, |f| f.env.spec());
+        let demos = load_demos(&self.config, spec)?;
+        self.demo_fingerprint = demo_fingerprint(&demos);
+        match &mut self.full {
+            Some(f) => {
+                self.demos = view_demos(&f.view, &demos, &self.config)?;
+                f.demos = demos;
+            }
+            None => self.demos = demos,
+        }
         self.references = self.evaluate_references(&Seeds::new(self.config.seed))?;
         Ok(())
     }
@@ -829,19 +955,60 @@ impl Run {
     /// The diagnostics of the current buffer, encoder and policies.
     pub fn diagnostics_now(&mut self) -> Result<Diagnostics, RunError> {
         let demos: Vec<_> = self.demos.iter().map(|d| &d.trajectory).collect();
-        let mut d = diagnose(
+        let found = diagnose(
             &self.imitator,
             &self.buffer,
             &demos,
             &mut self.diagnostics_rng,
         )
         .map_err(|e| RunError::Diagnostics(e.to_string()))?;
-        if let Some(c) = self.endings().map(|e| e.coverage()) {
+        let mut d = found.diagnostics;
+        if let Some(e) = self.endings() {
+            let c = e.coverage();
             d.demo_nearest_end = c.demo_nearest_end;
             d.buffer_nearest_end = c.buffer_nearest_end;
             d.demos_covered = c.demos_covered;
+            d.demo_z_neighbour_end = e.neighbour_distance(&found.demo_neighbours);
         }
         Ok(d)
+    }
+
+    /// The goal explorer's competence now (issue 31 § 1): its own episodes
+    /// since the previous record, and `goal.competence_episodes` evaluation
+    /// episodes toward goals uniform in the box (seeded by the master seed
+    /// and the iteration, so they change nothing the run does next).
+    pub fn competence_now(&mut self) -> Result<Competence, RunError> {
+        let RunExplorer::Conditioned(c) = &mut self.sac else {
+            return Ok(Competence::default());
+        };
+        let Some(space) = c.inputs().goal.clone() else {
+            return Ok(Competence::default());
+        };
+        let since = self.records.last().map_or(0, |r| r.episodes);
+        let own: Vec<f64> = c
+            .goal_misses()
+            .filter(|(id, _)| id.0 >= since)
+            .map(|(_, m)| f64::from(m))
+            .collect();
+        let (own_reached, own_miss) = reached_and_median(own);
+        let n = self.config.goal.competence_episodes;
+        let mut rng = Seeds::new(self.config.seed)
+            .child("goal-competence")
+            .rng(&self.iteration.to_string());
+        let goals: Vec<Vec<f32>> = (0..n).map(|_| space.uniform_goal(&mut rng)).collect();
+        let seeds: Vec<u64> = (0..n as u64)
+            .map(|i| COMPETENCE_SEED_BASE + 1000 * self.iteration as u64 + i)
+            .collect();
+        let misses = c
+            .reach_goals(self.env.as_mut(), &goals, &seeds)
+            .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))?;
+        let (box_reached, box_miss) = reached_and_median(misses);
+        Ok(Competence {
+            own_reached,
+            own_miss,
+            box_reached,
+            box_miss,
+        })
     }
 
     /// Where B's trajectories and the demos end in the env's goal space
@@ -859,6 +1026,7 @@ impl Run {
             hindsight,
         } = self.evaluate_now(self.config.eval.demos)?;
         let diagnostics = self.diagnostics_now()?;
+        let competence = self.competence_now()?;
         let losses = std::mem::take(&mut self.pending_losses);
         let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
         self.records.push(EvalRecord {
@@ -877,6 +1045,8 @@ impl Run {
             reward_max,
             alpha: self.sac.sac().map_or(f64::NAN, Sac::alpha),
             diagnostics,
+            episodes: self.streams.episodes(),
+            competence,
             phase_times: self.phase_times,
         });
         Ok(self.records.last().expect("just pushed"))
@@ -933,7 +1103,7 @@ impl Run {
                     pending_losses: self.pending_losses.clone(),
                     last_report: self.last_report,
                     scripted_explorer: match &self.sac {
-                        RunExplorer::RandomTargets(p) => Some(p.rng.clone()),
+                        RunExplorer::RandomTargets(p) => Some(p.rng().clone()),
                         RunExplorer::Random(p) => Some(p.rng().clone()),
                         _ => None,
                     },
@@ -973,8 +1143,7 @@ impl Run {
         }
         let config = state.config;
         let env = onedemo_envs::make(&config.env, config.backend)?;
-        let spec = env.spec().clone();
-        let demos = load_demos(&config, &spec)?;
+        let demos = load_demos(&config, env.spec())?;
         let fingerprint = demo_fingerprint(&demos);
         if let Some(saved) = state.demo_fingerprint.filter(|f| *f != fingerprint) {
             return Err(RunError::Mismatch {
@@ -985,10 +1154,18 @@ impl Run {
                 ),
             });
         }
+        let (env, demos, full) = observed(&config, env, demos)?;
+        let spec = env.spec().clone();
         let sac = match (&config.explorer, state.scripted_explorer) {
-            (ExplorerKind::RandomTargets, Some(rng)) => {
-                RunExplorer::RandomTargets(Box::new(RandomTargetExplorer::new(rng)))
-            }
+            (ExplorerKind::RandomTargets, Some(rng)) => RunExplorer::RandomTargets(
+                covering_explorer(&config.env, rng).ok_or_else(|| RunError::Mismatch {
+                    path: dir.display().to_string(),
+                    what: format!(
+                        "env `{}` has no covering explorer in this build",
+                        config.env
+                    ),
+                })?,
+            ),
             (ExplorerKind::Random, Some(rng)) => {
                 RunExplorer::Random(Box::new(RandomPolicy::new(rng)))
             }
@@ -1094,6 +1271,7 @@ impl Run {
             pending_losses: state.pending_losses,
             last_report: state.last_report,
             demo_fingerprint: fingerprint,
+            full,
         })
     }
 }

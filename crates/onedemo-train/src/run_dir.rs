@@ -154,6 +154,11 @@ struct CsvRow {
     demo_nearest_end: f64,
     buffer_nearest_end: f64,
     demos_covered: f64,
+    demo_z_neighbour_end: f64,
+    goal_own_reached: f64,
+    goal_own_miss: f64,
+    goal_box_reached: f64,
+    goal_box_miss: f64,
     #[serde(serialize_with = "three_decimals")]
     t_collect: f64,
     #[serde(serialize_with = "three_decimals")]
@@ -194,6 +199,11 @@ impl From<&EvalRecord> for CsvRow {
             demo_nearest_end: d.demo_nearest_end,
             buffer_nearest_end: d.buffer_nearest_end,
             demos_covered: d.demos_covered,
+            demo_z_neighbour_end: d.demo_z_neighbour_end,
+            goal_own_reached: r.competence.own_reached,
+            goal_own_miss: r.competence.own_miss,
+            goal_box_reached: r.competence.box_reached,
+            goal_box_miss: r.competence.box_miss,
             t_collect: t.collect,
             t_imitate: t.imitate,
             t_relabel: t.relabel,
