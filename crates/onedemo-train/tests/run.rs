@@ -191,8 +191,19 @@ fn learns_one_shot_imitation_on_a_covering_buffer(engine: &str) {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 17] = [
+    let variants: [&[&str]; 19] = [
         &["explorer=\"goal_sac\""],
+        // Issue 31's goal-explorer options and the scaled observation view.
+        &[
+            "explorer=\"goal_sac\"",
+            "observation_scaling=\"bounds\"",
+            "goal.proposal=\"mixture\"",
+            "goal.reward=\"sparse\"",
+            "goal.offset_input=true",
+            "goal.input_scaling=\"bounds\"",
+        ],
+        // The scripted covering explorer.
+        &["explorer=\"random_targets\""],
         // The fused imitation engine: its Adam state is checkpointed.
         &["explorer=\"goal_sac\"", "imitation.engine=\"fused\""],
         // Fig. 6: GAIL in place of BC (π by SAC on D's reward, its rollouts,
@@ -272,7 +283,18 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 23] = [
+    let cases: [(&[&str], &str); 25] = [
+        (
+            &[
+                "explorer=\"random_targets\"",
+                "observation_scaling=\"bounds\"",
+            ],
+            "observation_scaling",
+        ),
+        (
+            &["explorer=\"goal_sac\"", "goal.box_fraction=2.0"],
+            "goal.box_fraction",
+        ),
         // The fused imitation engine implements the default networks only.
         (
             &["imitation.engine=\"fused\"", "encoder.kind=\"vae\""],
@@ -381,6 +403,49 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             .expect_err("hopper declares no goal space");
         assert!(e.to_string().contains("goal space"), "{e}");
     }
+}
+
+/// Issue 31's competence diagnostic: the goal explorer's records carry its
+/// own and its box-goal reaching rates and the z-neighbour distance; an env
+/// without task entries refuses `observation = "without_task"` by name.
+#[test]
+fn the_goal_explorer_reports_its_competence_and_views_need_task_entries() {
+    let config = tiny(6)
+        .with_overrides(&[
+            "explorer=\"goal_sac\"".into(),
+            "goal.competence_episodes=3".into(),
+        ])
+        .expect("config");
+    let tmp = tempfile::tempdir().expect("tmp");
+    let run = train_fresh(config, &tmp.path().join("run"));
+    let last = run.records().last().expect("record");
+    let c = last.competence;
+    assert!((0.0..=1.0).contains(&c.box_reached), "{c:?}");
+    assert!(c.box_miss.is_finite() && c.box_miss >= 0.0, "{c:?}");
+    assert!(last.diagnostics.demo_z_neighbour_end.is_finite());
+    assert!(last.episodes > 0);
+    let csv = std::fs::read_to_string(tmp.path().join("run/metrics.csv")).expect("csv");
+    assert!(
+        csv.lines()
+            .next()
+            .expect("header")
+            .contains("goal_box_reached")
+    );
+    // SAC on s alone has no goals: NaN, not 0.
+    let plain = train_fresh(tiny(6), &tmp.path().join("plain"));
+    assert!(plain.records()[0].competence.box_reached.is_nan());
+    let e = Run::new(
+        tiny(1)
+            .with_overrides(&["observation=\"without_task\"".into()])
+            .expect("parses"),
+    )
+    .err()
+    .expect("point-multi-goal declares no task entries");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("without_task") && msg.contains("point-multi-goal"),
+        "{msg}"
+    );
 }
 
 /// Settings that must reach the run: `latent.recovery_weight` (the
