@@ -128,31 +128,7 @@ pub enum ExplorerKind {
     RandomTargets,
 }
 
-/// What the agents trained on B observe (`observation`;
-/// `onedemo_envs::view`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObservationKind {
-    /// The env's whole observation (the paper).
-    #[default]
-    Full,
-    /// Without the env's declared task entries (`EnvSpec::task_entries`,
-    /// sawyer's goal and hand − goal): the task reaches One-Demo through
-    /// the demo's trajectory alone (issue 31, docs/adr/0011).
-    WithoutTask,
-}
-
-/// How the agents trained on B see each observation entry
-/// (`observation_scaling`; `onedemo_envs::view`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObservationScaling {
-    /// As the env reports it (the paper).
-    #[default]
-    Raw,
-    /// Mapped from the env's declared bounds to [−1, 1] (a fixed affine map).
-    Bounds,
-}
+pub use crate::observation::{ObservationKind, ObservationScaling};
 
 /// Which encoder E is (`encoder.kind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

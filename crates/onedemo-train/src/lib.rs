@@ -33,6 +33,7 @@
 
 pub mod agents;
 pub mod builtin;
+pub mod competence;
 pub mod config;
 pub mod coverage;
 pub mod diagnostics;
@@ -43,6 +44,7 @@ pub mod imitator;
 pub mod lock;
 pub mod manifest;
 pub mod nan_json;
+pub mod observation;
 pub mod plot;
 pub mod rl_baseline;
 pub mod rl_run;

@@ -75,6 +75,9 @@ pub enum RunError {
     /// A diagnostic computation failed.
     #[error("diagnostics: {0}")]
     Diagnostics(String),
+    /// The agents' observation view could not be set up (`observation`).
+    #[error(transparent)]
+    Observation(#[from] crate::observation::ObservationError),
     /// The imitation engine could not be set up (`imitation.engine`).
     #[error("imitation engine: {0}")]
     Imitation(String),
@@ -228,58 +231,9 @@ pub struct EvalRecord {
     /// explorer): the explorer's episodes since the previous record, and
     /// evaluation episodes toward goals uniform in the goal box.
     #[serde(default)]
-    pub competence: Competence,
+    pub competence: crate::competence::Competence,
     /// Wall time per phase of Algorithm 1, summed over the run so far.
     pub phase_times: PhaseTimes,
-}
-
-/// Does the goal explorer reach the goals it pursues (issue 31 § 1)? A goal
-/// counts as reached when the episode ends within [`REACHED`] of it (in box
-/// diagonals, the coverage diagnostics' 5 %).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Competence {
-    /// Fraction of ρ's own episodes since the previous record that ended
-    /// within [`REACHED`] of their goal (the random warm-up excluded).
-    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
-    pub own_reached: f64,
-    /// Median over them of ‖φ(s_T) − g‖ / D.
-    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
-    pub own_miss: f64,
-    /// The same fraction for `goal.competence_episodes` evaluation episodes
-    /// toward goals uniform in the declared box, with the mean action (not
-    /// added to B).
-    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
-    pub box_reached: f64,
-    /// Median miss of those.
-    #[serde(deserialize_with = "crate::nan_json::nan_from_null")]
-    pub box_miss: f64,
-}
-
-impl Default for Competence {
-    fn default() -> Self {
-        Self {
-            own_reached: f64::NAN,
-            own_miss: f64::NAN,
-            box_reached: f64::NAN,
-            box_miss: f64::NAN,
-        }
-    }
-}
-
-/// A goal is reached within this fraction of the goal box's diagonal.
-pub const REACHED: f64 = 0.05;
-
-/// The evaluation episodes toward box goals reset with seeds from here on
-/// (above demo seeds 1000+, evaluation seeds 1 000 000+ and the held-out sets).
-const COMPETENCE_SEED_BASE: u64 = 3_000_000;
-
-/// (fraction within [`REACHED`], median) of `misses` (NaN, NaN when empty).
-fn reached_and_median(misses: Vec<f64>) -> (f64, f64) {
-    if misses.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let reached = misses.iter().filter(|m| **m <= REACHED).count() as f64 / misses.len() as f64;
-    (reached, crate::coverage::median(misses))
 }
 
 /// One evaluation of the agents trained in a run, on the same demos and seeds.
@@ -445,67 +399,7 @@ pub struct Run {
     demo_fingerprint: String,
     /// The references' env and demos when the agents see a view
     /// (`observation = "without_task"`); `None`: `env` and `demos` are theirs.
-    full: Option<FullObservation>,
-}
-
-/// The whole observation, for the references (random, expert, BC (1 demo)),
-/// beside a run whose agents see a view of it.
-struct FullObservation {
-    env: Box<dyn Env>,
-    demos: Vec<Demonstration>,
-    view: onedemo_envs::view::ObservationView,
-}
-
-/// The agents' env and demos under `config.observation`, and the full ones
-/// for the references when they differ.
-fn observed(
-    config: &TrainConfig,
-    env: Box<dyn Env>,
-    demos: Vec<Demonstration>,
-) -> Result<(Box<dyn Env>, Vec<Demonstration>, Option<FullObservation>), RunError> {
-    use crate::config::{ObservationKind, ObservationScaling};
-    let view = match config.observation {
-        ObservationKind::Full if config.observation_scaling == ObservationScaling::Raw => {
-            return Ok((env, demos, None));
-        }
-        ObservationKind::Full => onedemo_envs::view::ObservationView::full(env.spec()),
-        ObservationKind::WithoutTask => {
-            onedemo_envs::view::ObservationView::without_task(env.spec())
-                .map_err(|e| crate::config::ConfigError::Invalid(e.to_string()))?
-        }
-    };
-    let view = match config.observation_scaling {
-        ObservationScaling::Raw => view,
-        ObservationScaling::Bounds => view.scaled(),
-    };
-    let seen = view_demos(&view, &demos, config)?;
-    let full = FullObservation {
-        env: onedemo_envs::make(&config.env, config.backend)?,
-        demos,
-        view: view.clone(),
-    };
-    Ok((
-        Box::new(onedemo_envs::view::Viewed::new(env, view)),
-        seen,
-        Some(full),
-    ))
-}
-
-/// `demos` as `view` sees them.
-fn view_demos(
-    view: &onedemo_envs::view::ObservationView,
-    demos: &[Demonstration],
-    config: &TrainConfig,
-) -> Result<Vec<Demonstration>, RunError> {
-    demos
-        .iter()
-        .map(|d| {
-            view.demo(d).map_err(|e| RunError::Mismatch {
-                path: config.demo_source().to_string(),
-                what: format!("a demo seen without its task entries: {e}"),
-            })
-        })
-        .collect()
+    full: Option<crate::observation::FullObservation>,
 }
 
 impl Run {
@@ -520,7 +414,8 @@ impl Run {
         onedemo_core::evaluation::eval_seeds(&demos, &config.eval.settings())?;
         onedemo_core::evaluation::demo_groups(&demos, config.eval.demos)?;
         let fingerprint = demo_fingerprint(&demos);
-        let (env, demos, full) = observed(&config, env, demos)?;
+        let crate::observation::Seen { env, demos, full } =
+            crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let seeds = Seeds::new(config.seed);
         let sac = match config.explorer {
@@ -728,7 +623,11 @@ impl Run {
         self.demo_fingerprint = demo_fingerprint(&demos);
         match &mut self.full {
             Some(f) => {
-                self.demos = view_demos(&f.view, &demos, &self.config)?;
+                self.demos = crate::observation::view_demos(
+                    &f.view,
+                    &demos,
+                    &self.config.demo_source().to_string(),
+                )?;
                 f.demos = demos;
             }
             None => self.demos = demos,
@@ -977,12 +876,12 @@ impl Run {
     /// since the previous record, and `goal.competence_episodes` evaluation
     /// episodes toward goals uniform in the box (seeded by the master seed
     /// and the iteration, so they change nothing the run does next).
-    pub fn competence_now(&mut self) -> Result<Competence, RunError> {
+    pub fn competence_now(&mut self) -> Result<crate::competence::Competence, RunError> {
         let RunExplorer::Conditioned(c) = &mut self.sac else {
-            return Ok(Competence::default());
+            return Ok(crate::competence::Competence::default());
         };
         let Some(space) = c.inputs().goal.clone() else {
-            return Ok(Competence::default());
+            return Ok(crate::competence::Competence::default());
         };
         let since = self.records.last().map_or(0, |r| r.episodes);
         let own: Vec<f64> = c
@@ -990,20 +889,20 @@ impl Run {
             .filter(|(id, _)| id.0 >= since)
             .map(|(_, m)| f64::from(m))
             .collect();
-        let (own_reached, own_miss) = reached_and_median(own);
+        let (own_reached, own_miss) = crate::competence::reached_and_median(own);
         let n = self.config.goal.competence_episodes;
         let mut rng = Seeds::new(self.config.seed)
             .child("goal-competence")
             .rng(&self.iteration.to_string());
         let goals: Vec<Vec<f32>> = (0..n).map(|_| space.uniform_goal(&mut rng)).collect();
         let seeds: Vec<u64> = (0..n as u64)
-            .map(|i| COMPETENCE_SEED_BASE + 1000 * self.iteration as u64 + i)
+            .map(|i| crate::competence::COMPETENCE_SEED_BASE + 1000 * self.iteration as u64 + i)
             .collect();
         let misses = c
             .reach_goals(self.env.as_mut(), &goals, &seeds)
             .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))?;
-        let (box_reached, box_miss) = reached_and_median(misses);
-        Ok(Competence {
+        let (box_reached, box_miss) = crate::competence::reached_and_median(misses);
+        Ok(crate::competence::Competence {
             own_reached,
             own_miss,
             box_reached,
@@ -1154,7 +1053,8 @@ impl Run {
                 ),
             });
         }
-        let (env, demos, full) = observed(&config, env, demos)?;
+        let crate::observation::Seen { env, demos, full } =
+            crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let sac = match (&config.explorer, state.scripted_explorer) {
             (ExplorerKind::RandomTargets, Some(rng)) => RunExplorer::RandomTargets(
@@ -1273,6 +1173,17 @@ impl Run {
             demo_fingerprint: fingerprint,
             full,
         })
+    }
+}
+
+/// The config's observation settings, for `crate::observation`.
+fn observed_as(config: &TrainConfig) -> crate::observation::Observed<'_> {
+    crate::observation::Observed {
+        kind: config.observation,
+        scaling: config.observation_scaling,
+        env: &config.env,
+        backend: config.backend,
+        demo_source: config.demo_source().to_string(),
     }
 }
 
