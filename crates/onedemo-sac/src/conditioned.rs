@@ -1135,6 +1135,21 @@ mod tests {
         // s scaled from [−1, 1]: unchanged; g from the goal box [−1, 1]²;
         // offset (−0.5, 2) × 2 / width 2.
         assert_eq!(out, vec![0.5, -1.0, 0.0, 1.0, -0.5, 2.0]);
+        // One of three entries hidden, a 1-d goal: as long as s, still conditioned.
+        let same_length = ConditionedInputs::new(
+            &EnvSpec {
+                task_entries: vec![2],
+                ..spec(vec![0])
+            },
+            false,
+            Some(GoalConfig {
+                hide_task_entries: true,
+                ..GoalConfig::default()
+            }),
+        )
+        .expect("inputs");
+        assert_eq!(same_length.input_dim(), 3);
+        assert!(!same_length.is_plain());
         let e = ConditionedInputs::new(&spec(vec![0, 1]), false, Some(config.clone()))
             .expect_err("no task entries");
         assert!(e.contains("goal.hide_task_entries"), "{e}");

@@ -61,20 +61,23 @@ impl Endings {
             .max(1e-12)
     }
 
+    /// ‖p − q‖ ÷ the diagonal.
+    fn distance(&self, p: &[f32], q: &[f32]) -> f64 {
+        p.iter()
+            .zip(q)
+            .map(|(a, b)| f64::from(a - b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / self.diagonal()
+    }
+
     fn nearest(&self, p: &[f32], skip: Option<usize>) -> f64 {
         self.buffer
             .iter()
             .enumerate()
             .filter(|(j, _)| Some(*j) != skip)
-            .map(|(_, q)| {
-                p.iter()
-                    .zip(q)
-                    .map(|(a, b)| f64::from(a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
+            .map(|(_, q)| self.distance(p, q))
             .fold(f64::INFINITY, f64::min)
-            / self.diagonal()
     }
 
     /// Median over demos of the distance (÷ diagonal) from demo i's ending
@@ -84,15 +87,7 @@ impl Endings {
             .demos
             .iter()
             .zip(neighbours)
-            .filter_map(|(p, j)| self.buffer.get(*j).map(|q| (p, q)))
-            .map(|(p, q)| {
-                p.iter()
-                    .zip(q)
-                    .map(|(a, b)| f64::from(a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-                    / self.diagonal()
-            })
+            .filter_map(|(p, j)| self.buffer.get(*j).map(|q| self.distance(p, q)))
             .collect();
         median(d)
     }
@@ -221,6 +216,11 @@ mod tests {
         assert_eq!(c.demos_covered, 0.5);
         // B: 0.5/5, 4.5/5 → nearest 0.1, 0.1 (to 0), and (3,4)'s nearest (0,0.5) = √(9+12.25)/5.
         assert!((c.buffer_nearest_end - 0.1).abs() < 1e-6, "{c:?}");
+        // z-neighbours: demo 0 → B's (3, 4) (√(9 + 15.21)/5), demo 1 → B's (0, 0) (3/5).
+        let n = e.neighbour_distance(&[1, 0]);
+        let expect = 0.5 * ((9.0f64 + 3.9f64.powi(2)).sqrt() / 5.0 + 0.6);
+        assert!((n - expect).abs() < 1e-6, "{n} vs {expect}");
+        assert!(e.neighbour_distance(&[]).is_nan());
         let svg = e.to_svg("a <test>");
         assert!(svg.starts_with("<svg") && svg.contains("a &lt;test&gt;"));
         assert_eq!(svg.matches("<circle").count(), 3);
