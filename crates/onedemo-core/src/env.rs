@@ -160,6 +160,17 @@ impl EnvSpec {
     }
 }
 
+/// `x` mapped from its declared bounds [lo, hi] to [−1, 1] (a degenerate
+/// range maps to 0): the fixed scaling of observation views and of the goal
+/// explorer's input (issue 31), one affine map with no running statistics.
+pub fn to_unit(x: f32, lo: f32, hi: f32) -> f32 {
+    if hi > lo {
+        2.0 * (x - lo) / (hi - lo) - 1.0
+    } else {
+        0.0
+    }
+}
+
 /// A named part of the reward, reported in the step info.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RewardPart {

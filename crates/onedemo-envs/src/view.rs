@@ -138,13 +138,7 @@ impl ObservationView {
                 .keep
                 .iter()
                 .zip(bounds)
-                .map(|(i, (lo, hi))| {
-                    if hi > lo {
-                        2.0 * (obs[*i] - lo) / (hi - lo) - 1.0
-                    } else {
-                        0.0
-                    }
-                })
+                .map(|(i, (lo, hi))| onedemo_core::env::to_unit(obs[*i], *lo, *hi))
                 .collect(),
         }
     }

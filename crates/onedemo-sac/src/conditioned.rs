@@ -72,7 +72,7 @@
 use crate::Sac;
 use onedemo_core::algorithm::Explorer;
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
-use onedemo_core::env::EnvSpec;
+use onedemo_core::env::{EnvSpec, to_unit};
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::Rng;
@@ -516,15 +516,6 @@ impl ConditionedInputs {
     }
 }
 
-/// x mapped from [lo, hi] to [−1, 1] (a degenerate range maps to 0).
-fn to_unit(x: f32, lo: f32, hi: f32) -> f32 {
-    if hi > lo {
-        2.0 * (x - lo) / (hi - lo) - 1.0
-    } else {
-        0.0
-    }
-}
-
 impl GoalSpace {
     fn phi(&self, obs: &[f32]) -> Vec<f32> {
         if self.reference.is_empty() {
@@ -577,11 +568,6 @@ impl GoalSpace {
     /// ‖a − b‖ / D: how far apart two goals are, in box diagonals.
     pub fn relative_distance(&self, a: &[f32], b: &[f32]) -> f64 {
         self.distance(a, b) / self.diameter
-    }
-
-    /// φ(s): where `obs` is in the goal space.
-    pub fn achieved(&self, obs: &[f32]) -> Vec<f32> {
-        self.phi(obs)
     }
 
     /// Skewed proposal weights over `candidates` (normalised to sum 1).

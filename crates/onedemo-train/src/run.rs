@@ -880,34 +880,16 @@ impl Run {
         let RunExplorer::Conditioned(c) = &mut self.sac else {
             return Ok(crate::competence::Competence::default());
         };
-        let Some(space) = c.inputs().goal.clone() else {
-            return Ok(crate::competence::Competence::default());
-        };
         let since = self.records.last().map_or(0, |r| r.episodes);
-        let own: Vec<f64> = c
-            .goal_misses()
-            .filter(|(id, _)| id.0 >= since)
-            .map(|(_, m)| f64::from(m))
-            .collect();
-        let (own_reached, own_miss) = crate::competence::reached_and_median(own);
-        let n = self.config.goal.competence_episodes;
-        let mut rng = Seeds::new(self.config.seed)
-            .child("goal-competence")
-            .rng(&self.iteration.to_string());
-        let goals: Vec<Vec<f32>> = (0..n).map(|_| space.uniform_goal(&mut rng)).collect();
-        let seeds: Vec<u64> = (0..n as u64)
-            .map(|i| crate::competence::COMPETENCE_SEED_BASE + 1000 * self.iteration as u64 + i)
-            .collect();
-        let misses = c
-            .reach_goals(self.env.as_mut(), &goals, &seeds)
-            .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))?;
-        let (box_reached, box_miss) = crate::competence::reached_and_median(misses);
-        Ok(crate::competence::Competence {
-            own_reached,
-            own_miss,
-            box_reached,
-            box_miss,
-        })
+        crate::competence::measure(
+            c,
+            self.env.as_mut(),
+            &Seeds::new(self.config.seed).child("goal-competence"),
+            self.iteration,
+            self.config.goal.competence_episodes,
+            since,
+        )
+        .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))
     }
 
     /// Where B's trajectories and the demos end in the env's goal space
