@@ -58,26 +58,6 @@ pub enum BatchError {
 }
 
 impl ImitationBatch {
-    /// The tensors of a batch built as plain buffers (the same rows).
-    pub fn from_fused(
-        batch: &crate::fused::imitation::FusedImitationBatch,
-        device: &Device,
-    ) -> Self {
-        let p = &batch.trajectories;
-        let rows = p.batch * batch.rows_per_trajectory.max(1);
-        let ad = batch.actions.len() / rows.max(1);
-        Self {
-            trajectories: PaddedSteps {
-                steps: crate::convert::tensor3(&p.steps, [p.batch, p.t_max, p.width], device),
-                mask: tensor2(&p.mask, p.batch, p.t_max, device),
-                last_obs: tensor2(&p.last_obs, p.batch, p.obs_dim, device),
-            },
-            obs: tensor2(&batch.obs, rows, p.obs_dim, device),
-            actions: tensor2(&batch.actions, rows, ad, device),
-            rows_per_trajectory: batch.rows_per_trajectory.max(1),
-        }
-    }
-
     /// Builds a batch from the buffer and a [`StepBatch`] whose rows come in
     /// groups of `rows_per_trajectory` from the same trajectory (what
     /// `TrajectoryBuffer::sample_steps` returns for ids repeated that often).

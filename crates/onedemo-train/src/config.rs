@@ -97,37 +97,7 @@ impl Default for TrainConfig {
     }
 }
 
-/// Who collects B's trajectories.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExplorerKind {
-    /// SAC on the diversity reward (the paper).
-    #[default]
-    Sac,
-    /// SAC conditioned on a goal in the env's goal space, drawn from B's
-    /// rarely reached endings and rewarded for reaching it, with hindsight
-    /// relabelling (`onedemo_sac::conditioned`): learned coverage.
-    GoalSac,
-    /// SAC conditioned on a latent c drawn per episode and rewarded by how
-    /// well the encoder recovers c from the trajectory (DIAYN with E as the
-    /// discriminator; `onedemo_sac::conditioned`).
-    LatentSac,
-    /// SAC on a curiosity bonus (ICM, Pathak et al. 2017), optionally mixed
-    /// with the diversity reward (`[icm]`; `onedemo_sac::curious`): the
-    /// explorer of Fig. 3's One-Shot Imitation + ICM and Fig. 5's "ICM" and
-    /// "diversity + ICM".
-    IcmSac,
-    /// Uniformly random actions, no learning: Fig. 5's "random" collection.
-    Random,
-    /// Diagnostic, point and Sawyer tasks: a scripted covering explorer, no
-    /// learning (`onedemo_envs::covering`): on the point tasks PD to a
-    /// uniformly random target per episode; on Sawyer Reach steer to a
-    /// random target in the workspace, on Sawyer Pick approach a random
-    /// point near the block and close from a random step. Tests the
-    /// encoder and π on a buffer that covers the space evenly.
-    RandomTargets,
-}
-
+pub use crate::explorers::ExplorerKind;
 pub use crate::observation::{ObservationKind, ObservationScaling};
 
 /// Which encoder E is (`encoder.kind`).
@@ -383,6 +353,15 @@ pub enum ConfigError {
     Invalid(String),
 }
 
+impl From<crate::explorers::ExplorerError> for ConfigError {
+    fn from(e: crate::explorers::ExplorerError) -> Self {
+        match e {
+            crate::explorers::ExplorerError::Invalid(what) => ConfigError::Invalid(what),
+            other => ConfigError::Invalid(other.to_string()),
+        }
+    }
+}
+
 impl TrainConfig {
     /// The setting a non-Gaussian encoder kind cannot be combined with, if any.
     fn encoder_clash(&self) -> Option<&'static str> {
@@ -489,6 +468,22 @@ impl TrainConfig {
         Self::from_toml(&text, "--set")
     }
 
+    /// What the explorer reads of this config (`crate::explorers`).
+    pub fn explorer_settings(&self) -> crate::explorers::ExplorerSettings<'_> {
+        crate::explorers::ExplorerSettings {
+            kind: self.explorer,
+            env: &self.env,
+            time_fraction: self.time_fraction,
+            observation_scaling: self.observation_scaling,
+            algorithm: &self.algorithm,
+            sac: &self.sac,
+            goal: &self.goal,
+            latent: &self.latent,
+            latent_dim: self.encoder.latent,
+            icm: &self.icm,
+        }
+    }
+
     /// The engine the BC step runs on: `imitation.engine`, with `auto`
     /// resolved (`fused` where it implements the configured networks).
     pub fn imitation_engine(&self) -> ImitationEngine {
@@ -524,13 +519,6 @@ impl TrainConfig {
         if self.iterations == 0 {
             return bad("iterations must be ≥ 1");
         }
-        if self.explorer == ExplorerKind::RandomTargets
-            && self.observation_scaling == ObservationScaling::Bounds
-        {
-            return bad(
-                "explorer = \"random_targets\" reads the env's own units: it cannot run with observation_scaling = \"bounds\"",
-            );
-        }
         if self.eval_every == 0 || self.checkpoint_every == 0 {
             return bad("eval_every and checkpoint_every must be ≥ 1");
         }
@@ -541,6 +529,10 @@ impl TrainConfig {
         self.goal.validate().map_err(ConfigError::Invalid)?;
         self.latent.validate().map_err(ConfigError::Invalid)?;
         self.icm.validate().map_err(ConfigError::Invalid)?;
+        // The explorer's own checks (crate::explorers: each explorer's file).
+        let entry = onedemo_envs::entry(&self.env).ok();
+        crate::explorers::validate(&self.explorer_settings(), entry.as_ref().map(|e| &e.spec))
+            .map_err(ConfigError::from)?;
         if self.imitation.learner == ImitationLearnerKind::Gail {
             self.gail.validate().map_err(ConfigError::Invalid)?;
             if self.latent.recovery_weight > 0.0 {
@@ -556,14 +548,6 @@ impl TrainConfig {
             return Err(ConfigError::Invalid(format!(
                 "imitation.engine = \"fused\" implements the default networks only: it needs {need}"
             )));
-        }
-        if self.time_fraction
-            && matches!(self.explorer, ExplorerKind::IcmSac | ExplorerKind::Random)
-        {
-            return bad(
-                "time_fraction is for the SAC explorers on the diversity reward \
-                 (sac, goal_sac, latent_sac), not icm_sac or random",
-            );
         }
         if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
             return bad("loop.reward_scale must be a positive finite number");
@@ -619,24 +603,6 @@ impl TrainConfig {
         if self.baselines.rl_steps == Some(0) {
             return bad("baselines.rl_steps must be at least 1");
         }
-        if self.explorer == ExplorerKind::LatentSac {
-            if matches!(
-                l.reward,
-                onedemo_core::reward::DiversityReward::PrefixKl { .. }
-            ) {
-                return bad(
-                    "explorer = \"latent_sac\" has a terminal reward of its own; \
-                            loop.reward.kind = \"prefix_kl\" cannot be used with it",
-                );
-            }
-            if l.normalisation == onedemo_core::diversity::RewardNormalisation::DivideByMean {
-                return bad(
-                    "loop.normalisation = \"divide_by_mean\" would flip the sign of \
-                            latent_sac's rewards (log-densities, usually negative): use none, \
-                            standardise or rank",
-                );
-            }
-        }
         if !(self.encoder.vae_beta.is_finite() && self.encoder.vae_beta >= 0.0) {
             return bad(&format!(
                 "encoder.vae_beta = {} must be ≥ 0",
@@ -674,21 +640,6 @@ impl TrainConfig {
             let trajectories = self.sac.buffer_capacity / spec.horizon.max(1);
             l.validate(trajectories)
                 .map_err(|e| ConfigError::Invalid(e.to_string()))?;
-            if self.explorer == ExplorerKind::GoalSac && spec.goal_space.is_empty() {
-                return bad(&format!(
-                    "explorer = \"goal_sac\" needs a goal space, and env `{}` declares none",
-                    self.env
-                ));
-            }
-            if self.explorer == ExplorerKind::GoalSac
-                && self.goal.relative
-                && spec.goal_reference.len() != spec.goal_space.len()
-            {
-                return bad(&format!(
-                    "goal.relative = true needs a moving reference of the goal space, and env `{}` declares none",
-                    self.env
-                ));
-            }
         }
         Ok(())
     }

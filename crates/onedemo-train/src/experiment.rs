@@ -4,8 +4,9 @@
 //! demos of one run), a Markdown table and a plot of every curve.
 
 use crate::config::TrainConfig;
+use crate::error::RunError;
 use crate::plot::{Chart, Series};
-use crate::run::{EvalRecord, References, Run, RunError};
+use crate::run::{EvalRecord, References, Run};
 use crate::run_dir::RunDir;
 use crate::table::markdown_table;
 use crate::training::{Start, train};
@@ -228,13 +229,13 @@ pub(crate) fn seed_result(seed: u64, run: &Run) -> SeedResult {
 
 /// Whether the run in `dir` (if any) is `config` with `seed`, except for
 /// its number of iterations, which may only grow. A directory holding an RL
-/// baseline run (`crate::rl_baseline`) is never a One-Demo run's.
+/// baseline run ([`RunDir::holds_rl_baseline`]) is never a One-Demo run's.
 pub(crate) fn check_reusable(
     dir: &RunDir,
     config: &TrainConfig,
     seed: u64,
 ) -> Result<(), RunError> {
-    if crate::rl_baseline::is_rl_baseline(dir) {
+    if dir.holds_rl_baseline() {
         return Err(RunError::Mismatch {
             path: dir.root.display().to_string(),
             what: "holds an RL baseline run, not a One-Demo run; use another --out".into(),

@@ -48,6 +48,25 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::Path;
 
+/// Why GAIL's learner could not be restored from a checkpoint.
+#[derive(Debug, thiserror::Error)]
+pub enum GailError {
+    /// Its SAC agent or state file could not be read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A network or optimizer file could not be read.
+    #[error(transparent)]
+    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
+    /// The saved rollout pairs are malformed.
+    #[error("checkpoint {path}: {what}")]
+    Mismatch {
+        /// The state file.
+        path: String,
+        /// What is wrong.
+        what: String,
+    },
+}
+
 /// The GAIL learner's settings (`[gail]`; used with `imitation.learner =
 /// "gail"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -449,7 +468,7 @@ impl GailLearner {
         act_dim: usize,
         latent: usize,
         settings: GailSettings,
-    ) -> Result<Self, crate::run::RunError> {
+    ) -> Result<Self, GailError> {
         use onedemo_nn::checkpoint::{load_module, load_optimizer};
         let sac = Sac::load(&dir.join("sac"))?;
         let mut learner = Self::new(
@@ -468,7 +487,7 @@ impl GailLearner {
         )?;
         learner.disc.set_optimizer(optim);
         let state: GailState = onedemo_sac::checkpoint::read_json(&dir.join("state.json"))?;
-        let bad = |e: onedemo_core::trajectory::TrajectoryError| crate::run::RunError::Mismatch {
+        let bad = |e: onedemo_core::trajectory::TrajectoryError| GailError::Mismatch {
             path: dir.join("state.json").display().to_string(),
             what: e.to_string(),
         };
@@ -481,7 +500,7 @@ impl GailLearner {
                     rollout: Trajectory::new(r).map_err(bad)?,
                 })
             })
-            .collect::<Result<_, crate::run::RunError>>()?;
+            .collect::<Result<_, GailError>>()?;
         learner.rng = state.rng;
         learner.env_steps = state.env_steps;
         learner.last_loss = state.last_loss;

@@ -4,15 +4,33 @@
 //! same minibatches again, the goal-conditioned hindsight baseline π(s, g)
 //! (`onedemo_nn::hindsight`), so all three differ only in what they condition on.
 
+use crate::config::{
+    ConditioningMode, EncoderKind, ExplorerKind, ImitationEngine, ImitationLearnerKind, TrainConfig,
+};
+use crate::error::RunError;
 use burn::module::Module as _;
+use burn::prelude::*;
 use onedemo_core::algorithm::{ComponentError, Imitator};
 use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
+use onedemo_core::env::EnvSpec;
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
+use onedemo_core::seed::Seeds;
 use onedemo_core::trajectory::Trajectory;
+use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
+use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
+use onedemo_nn::encoder::GaussianEncoderConfig;
+use onedemo_nn::gru_encoder::GruEncoderConfig;
 use onedemo_nn::hindsight::HindsightLearner;
 use onedemo_nn::imitation::{BcLearner, ImitationBatch, LatentRecovery};
+use onedemo_nn::imitation::{ImitationConfig, ImitationLearner};
 use onedemo_nn::imitator::GaussianImitator;
+use onedemo_nn::init::seeded;
+use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
+use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
+use onedemo_nn::vae_encoder::VaeEncoderConfig;
+use onedemo_sac::checkpoint::{CheckpointError, read_json, write_json};
+use std::path::Path;
 
 /// E + π(s, z), and π(s) on the same batches.
 pub struct RunImitator {
@@ -86,6 +104,195 @@ impl Imitator for RunImitator {
 }
 
 impl RunImitator {
+    /// E, π(s, z), π(s) and π(s, g), initialised from the run's seeds
+    /// (stream `imitation-init` for E and π, `no-encoder-init`,
+    /// `hindsight-init`), on burn; `z_noise` draws z's reparameterisation.
+    pub fn build(config: &TrainConfig, spec: &EnvSpec, seeds: &Seeds, z_noise: Rng) -> Self {
+        let device = Device::flex().autodiff();
+        let mut init = seeds.rng("imitation-init");
+        let e = &config.encoder;
+        let encoder = match e.kind {
+            EncoderKind::Gaussian => TrajectoryEncoder::Gaussian(seeded(
+                GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
+                    .with_latent(e.latent)
+                    .with_hidden(e.hidden)
+                    .with_layers(e.layers)
+                    .with_prior(e.prior)
+                    .init(&device),
+                &mut init,
+            )),
+            EncoderKind::Vae => TrajectoryEncoder::Vae(seeded(
+                VaeEncoderConfig::new(spec.obs_dim + spec.act_dim)
+                    .with_latent(e.latent)
+                    .with_hidden(e.hidden)
+                    .with_beta(e.vae_beta)
+                    .init(&device),
+                &mut init,
+            )),
+            EncoderKind::Gru => TrajectoryEncoder::Gru(seeded(
+                GruEncoderConfig::new(spec.obs_dim + spec.act_dim)
+                    .with_latent(e.latent)
+                    .with_hidden(e.hidden)
+                    .init(&device),
+                &mut init,
+            )),
+            EncoderKind::LastObs => TrajectoryEncoder::LastObs(seeded(
+                LastObsEncoderConfig::new(spec.obs_dim)
+                    .with_latent(e.latent)
+                    .with_hidden(e.hidden)
+                    .with_layers(e.layers)
+                    .init(&device),
+                &mut init,
+            )),
+        };
+        let p = &config.policy;
+        let conditioning = match p.conditioning {
+            ConditioningMode::Concat => Conditioning::Concat,
+            ConditioningMode::Net => Conditioning::Net,
+            ConditioningMode::Cbn => Conditioning::Cbn,
+        };
+        let policy = seeded(
+            ContextPolicyConfig::new(spec.obs_dim, e.latent, spec.act_dim)
+                .with_hidden(p.hidden)
+                .with_layers(p.layers)
+                .with_conditioning(conditioning)
+                .init(&device),
+            &mut init,
+        );
+        let no_encoder = seeded(
+            BcPolicyConfig::new(spec.obs_dim, spec.act_dim)
+                .with_hidden(p.hidden)
+                .with_layers(p.layers)
+                .init(&device),
+            &mut seeds.rng("no-encoder-init"),
+        );
+        // π(s, g): the policy's network, g (an observation) in place of z.
+        let hindsight = seeded(
+            ContextPolicyConfig::new(spec.obs_dim, spec.obs_dim, spec.act_dim)
+                .with_hidden(p.hidden)
+                .with_layers(p.layers)
+                .init(&device),
+            &mut seeds.rng("hindsight-init"),
+        );
+        let i = &config.imitation;
+        RunImitator {
+            main: GaussianImitator {
+                learner: ImitationLearner::new(
+                    encoder,
+                    policy,
+                    ImitationConfig::new()
+                        .with_lr_policy(i.lr_policy)
+                        .with_lr_encoder(i.lr_encoder)
+                        .with_sample_z(i.sample_z),
+                    z_noise,
+                ),
+                device,
+                last_k: e.last_k,
+                fused: None,
+                shadow: None,
+            },
+            no_encoder: BcLearner::new(no_encoder, i.lr_policy),
+            last_no_encoder_loss: f64::NAN,
+            hindsight: Some(HindsightLearner::new(hindsight, i.lr_policy)),
+            last_hindsight_loss: f64::NAN,
+            // The DIAYN term, only for the latent explorer that asks for it.
+            recovery: (config.explorer == ExplorerKind::LatentSac
+                && config.latent.recovery_weight > 0.0)
+                .then_some(LatentRecovery {
+                    weight: config.latent.recovery_weight as f32,
+                    var_floor: config.latent.var_floor as f32,
+                }),
+            bc: config.imitation.learner == ImitationLearnerKind::Bc,
+        }
+    }
+
+    /// [`RunImitator::build`] from the run's seeds (z's noise from stream
+    /// `z-noise`), moved to the fused engine when `imitation.engine`
+    /// resolves to it.
+    pub fn new(config: &TrainConfig, spec: &EnvSpec, seeds: &Seeds) -> Result<Self, RunError> {
+        let mut imitator = Self::build(config, spec, seeds, seeds.rng("z-noise"));
+        if config.imitation_engine() == ImitationEngine::Fused {
+            imitator
+                .main
+                .enable_fused()
+                .map_err(|e| RunError::Imitation(e.to_string()))?;
+        }
+        Ok(imitator)
+    }
+
+    /// Writes the networks, their optimizers and the fused engine's Adam
+    /// state into the checkpoint directory `dir`.
+    pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
+        let l = &self.main.learner;
+        l.encoder.save(&dir.join("encoder.bpk"))?;
+        save_module(&l.policy, &dir.join("policy.bpk"))?;
+        let (enc_opt, pol_opt) = l.optimizers();
+        save_optimizer(enc_opt, &dir.join("encoder_optim.bpk"))?;
+        save_optimizer(pol_opt, &dir.join("policy_optim.bpk"))?;
+        if let Some(f) = &self.main.fused {
+            write_json(&dir.join("imitation_fused.json"), &f.state())?;
+        }
+        save_module(&self.no_encoder.policy, &dir.join("no_encoder.bpk"))?;
+        save_optimizer(
+            self.no_encoder.optimizer(),
+            &dir.join("no_encoder_optim.bpk"),
+        )?;
+        if let Some(h) = &self.hindsight {
+            save_module(&h.policy, &dir.join("hindsight.bpk"))?;
+            save_optimizer(h.optimizer(), &dir.join("hindsight_optim.bpk"))?;
+        }
+        Ok(())
+    }
+
+    /// The imitator [`RunImitator::save`] wrote into `dir`; `z_noise` is the
+    /// saved noise stream.
+    pub fn load(
+        config: &TrainConfig,
+        spec: &EnvSpec,
+        dir: &Path,
+        z_noise: Rng,
+    ) -> Result<Self, RunError> {
+        let mut imitator = Self::build(config, spec, &Seeds::new(config.seed), z_noise);
+        let l = &mut imitator.main.learner;
+        l.encoder = l.encoder.clone().load(&dir.join("encoder.bpk"))?;
+        l.policy = load_module(l.policy.clone(), &dir.join("policy.bpk"))?;
+        let (enc_opt, pol_opt) = l.optimizers();
+        let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
+        let pol_opt = load_optimizer(pol_opt.clone(), &dir.join("policy_optim.bpk"))?;
+        l.set_optimizers(enc_opt, pol_opt);
+        if config.imitation_engine() == ImitationEngine::Fused {
+            // The loaded networks and noise stream, then the fused Adam state.
+            imitator
+                .main
+                .enable_fused()
+                .map_err(|e| RunError::Imitation(e.to_string()))?;
+            let saved = read_json(&dir.join("imitation_fused.json"))?;
+            if let Some(f) = &mut imitator.main.fused {
+                f.restore(saved).map_err(|e| RunError::Mismatch {
+                    path: dir.join("imitation_fused.json").display().to_string(),
+                    what: e.to_string(),
+                })?;
+            }
+        }
+        let ne = &mut imitator.no_encoder;
+        ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
+        let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
+        ne.set_optimizer(ne_opt);
+        // A checkpoint from before the hindsight baseline has none: it stays
+        // absent (NaN scores) rather than starting half-way through the run.
+        if dir.join("hindsight.bpk").exists() {
+            if let Some(h) = &mut imitator.hindsight {
+                h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
+                let h_opt =
+                    load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
+                h.set_optimizer(h_opt);
+            }
+        } else {
+            imitator.hindsight = None;
+        }
+        Ok(imitator)
+    }
+
     /// One step of both baselines on One-Demo's own batch.
     fn step_baselines(&mut self, batch: ImitationBatch) {
         if let Some(h) = &mut self.hindsight {

@@ -3,7 +3,7 @@
 //! the process ends, however it ends). A second process gets a one-line
 //! error naming the holder's pid.
 
-use crate::run::RunError;
+use crate::error::RunError;
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read as _, Seek as _, Write as _};
 use std::path::{Path, PathBuf};

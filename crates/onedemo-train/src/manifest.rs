@@ -45,6 +45,7 @@
 //! ```
 
 use crate::config::{ConfigError, TrainConfig};
+use crate::error::RunError;
 use crate::experiment::{
     AgentRow, ExperimentResult, SeedResult, aggregate, check_reusable, criterion_met, fmt,
     seed_result, train_seed,
@@ -52,7 +53,7 @@ use crate::experiment::{
 use crate::plot::Chart;
 use crate::rl_baseline::{self, RlBaselineResult};
 use crate::rl_run::RlRun;
-use crate::run::{Run, RunError};
+use crate::run::Run;
 use crate::run_dir::RunDir;
 use onedemo_core::task::Task;
 use rayon::prelude::*;

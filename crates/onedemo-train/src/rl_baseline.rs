@@ -33,14 +33,15 @@
 //! let config = TrainConfig { env: "point-chase".into(), ..TrainConfig::default() };
 //! let result = run_seed(&config, &RunDir::new("runs/rl-chase"), &|_, _, _| {})?;
 //! println!("RL line, normalised: {:.3}", result.normalised());
-//! # Ok::<(), onedemo_train::run::RunError>(())
+//! # Ok::<(), onedemo_train::error::RunError>(())
 //! ```
 
 use crate::config::TrainConfig;
+use crate::error::RunError;
 use crate::experiment::{AgentRow, Interval};
 use crate::plot::{Chart, Series};
 use crate::rl_run::{RlConfig, RlRecord, RlRun};
-use crate::run::{RunError, load_demos, score_scale};
+use crate::run::{load_demos, score_scale};
 use crate::run_dir::{RunDir, to_json, write};
 use crate::training::{Start, train};
 use onedemo_core::algorithm::ComponentError;
@@ -55,7 +56,7 @@ use std::path::Path;
 
 /// The resolved config of an RL baseline run (its presence marks the
 /// directory as one).
-pub const CONFIG_FILE: &str = "rl_baseline.toml";
+pub const CONFIG_FILE: &str = crate::run_dir::RL_BASELINE_CONFIG_FILE;
 /// Its outcome, written once every task's SAC is done and scored.
 pub const RESULT_FILE: &str = "rl_baseline.json";
 /// Evaluation episodes of each SAC's own curve (seeds 500, 501, …).
@@ -178,7 +179,7 @@ pub fn load(dir: &RunDir) -> Result<Option<RlBaselineResult>, RunError> {
 
 /// Whether `dir` holds an RL baseline run (finished or not).
 pub fn is_rl_baseline(dir: &RunDir) -> bool {
-    dir.root.join(CONFIG_FILE).exists()
+    dir.holds_rl_baseline()
 }
 
 /// The config of the RL baseline run in `dir`.

@@ -12,8 +12,8 @@
 //! ```
 
 use crate::config::ConfigError;
+use crate::error::RunError;
 use crate::plot::{Chart, Series};
-use crate::run::RunError;
 use crate::run_dir::{RunDir, three_decimals, to_csv, to_json, write, write_metrics_and_curve};
 use crate::training::{Progress, Training};
 use onedemo_core::env::{Backend, Env};

@@ -7,142 +7,27 @@ use crate::agents::{
     BcAgent, BcSettings, ContextNet, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent,
     PooledBcAgent, RandomAgent,
 };
-use crate::config::{
-    ConditioningMode, EncoderKind, ExplorerKind, ImitationEngine, ImitationLearnerKind, TrainConfig,
-};
+use crate::config::{ImitationEngine, ImitationLearnerKind, TrainConfig};
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
+use crate::explorers::{ExplorerState, RunExplorer};
 use crate::gail::GailLearner;
 use crate::imitator::RunImitator;
 use burn::prelude::*;
-use onedemo_core::algorithm::{
-    Explorer, IterationReport, LoopError, LoopStreams, PhaseTimes, iteration,
-};
-use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TrajectoryId, TransitionBatch};
-use onedemo_core::demo::{DemoError, Demonstration};
+use onedemo_core::algorithm::{IterationReport, LoopStreams, PhaseTimes, iteration};
+use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::demo::Demonstration;
 use onedemo_core::env::{Env, EnvSpec};
-use onedemo_core::evaluation::{EvalError, EvalReport, evaluate, normalised_score};
-use onedemo_core::gaussian::GaussianBatch;
-use onedemo_core::policy::Policy;
+use onedemo_core::evaluation::{EvalReport, evaluate, normalised_score};
 use onedemo_core::policy::RandomPolicy;
 use onedemo_core::seed::{Rng, Seeds};
-use onedemo_core::trajectory::Trajectory;
-use onedemo_envs::covering::{CoveringExplorer, covering_explorer};
-use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
-use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
-use onedemo_nn::encoder::GaussianEncoderConfig;
-use onedemo_nn::gru_encoder::GruEncoderConfig;
-use onedemo_nn::hindsight::HindsightLearner;
-use onedemo_nn::imitation::{BcLearner, ImitationConfig, ImitationLearner, LatentRecovery};
-use onedemo_nn::imitator::GaussianImitator;
-use onedemo_nn::init::seeded;
-use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
-use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
-use onedemo_nn::vae_encoder::VaeEncoderConfig;
 use onedemo_sac::Sac;
 use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
-use onedemo_sac::conditioned::{ConditionedInputs, ConditionedSac, ConditionedState};
-use onedemo_sac::curious::CuriousSac;
+use onedemo_sac::conditioned::ConditionedState;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Why a run could not be built, stepped, evaluated or restored.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// The config is invalid.
-    #[error(transparent)]
-    Config(#[from] crate::config::ConfigError),
-    /// The env id is unknown or its backend is not built.
-    #[error(transparent)]
-    Env(#[from] onedemo_envs::MakeError),
-    /// The demo set is missing or malformed.
-    #[error(transparent)]
-    Demos(#[from] DemoError),
-    /// The demo set has no demonstration.
-    #[error("no demonstrations in {0}")]
-    NoDemos(String),
-    /// An iteration of Algorithm 1 failed.
-    #[error("iteration {iteration}: {source}")]
-    Loop {
-        /// The failing iteration.
-        iteration: usize,
-        /// The error.
-        source: LoopError,
-    },
-    /// Evaluation failed.
-    #[error(transparent)]
-    Eval(#[from] EvalError),
-    /// A diagnostic computation failed.
-    #[error("diagnostics: {0}")]
-    Diagnostics(String),
-    /// The agents' observation view could not be set up (`observation`).
-    #[error(transparent)]
-    Observation(#[from] crate::observation::ObservationError),
-    /// The imitation engine could not be set up (`imitation.engine`).
-    #[error("imitation engine: {0}")]
-    Imitation(String),
-    /// A checkpoint could not be written or read.
-    #[error(transparent)]
-    Checkpoint(#[from] CheckpointError),
-    /// A network or optimizer file could not be read.
-    #[error(transparent)]
-    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
-    /// SAC training on the true reward failed (the env rejected an action,
-    /// the buffer a trajectory).
-    #[error(transparent)]
-    Rl(#[from] onedemo_sac::TrainError),
-    /// A number became NaN or infinite: the run stops before it reaches a
-    /// metrics file or a checkpoint (the last good checkpoint stays).
-    #[error(
-        "iteration {iteration}: {quantity} = {value}: training diverged; the last checkpoint is kept"
-    )]
-    NonFinite {
-        /// The iteration (or env step, for SAC on the true reward) it appeared at.
-        iteration: usize,
-        /// What it is.
-        quantity: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// Another process holds the run directory.
-    #[error("run directory {} is in use by process {holder} (one train/rl/experiment per directory)", dir.display())]
-    Locked {
-        /// The directory.
-        dir: std::path::PathBuf,
-        /// The holder's pid, as it recorded it.
-        holder: String,
-    },
-    /// A plot could not be drawn.
-    #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
-    /// A directory of runs could not be listed (`onedemo report`).
-    #[error("reading {}: {source}", path.display())]
-    Input {
-        /// The directory.
-        path: std::path::PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// An output file (metrics, plots, summaries) could not be written.
-    #[error("writing {}: {source}", path.display())]
-    Output {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// The lockstep shadow could not be attached (issue 24's diagnostic).
-    #[error(transparent)]
-    Shadow(#[from] onedemo_sac::ShadowError),
-    /// A checkpoint belongs to another configuration.
-    #[error("checkpoint {path}: {what}")]
-    Mismatch {
-        /// The checkpoint.
-        path: String,
-        /// What differs.
-        what: String,
-    },
-}
+pub use crate::error::RunError;
 
 /// The reference scores of docs/evaluation.md, computed once per run under the
 /// same protocol and seeds as One-Demo.
@@ -247,100 +132,6 @@ pub struct Evaluations {
     pub hindsight: EvalReport,
 }
 
-/// ρ: SAC (the paper), SAC with extra inputs (time fraction, goal), or the
-/// scripted diagnostic explorer.
-enum RunExplorer {
-    Sac(Box<Sac>),
-    Conditioned(Box<ConditionedSac>),
-    Curious(Box<CuriousSac>),
-    Random(Box<RandomPolicy>),
-    RandomTargets(Box<dyn CoveringExplorer>),
-}
-
-impl RunExplorer {
-    /// The SAC agent inside, if any.
-    fn sac(&self) -> Option<&Sac> {
-        match self {
-            RunExplorer::Sac(s) => Some(s),
-            RunExplorer::Conditioned(c) => Some(&c.sac),
-            RunExplorer::Curious(c) => Some(&c.sac),
-            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => None,
-        }
-    }
-
-    fn sac_mut(&mut self) -> Option<&mut Sac> {
-        match self {
-            RunExplorer::Sac(s) => Some(s),
-            RunExplorer::Conditioned(c) => Some(&mut c.sac),
-            RunExplorer::Curious(c) => Some(&mut c.sac),
-            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => None,
-        }
-    }
-}
-
-impl Explorer for RunExplorer {
-    fn policy(&mut self) -> &mut dyn Policy {
-        match self {
-            RunExplorer::Sac(s) => s.as_mut(),
-            RunExplorer::Conditioned(c) => c.as_mut(),
-            RunExplorer::Curious(c) => c.policy(),
-            RunExplorer::Random(p) => p.as_mut(),
-            RunExplorer::RandomTargets(p) => p.as_mut(),
-        }
-    }
-
-    fn update(&mut self, batch: &TransitionBatch) {
-        match self {
-            RunExplorer::Sac(s) => Explorer::update(s.as_mut(), batch),
-            RunExplorer::Conditioned(c) => Explorer::update(c.as_mut(), batch),
-            RunExplorer::Curious(c) => Explorer::update(c.as_mut(), batch),
-            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => {}
-        }
-    }
-
-    fn collected(&mut self, id: TrajectoryId, trajectory: &Trajectory) {
-        if let RunExplorer::Conditioned(c) = self {
-            c.collected(id, trajectory);
-        }
-    }
-
-    fn own_rewards(
-        &mut self,
-        ids: &[TrajectoryId],
-        encodings: &GaussianBatch<f64>,
-    ) -> Option<Vec<f64>> {
-        match self {
-            RunExplorer::Conditioned(c) => c.own_rewards(ids, encodings),
-            _ => None,
-        }
-    }
-
-    fn latent_targets(
-        &self,
-        ids: &[TrajectoryId],
-    ) -> Result<Option<Vec<Vec<f32>>>, onedemo_core::algorithm::ComponentError> {
-        match self {
-            RunExplorer::Conditioned(c) => c.latent_targets(ids),
-            _ => Ok(None),
-        }
-    }
-
-    fn explore_step(
-        &mut self,
-        buffer: &TrajectoryBuffer,
-        rng: &mut Rng,
-        batch: usize,
-    ) -> Result<(), BufferError> {
-        match self {
-            RunExplorer::Conditioned(c) => c.explore_step(buffer, rng, batch),
-            RunExplorer::Sac(s) => s.explore_step(buffer, rng, batch),
-            RunExplorer::Curious(c) => c.explore_step(buffer, rng, batch),
-            // The scripted explorers learn nothing: skip the batches.
-            RunExplorer::Random(_) | RunExplorer::RandomTargets(_) => Ok(()),
-        }
-    }
-}
-
 /// The scalar state of a checkpoint.
 #[derive(Serialize, Deserialize)]
 struct RunState {
@@ -382,7 +173,8 @@ pub struct Run {
     env: Box<dyn Env>,
     spec: EnvSpec,
     demos: Vec<Demonstration>,
-    sac: RunExplorer,
+    /// ρ (`crate::explorers`).
+    explorer: Box<dyn RunExplorer>,
     imitator: RunImitator,
     /// GAIL's π(s, z) and discriminator (`imitation.learner = "gail"`).
     gail: Option<GailLearner>,
@@ -418,64 +210,8 @@ impl Run {
             crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let seeds = Seeds::new(config.seed);
-        let sac = match config.explorer {
-            ExplorerKind::Sac | ExplorerKind::GoalSac | ExplorerKind::LatentSac => {
-                let inputs = explorer_inputs(&config, &spec)?;
-                let sac = Sac::new(
-                    inputs.input_dim(),
-                    spec.act_dim,
-                    config.sac.clone(),
-                    &seeds.child("sac"),
-                );
-                if !inputs.is_plain() {
-                    RunExplorer::Conditioned(Box::new(ConditionedSac::new(
-                        sac,
-                        inputs,
-                        seeds.rng("conditioned-explorer"),
-                    )))
-                } else {
-                    // The paper's explorer: SAC on s alone.
-                    RunExplorer::Sac(Box::new(sac))
-                }
-            }
-            ExplorerKind::IcmSac => {
-                let sac = Sac::new(
-                    spec.obs_dim,
-                    spec.act_dim,
-                    config.sac.clone(),
-                    &seeds.child("sac"),
-                );
-                let device = Device::flex().autodiff();
-                let mut icm = config.icm.icm(spec.obs_dim, spec.act_dim).init(&device);
-                icm.nets = seeded(icm.nets, &mut seeds.rng("icm-init"));
-                RunExplorer::Curious(Box::new(CuriousSac::new(
-                    sac,
-                    icm,
-                    config.icm.weights(),
-                    device,
-                )))
-            }
-            ExplorerKind::Random => {
-                RunExplorer::Random(Box::new(RandomPolicy::new(seeds.rng("random-explorer"))))
-            }
-            ExplorerKind::RandomTargets => RunExplorer::RandomTargets(
-                covering_explorer(&config.env, seeds.rng("random-target-explorer")).ok_or_else(
-                    || {
-                        crate::config::ConfigError::Invalid(format!(
-                            "explorer = \"random_targets\" is for the point-mass and Sawyer tasks, not `{}`",
-                            config.env
-                        ))
-                    },
-                )?,
-            ),
-        };
-        let mut imitator = build_imitator(&config, &spec, &seeds, seeds.rng("z-noise"));
-        if config.imitation_engine() == ImitationEngine::Fused {
-            imitator
-                .main
-                .enable_fused()
-                .map_err(|e| RunError::Imitation(e.to_string()))?;
-        }
+        let explorer = crate::explorers::build(&config.explorer_settings(), &spec, &seeds)?;
+        let imitator = RunImitator::new(&config, &spec, &seeds)?;
         let gail = (config.imitation.learner == ImitationLearnerKind::Gail).then(|| {
             GailLearner::new(
                 spec.obs_dim,
@@ -502,7 +238,7 @@ impl Run {
             env,
             spec,
             demos,
-            sac,
+            explorer,
             imitator,
             iteration: 0,
             wall_s: 0.0,
@@ -681,7 +417,7 @@ impl Run {
     /// explorer without SAC is an error.
     pub fn attach_sac_shadow(&mut self, shadow: onedemo_sac::ShadowConfig) -> Result<(), RunError> {
         let seeds = Seeds::new(self.config.seed).child("sac");
-        let sac = self.sac.sac_mut().ok_or_else(|| {
+        let sac = self.explorer.sac_mut().ok_or_else(|| {
             onedemo_sac::ShadowError::Invalid("this run's explorer has no SAC".into())
         })?;
         sac.attach_shadow(shadow, &seeds)?;
@@ -690,7 +426,7 @@ impl Run {
 
     /// The shadow's divergence records since the last call (empty without one).
     pub fn take_sac_shadow_log(&mut self) -> Vec<onedemo_sac::Divergence> {
-        self.sac
+        self.explorer
             .sac_mut()
             .map(Sac::take_shadow_log)
             .unwrap_or_default()
@@ -719,7 +455,7 @@ impl Run {
                 let mut config = self.config.clone();
                 config.imitation.lr_policy = lr;
                 let seeds = Seeds::new(config.seed);
-                let copy = build_imitator(&config, &self.spec, &seeds, seeds.rng("z-noise"));
+                let copy = RunImitator::build(&config, &self.spec, &seeds, seeds.rng("z-noise"));
                 self.imitator.main.attach_burn_shadow(copy.main.learner)
             }
         };
@@ -743,7 +479,7 @@ impl Run {
         let start = std::time::Instant::now();
         let report = iteration(
             self.env.as_mut(),
-            &mut self.sac,
+            self.explorer.as_mut(),
             &mut self.imitator,
             &mut self.buffer,
             &mut self.streams,
@@ -779,7 +515,7 @@ impl Run {
             ("diversity reward (mean)", report.reward_mean),
             ("diversity reward (max)", report.reward_max),
         ];
-        checks.extend(self.sac.sac().and_then(Sac::non_finite));
+        checks.extend(self.explorer.sac().and_then(Sac::non_finite));
         checks.extend(self.gail.as_ref().and_then(|g| g.sac.non_finite()));
         if let Some((quantity, value)) = checks.into_iter().find(|(_, v)| !v.is_finite()) {
             return Err(RunError::NonFinite {
@@ -877,19 +613,16 @@ impl Run {
     /// episodes toward goals uniform in the box (seeded by the master seed
     /// and the iteration, so they change nothing the run does next).
     pub fn competence_now(&mut self) -> Result<crate::competence::Competence, RunError> {
-        let RunExplorer::Conditioned(c) = &mut self.sac else {
-            return Ok(crate::competence::Competence::default());
-        };
         let since = self.records.last().map_or(0, |r| r.episodes);
-        crate::competence::measure(
-            c,
-            self.env.as_mut(),
-            &Seeds::new(self.config.seed).child("goal-competence"),
-            self.iteration,
-            self.config.goal.competence_episodes,
-            since,
-        )
-        .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))
+        self.explorer
+            .competence(
+                self.env.as_mut(),
+                &Seeds::new(self.config.seed).child("goal-competence"),
+                self.iteration,
+                self.config.goal.competence_episodes,
+                since,
+            )
+            .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))
     }
 
     /// Where B's trajectories and the demos end in the env's goal space
@@ -924,7 +657,7 @@ impl Run {
             imitation_loss: losses.iter().sum::<f64>() / losses.len().max(1) as f64,
             reward_mean,
             reward_max,
-            alpha: self.sac.sac().map_or(f64::NAN, Sac::alpha),
+            alpha: self.explorer.sac().map_or(f64::NAN, Sac::alpha),
             diagnostics,
             episodes: self.streams.episodes(),
             competence,
@@ -937,34 +670,9 @@ impl Run {
     /// only once the new one is complete).
     pub fn save(&self, dir: &Path) -> Result<(), RunError> {
         write_dir_atomically(dir, |tmp| {
-            if let Some(sac) = self.sac.sac() {
-                sac.save(&tmp.join("sac"))?;
-            }
-            if let RunExplorer::Curious(c) = &self.sac {
-                save_module(&c.icm.nets, &tmp.join("icm.bpk"))?;
-                save_optimizer(c.icm.optimizer(), &tmp.join("icm_optim.bpk"))?;
-            }
-            let l = &self.imitator.main.learner;
-            l.encoder.save(&tmp.join("encoder.bpk"))?;
-            save_module(&l.policy, &tmp.join("policy.bpk"))?;
-            let (enc_opt, pol_opt) = l.optimizers();
-            save_optimizer(enc_opt, &tmp.join("encoder_optim.bpk"))?;
-            save_optimizer(pol_opt, &tmp.join("policy_optim.bpk"))?;
-            if let Some(f) = &self.imitator.main.fused {
-                write_json(&tmp.join("imitation_fused.json"), &f.state())?;
-            }
-            save_module(
-                &self.imitator.no_encoder.policy,
-                &tmp.join("no_encoder.bpk"),
-            )?;
-            save_optimizer(
-                self.imitator.no_encoder.optimizer(),
-                &tmp.join("no_encoder_optim.bpk"),
-            )?;
-            if let Some(h) = &self.imitator.hindsight {
-                save_module(&h.policy, &tmp.join("hindsight.bpk"))?;
-                save_optimizer(h.optimizer(), &tmp.join("hindsight_optim.bpk"))?;
-            }
+            let mut explorer = ExplorerState::default();
+            self.explorer.save(tmp, &mut explorer)?;
+            self.imitator.save(tmp)?;
             if let Some(g) = &self.gail {
                 g.save(&tmp.join("gail"))?;
             }
@@ -976,22 +684,15 @@ impl Run {
                     iteration: self.iteration,
                     wall_s: self.wall_s,
                     streams: self.streams.clone(),
-                    z_noise: l.rng().clone(),
+                    z_noise: self.imitator.main.learner.rng().clone(),
                     diagnostics_rng: self.diagnostics_rng.clone(),
                     references: self.references.clone(),
                     records: self.records.clone(),
                     phase_times: self.phase_times,
                     pending_losses: self.pending_losses.clone(),
                     last_report: self.last_report,
-                    scripted_explorer: match &self.sac {
-                        RunExplorer::RandomTargets(p) => Some(p.rng().clone()),
-                        RunExplorer::Random(p) => Some(p.rng().clone()),
-                        _ => None,
-                    },
-                    conditioned_explorer: match &self.sac {
-                        RunExplorer::Conditioned(c) => Some(c.state()),
-                        _ => None,
-                    },
+                    scripted_explorer: explorer.scripted,
+                    conditioned_explorer: explorer.conditioned,
                     demo_fingerprint: Some(self.demo_fingerprint.clone()),
                 },
             )
@@ -1038,85 +739,16 @@ impl Run {
         let crate::observation::Seen { env, demos, full } =
             crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
-        let sac = match (&config.explorer, state.scripted_explorer) {
-            (ExplorerKind::RandomTargets, Some(rng)) => RunExplorer::RandomTargets(
-                covering_explorer(&config.env, rng).ok_or_else(|| RunError::Mismatch {
-                    path: dir.display().to_string(),
-                    what: format!(
-                        "env `{}` has no covering explorer in this build",
-                        config.env
-                    ),
-                })?,
-            ),
-            (ExplorerKind::Random, Some(rng)) => {
-                RunExplorer::Random(Box::new(RandomPolicy::new(rng)))
-            }
-            (ExplorerKind::IcmSac, _) => {
-                let sac = Sac::load(&dir.join("sac"))?;
-                let device = Device::flex().autodiff();
-                let mut icm = config.icm.icm(spec.obs_dim, spec.act_dim).init(&device);
-                icm.nets = load_module(icm.nets.clone(), &dir.join("icm.bpk"))?;
-                let optim = load_optimizer(icm.optimizer().clone(), &dir.join("icm_optim.bpk"))?;
-                icm.set_optimizer(optim);
-                RunExplorer::Curious(Box::new(CuriousSac::new(
-                    sac,
-                    icm,
-                    config.icm.weights(),
-                    device,
-                )))
-            }
-            _ => {
-                let sac = Sac::load(&dir.join("sac"))?;
-                match state.conditioned_explorer {
-                    Some(saved) => {
-                        let inputs = explorer_inputs(&config, &spec)?;
-                        // The stream is overwritten by the saved one.
-                        let mut c = ConditionedSac::new(sac, inputs, Seeds::new(0).rng("unused"));
-                        c.restore(saved);
-                        RunExplorer::Conditioned(Box::new(c))
-                    }
-                    None => RunExplorer::Sac(Box::new(sac)),
-                }
-            }
-        };
-        let mut imitator = build_imitator(&config, &spec, &Seeds::new(config.seed), state.z_noise);
-        let l = &mut imitator.main.learner;
-        l.encoder = l.encoder.clone().load(&dir.join("encoder.bpk"))?;
-        l.policy = load_module(l.policy.clone(), &dir.join("policy.bpk"))?;
-        let (enc_opt, pol_opt) = l.optimizers();
-        let enc_opt = load_optimizer(enc_opt.clone(), &dir.join("encoder_optim.bpk"))?;
-        let pol_opt = load_optimizer(pol_opt.clone(), &dir.join("policy_optim.bpk"))?;
-        l.set_optimizers(enc_opt, pol_opt);
-        if config.imitation_engine() == ImitationEngine::Fused {
-            // The loaded networks and noise stream, then the fused Adam state.
-            imitator
-                .main
-                .enable_fused()
-                .map_err(|e| RunError::Imitation(e.to_string()))?;
-            let saved = read_json(&dir.join("imitation_fused.json"))?;
-            if let Some(f) = &mut imitator.main.fused {
-                f.restore(saved).map_err(|e| RunError::Mismatch {
-                    path: dir.join("imitation_fused.json").display().to_string(),
-                    what: e.to_string(),
-                })?;
-            }
-        }
-        let ne = &mut imitator.no_encoder;
-        ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
-        let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
-        ne.set_optimizer(ne_opt);
-        // A checkpoint from before the hindsight baseline has none: it stays
-        // absent (NaN scores) rather than starting half-way through the run.
-        if dir.join("hindsight.bpk").exists() {
-            if let Some(h) = &mut imitator.hindsight {
-                h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
-                let h_opt =
-                    load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
-                h.set_optimizer(h_opt);
-            }
-        } else {
-            imitator.hindsight = None;
-        }
+        let explorer = crate::explorers::load(
+            &config.explorer_settings(),
+            &spec,
+            dir,
+            ExplorerState {
+                scripted: state.scripted_explorer,
+                conditioned: state.conditioned_explorer,
+            },
+        )?;
+        let imitator = RunImitator::load(&config, &spec, dir, state.z_noise)?;
         let gail = match config.imitation.learner {
             ImitationLearnerKind::Gail => Some(GailLearner::load(
                 &dir.join("gail"),
@@ -1139,7 +771,7 @@ impl Run {
             env,
             spec,
             demos,
-            sac,
+            explorer,
             imitator,
             gail,
             buffer,
@@ -1167,19 +799,6 @@ fn observed_as(config: &TrainConfig) -> crate::observation::Observed<'_> {
         backend: config.backend,
         demo_source: config.demo_source().to_string(),
     }
-}
-
-/// What the SAC explorer's input holds beyond s (time fraction, goal, latent).
-fn explorer_inputs(config: &TrainConfig, spec: &EnvSpec) -> Result<ConditionedInputs, RunError> {
-    let goal = (config.explorer == ExplorerKind::GoalSac).then(|| config.goal.clone());
-    let mut inputs = ConditionedInputs::new(spec, config.time_fraction, goal)
-        .map_err(crate::config::ConfigError::Invalid)?;
-    if config.explorer == ExplorerKind::LatentSac {
-        inputs = inputs
-            .with_latent(config.encoder.latent, config.latent.clone())
-            .map_err(crate::config::ConfigError::Invalid)?;
-    }
-    Ok(inputs)
 }
 
 /// The two ends of the normalised score (docs/evaluation.md): uniform random
@@ -1214,110 +833,6 @@ pub(crate) fn load_demos(
         return Err(RunError::NoDemos(source.to_string()));
     }
     Ok(demos)
-}
-
-fn build_imitator(
-    config: &TrainConfig,
-    spec: &EnvSpec,
-    seeds: &Seeds,
-    z_noise: Rng,
-) -> RunImitator {
-    let device = Device::flex().autodiff();
-    let mut init = seeds.rng("imitation-init");
-    let e = &config.encoder;
-    let encoder = match e.kind {
-        EncoderKind::Gaussian => TrajectoryEncoder::Gaussian(seeded(
-            GaussianEncoderConfig::new(spec.obs_dim, spec.act_dim)
-                .with_latent(e.latent)
-                .with_hidden(e.hidden)
-                .with_layers(e.layers)
-                .with_prior(e.prior)
-                .init(&device),
-            &mut init,
-        )),
-        EncoderKind::Vae => TrajectoryEncoder::Vae(seeded(
-            VaeEncoderConfig::new(spec.obs_dim + spec.act_dim)
-                .with_latent(e.latent)
-                .with_hidden(e.hidden)
-                .with_beta(e.vae_beta)
-                .init(&device),
-            &mut init,
-        )),
-        EncoderKind::Gru => TrajectoryEncoder::Gru(seeded(
-            GruEncoderConfig::new(spec.obs_dim + spec.act_dim)
-                .with_latent(e.latent)
-                .with_hidden(e.hidden)
-                .init(&device),
-            &mut init,
-        )),
-        EncoderKind::LastObs => TrajectoryEncoder::LastObs(seeded(
-            LastObsEncoderConfig::new(spec.obs_dim)
-                .with_latent(e.latent)
-                .with_hidden(e.hidden)
-                .with_layers(e.layers)
-                .init(&device),
-            &mut init,
-        )),
-    };
-    let p = &config.policy;
-    let conditioning = match p.conditioning {
-        ConditioningMode::Concat => Conditioning::Concat,
-        ConditioningMode::Net => Conditioning::Net,
-        ConditioningMode::Cbn => Conditioning::Cbn,
-    };
-    let policy = seeded(
-        ContextPolicyConfig::new(spec.obs_dim, e.latent, spec.act_dim)
-            .with_hidden(p.hidden)
-            .with_layers(p.layers)
-            .with_conditioning(conditioning)
-            .init(&device),
-        &mut init,
-    );
-    let no_encoder = seeded(
-        BcPolicyConfig::new(spec.obs_dim, spec.act_dim)
-            .with_hidden(p.hidden)
-            .with_layers(p.layers)
-            .init(&device),
-        &mut seeds.rng("no-encoder-init"),
-    );
-    // π(s, g): the policy's network, g (an observation) in place of z.
-    let hindsight = seeded(
-        ContextPolicyConfig::new(spec.obs_dim, spec.obs_dim, spec.act_dim)
-            .with_hidden(p.hidden)
-            .with_layers(p.layers)
-            .init(&device),
-        &mut seeds.rng("hindsight-init"),
-    );
-    let i = &config.imitation;
-    RunImitator {
-        main: GaussianImitator {
-            learner: ImitationLearner::new(
-                encoder,
-                policy,
-                ImitationConfig::new()
-                    .with_lr_policy(i.lr_policy)
-                    .with_lr_encoder(i.lr_encoder)
-                    .with_sample_z(i.sample_z),
-                z_noise,
-            ),
-            device,
-            last_k: e.last_k,
-            fused: None,
-            shadow: None,
-        },
-        no_encoder: BcLearner::new(no_encoder, i.lr_policy),
-        last_no_encoder_loss: f64::NAN,
-        hindsight: Some(HindsightLearner::new(hindsight, i.lr_policy)),
-        last_hindsight_loss: f64::NAN,
-        // The DIAYN term, only for the latent explorer that asks for it.
-        recovery: (config.explorer == ExplorerKind::LatentSac
-            && config.latent.recovery_weight > 0.0)
-            .then_some(LatentRecovery {
-                weight: config.latent.recovery_weight as f32,
-                var_floor: config.latent.var_floor as f32,
-            }),
-        bc: config.imitation.learner == ImitationLearnerKind::Bc,
-    }
 }
 
 fn empty_report(agent: &str) -> EvalReport {

@@ -13,8 +13,9 @@
 //! crash or Ctrl-C leaves the last complete version of each.
 
 use crate::config::TrainConfig;
+use crate::error::RunError;
 use crate::plot::{Chart, Series};
-use crate::run::{EvalRecord, References, Run, RunError};
+use crate::run::{EvalRecord, References, Run};
 use onedemo_core::io::write_atomic;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -26,7 +27,17 @@ pub struct RunDir {
     pub root: PathBuf,
 }
 
+/// The resolved config of an RL baseline run (`crate::rl_baseline`); its
+/// presence marks the directory as one.
+pub const RL_BASELINE_CONFIG_FILE: &str = "rl_baseline.toml";
+
 impl RunDir {
+    /// Whether the directory holds an RL baseline run (finished or not), not
+    /// a One-Demo run.
+    pub fn holds_rl_baseline(&self) -> bool {
+        self.root.join(RL_BASELINE_CONFIG_FILE).exists()
+    }
+
     /// A run directory at `root`.
     pub fn new(root: impl Into<PathBuf>) -> Self {
         Self { root: root.into() }

@@ -3,7 +3,8 @@
 //! ([`crate::run_dir::write_outputs`]) are rebuilt from it.
 
 use crate::config::TrainConfig;
-use crate::run::{Run, RunError};
+use crate::error::RunError;
+use crate::run::Run;
 use crate::run_dir::{RunDir, to_json, write, write_outputs};
 use crate::training::{Progress, Training};
 use std::path::Path;

@@ -19,10 +19,10 @@
 //!     println!("{} / {} {}", run.progress().done, run.progress().total, run.progress().unit);
 //! })?;
 //! println!("{:?}", run.evaluation_line());
-//! # Ok::<(), onedemo_train::run::RunError>(())
+//! # Ok::<(), onedemo_train::error::RunError>(())
 //! ```
 
-use crate::run::RunError;
+use crate::error::RunError;
 use crate::run_dir::RunDir;
 use std::path::Path;
 

@@ -13,11 +13,34 @@ use super::adam::AdamStep;
 use super::encoder::{EncoderPass, FusedEncoder, FusedEncoderError};
 use super::stack::{Stack, Tape};
 use crate::context_policy::{Conditioning, ContextPolicy};
-use crate::convert::{PaddedBuffers, pad_buffers};
+use crate::convert::{PaddedBuffers, PaddedSteps, pad_buffers, tensor2, tensor3};
 use crate::encoder::GaussianEncoder;
-use crate::imitation::{BatchError, ImitationConfig, batch_trajectories};
+use crate::imitation::{BatchError, ImitationBatch, ImitationConfig, batch_trajectories};
+use burn::prelude::Device;
 use onedemo_core::buffer::{StepBatch, TrajectoryBuffer};
 use onedemo_core::seed::Rng;
+
+// The burn-side view of a fused batch lives here, beside the layout it
+// reads, so that `imitation.rs` (the reference) does not import the fused
+// engine that is checked against it.
+impl ImitationBatch {
+    /// The tensors of a batch built as plain buffers (the same rows).
+    pub fn from_fused(batch: &FusedImitationBatch, device: &Device) -> Self {
+        let p = &batch.trajectories;
+        let rows = p.batch * batch.rows_per_trajectory.max(1);
+        let ad = batch.actions.len() / rows.max(1);
+        Self {
+            trajectories: PaddedSteps {
+                steps: tensor3(&p.steps, [p.batch, p.t_max, p.width], device),
+                mask: tensor2(&p.mask, p.batch, p.t_max, device),
+                last_obs: tensor2(&p.last_obs, p.batch, p.obs_dim, device),
+            },
+            obs: tensor2(&batch.obs, rows, p.obs_dim, device),
+            actions: tensor2(&batch.actions, rows, ad, device),
+            rows_per_trajectory: batch.rows_per_trajectory.max(1),
+        }
+    }
+}
 
 /// A minibatch as plain buffers: the layout of
 /// [`crate::imitation::ImitationBatch`].

@@ -1,0 +1,248 @@
+//! ρ, Algorithm 1's explorer, as a component of a run: each explorer owns
+//! its settings check, its construction from (settings, spec, seeds), its
+//! checkpoint and its errors, in its own file; [`REGISTRY`] lists them, one
+//! line each. A run holds a `Box<dyn RunExplorer>` and never asks which one
+//! it is.
+//!
+//! ## Adding an explorer
+//! 1. One file here: a type implementing core's
+//!    [`Explorer`](onedemo_core::algorithm::Explorer) (Algorithm 1's calls)
+//!    and [`RunExplorer`] (checkpoint; SAC inside, if any), and an
+//!    [`ExplorerEntry`] with its `validate`, `build` and `load`.
+//! 2. One variant in [`ExplorerKind`] (its config name, `explorer = "…"`).
+//! 3. One line in [`REGISTRY`].
+//!
+//! Its settings come through [`ExplorerSettings`], a borrowed view of the
+//! run's config (the explorers' sections live in `onedemo_sac`), so this
+//! module depends on no other file of the run.
+
+mod conditioned;
+mod covering;
+mod curious;
+mod random;
+mod sac;
+
+use crate::competence::Competence;
+use crate::observation::ObservationScaling;
+use onedemo_core::algorithm::{Explorer, LoopConfig};
+use onedemo_core::env::{Env, EnvError, EnvSpec};
+use onedemo_core::seed::{Rng, Seeds};
+use onedemo_sac::checkpoint::CheckpointError;
+use onedemo_sac::conditioned::{ConditionedState, GoalConfig, LatentConfig};
+use onedemo_sac::curious::IcmSettings;
+use onedemo_sac::{Sac, SacConfig};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Who collects B's trajectories (`explorer`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExplorerKind {
+    /// SAC on the diversity reward (the paper).
+    #[default]
+    Sac,
+    /// SAC conditioned on a goal in the env's goal space, drawn from B's
+    /// rarely reached endings and rewarded for reaching it, with hindsight
+    /// relabelling (`onedemo_sac::conditioned`): learned coverage.
+    GoalSac,
+    /// SAC conditioned on a latent c drawn per episode and rewarded by how
+    /// well the encoder recovers c from the trajectory (DIAYN with E as the
+    /// discriminator; `onedemo_sac::conditioned`).
+    LatentSac,
+    /// SAC on a curiosity bonus (ICM, Pathak et al. 2017), optionally mixed
+    /// with the diversity reward (`[icm]`; `onedemo_sac::curious`): the
+    /// explorer of Fig. 3's One-Shot Imitation + ICM and Fig. 5's "ICM" and
+    /// "diversity + ICM".
+    IcmSac,
+    /// Uniformly random actions, no learning: Fig. 5's "random" collection.
+    Random,
+    /// Diagnostic, point and Sawyer tasks: a scripted covering explorer, no
+    /// learning (`onedemo_envs::covering`): on the point tasks PD to a
+    /// uniformly random target per episode; on Sawyer Reach steer to a
+    /// random target in the workspace, on Sawyer Pick approach a random
+    /// point near the block and close from a random step. Tests the
+    /// encoder and π on a buffer that covers the space evenly.
+    RandomTargets,
+}
+
+/// Every explorer, one line each: its kind and its entry points.
+pub const REGISTRY: &[ExplorerEntry] = &[
+    sac::ENTRY,
+    conditioned::GOAL_ENTRY,
+    conditioned::LATENT_ENTRY,
+    curious::ENTRY,
+    random::ENTRY,
+    covering::ENTRY,
+];
+
+/// An explorer's entry points.
+pub struct ExplorerEntry {
+    /// The config name it answers to.
+    pub kind: ExplorerKind,
+    /// Checks the settings it reads (the env's spec where the env is known).
+    pub validate: fn(&ExplorerSettings<'_>, Option<&EnvSpec>) -> Result<(), ExplorerError>,
+    /// A fresh explorer: networks and streams from the run's seeds.
+    pub build:
+        fn(&ExplorerSettings<'_>, &EnvSpec, &Seeds) -> Result<Box<dyn RunExplorer>, ExplorerError>,
+    /// The explorer [`RunExplorer::save`] wrote into a checkpoint directory.
+    pub load: fn(
+        &ExplorerSettings<'_>,
+        &EnvSpec,
+        &Path,
+        ExplorerState,
+    ) -> Result<Box<dyn RunExplorer>, ExplorerError>,
+}
+
+/// ρ as a run holds it: Algorithm 1's [`Explorer`] plus what the run asks
+/// of it beyond the loop.
+pub trait RunExplorer: Explorer {
+    /// The SAC agent inside (its α on the curve, its finiteness check, the
+    /// lockstep shadow); `None` for the scripted explorers.
+    fn sac(&self) -> Option<&Sac> {
+        None
+    }
+
+    /// The same, mutably.
+    fn sac_mut(&mut self) -> Option<&mut Sac> {
+        None
+    }
+
+    /// Writes its networks into the checkpoint directory `dir` and its
+    /// scalar state into `state` (which the run writes into `state.json`).
+    fn save(&self, dir: &Path, state: &mut ExplorerState) -> Result<(), CheckpointError>;
+
+    /// Goal-reaching competence (issue 31 § 1): only the goal explorer has
+    /// any. `episodes` evaluation episodes on `env` seeded by `seeds` and
+    /// `iteration`; its own episodes with ids ≥ `since`.
+    fn competence(
+        &mut self,
+        env: &mut dyn Env,
+        seeds: &Seeds,
+        iteration: usize,
+        episodes: usize,
+        since: u64,
+    ) -> Result<Competence, EnvError> {
+        let _ = (env, seeds, iteration, episodes, since);
+        Ok(Competence::default())
+    }
+}
+
+/// The explorers' scalar checkpoint state, under the keys `state.json` has
+/// always used (old checkpoints load unchanged).
+#[derive(Debug, Clone, Default)]
+pub struct ExplorerState {
+    /// A scripted explorer's draw stream (`random`, `random_targets`).
+    pub scripted: Option<Rng>,
+    /// A conditioned SAC explorer's goals or latents and its stream.
+    pub conditioned: Option<ConditionedState>,
+}
+
+/// The settings an explorer reads: a borrowed view of the run's config.
+#[derive(Debug, Clone, Copy)]
+pub struct ExplorerSettings<'a> {
+    /// Which explorer.
+    pub kind: ExplorerKind,
+    /// The env id.
+    pub env: &'a str,
+    /// Append t/T to the SAC explorer's input.
+    pub time_fraction: bool,
+    /// How the agents' observations are scaled.
+    pub observation_scaling: ObservationScaling,
+    /// Algorithm 1's schedule and diversity reward.
+    pub algorithm: &'a LoopConfig,
+    /// SAC's settings (Table 1).
+    pub sac: &'a SacConfig,
+    /// `[goal]`.
+    pub goal: &'a GoalConfig,
+    /// `[latent]`.
+    pub latent: &'a LatentConfig,
+    /// The encoder's latent size (the latent explorer's c).
+    pub latent_dim: usize,
+    /// `[icm]`.
+    pub icm: &'a IcmSettings,
+}
+
+/// Why an explorer could not be set up or restored.
+#[derive(Debug, thiserror::Error)]
+pub enum ExplorerError {
+    /// Its settings do not fit the run.
+    #[error("config: {0}")]
+    Invalid(String),
+    /// Its SAC agent or a state file could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A network or optimizer file could not be read.
+    #[error(transparent)]
+    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
+    /// The checkpoint does not hold this explorer.
+    #[error("checkpoint {path}: {what}")]
+    Mismatch {
+        /// The checkpoint directory.
+        path: String,
+        /// What differs.
+        what: String,
+    },
+}
+
+/// The entry of `kind`.
+pub fn entry(kind: ExplorerKind) -> &'static ExplorerEntry {
+    REGISTRY
+        .iter()
+        .find(|e| e.kind == kind)
+        // Every kind has its line: `registry_covers_every_kind` checks it.
+        .unwrap_or(&REGISTRY[0])
+}
+
+/// Checks the configured explorer's settings.
+pub fn validate(
+    settings: &ExplorerSettings<'_>,
+    spec: Option<&EnvSpec>,
+) -> Result<(), ExplorerError> {
+    (entry(settings.kind).validate)(settings, spec)
+}
+
+/// The configured explorer, fresh.
+pub fn build(
+    settings: &ExplorerSettings<'_>,
+    spec: &EnvSpec,
+    seeds: &Seeds,
+) -> Result<Box<dyn RunExplorer>, ExplorerError> {
+    (entry(settings.kind).build)(settings, spec, seeds)
+}
+
+/// The configured explorer, restored from the checkpoint directory `dir`.
+pub fn load(
+    settings: &ExplorerSettings<'_>,
+    spec: &EnvSpec,
+    dir: &Path,
+    state: ExplorerState,
+) -> Result<Box<dyn RunExplorer>, ExplorerError> {
+    (entry(settings.kind).load)(settings, spec, dir, state)
+}
+
+/// A check that accepts every setting.
+fn no_checks(_: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), ExplorerError> {
+    Ok(())
+}
+
+/// The error of a checkpoint that lacks what this explorer saves.
+fn missing(dir: &Path, what: &str) -> ExplorerError {
+    ExplorerError::Mismatch {
+        path: dir.display().to_string(),
+        what: format!("holds no {what}: it was written by another explorer"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn registry_covers_every_kind_once() {
+        use ExplorerKind::*;
+        for kind in [Sac, GoalSac, LatentSac, IcmSac, Random, RandomTargets] {
+            let n = REGISTRY.iter().filter(|e| e.kind == kind).count();
+            assert_eq!(n, 1, "{kind:?} has {n} registry lines");
+        }
+    }
+}
