@@ -166,15 +166,47 @@ pub struct LoopConfig {
 }
 
 impl LoopConfig {
-    /// Checks the reward settings; `buffer_trajectories` is the most
+    /// Checks the counts ([`LoopConfig::validate_counts`]) and the reward
+    /// settings; `buffer_trajectories` is the most
     /// trajectories B can hold (its capacity over the horizon).
     pub fn validate(&self, buffer_trajectories: usize) -> Result<(), RewardConfigError> {
+        self.validate_counts()?;
         let comparison_size = match self.comparison {
             ComparisonSet::Buffer => buffer_trajectories,
             ComparisonSet::NewTrajectories => self.trajectories_per_iteration,
         };
         self.reward
             .validate(comparison_size, self.normalisation, self.reward_steps)
+    }
+}
+
+impl LoopConfig {
+    /// Checks what needs no env: the counts of Alg. 1's schedule (1..=2²⁰
+    /// each) and the reward scale (positive, finite: App. B's per-env
+    /// factor; 0 would erase the reward, a negative one reverse it).
+    pub fn validate_counts(&self) -> Result<(), RewardConfigError> {
+        for (key, v) in [
+            (
+                "trajectories_per_iteration",
+                self.trajectories_per_iteration,
+            ),
+            ("imitation_steps", self.imitation_steps),
+            ("imitation_batch", self.imitation_batch),
+        ] {
+            if !(1..=1 << 20).contains(&v) {
+                return Err(RewardConfigError::Invalid {
+                    key,
+                    why: format!("{v} must be in 1..={}", 1 << 20),
+                });
+            }
+        }
+        if !(self.reward_scale.is_finite() && self.reward_scale > 0.0) {
+            return Err(RewardConfigError::Invalid {
+                key: "reward_scale",
+                why: format!("{} must be a positive finite number", self.reward_scale),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -757,6 +789,53 @@ mod tests {
         .expect("iteration");
         let calls = log.borrow().clone();
         (calls, explorer, buffer, report)
+    }
+
+    #[test]
+    fn loop_counts_and_reward_scale_are_checked_without_an_env() {
+        assert!(LoopConfig::default().validate_counts().is_ok());
+        for (bad, key) in [
+            (
+                LoopConfig {
+                    trajectories_per_iteration: 0,
+                    ..LoopConfig::default()
+                },
+                "loop.trajectories_per_iteration",
+            ),
+            (
+                LoopConfig {
+                    imitation_steps: (1 << 20) + 1,
+                    ..LoopConfig::default()
+                },
+                "loop.imitation_steps",
+            ),
+            (
+                LoopConfig {
+                    imitation_batch: 0,
+                    ..LoopConfig::default()
+                },
+                "loop.imitation_batch",
+            ),
+            (
+                LoopConfig {
+                    reward_scale: -1.0,
+                    ..LoopConfig::default()
+                },
+                "loop.reward_scale",
+            ),
+            (
+                LoopConfig {
+                    reward_scale: f64::NAN,
+                    ..LoopConfig::default()
+                },
+                "loop.reward_scale",
+            ),
+        ] {
+            let e = bad.validate_counts().expect_err(key).to_string();
+            assert!(e.starts_with(key), "{e}");
+            // `validate` (with the buffer's size) includes them.
+            assert!(bad.validate(1000).is_err(), "{key}");
+        }
     }
 
     #[test]

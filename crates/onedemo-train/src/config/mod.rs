@@ -6,12 +6,18 @@
 use onedemo_core::algorithm::LoopConfig;
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{Backend, EnvSpec};
-use onedemo_core::evaluation::EvalSettings;
 use onedemo_sac::SacConfig;
 use onedemo_sac::conditioned::{GoalConfig, LatentConfig};
 use onedemo_sac::curious::IcmSettings;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+mod sections;
+
+pub use sections::{
+    BaselineConfig, ConditioningMode, EncoderConfig, EncoderKind, EvaluationConfig,
+    ImitationEngine, ImitationLearnerKind, ImitationSettings, MultiDemo, PolicyConfig,
+};
 
 /// A whole run: env, seed, schedule and every component's settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,232 +105,6 @@ impl Default for TrainConfig {
 
 pub use crate::explorers::ExplorerKind;
 pub use crate::observation::{ObservationKind, ObservationScaling};
-
-/// Which encoder E is (`encoder.kind`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EncoderKind {
-    /// The paper's product of per-step Gaussian factors (Eqs. 3–5).
-    #[default]
-    Gaussian,
-    /// Fig. 3's baseline "MLP + last-obs encoding": z = h = MLP(s_T), a point
-    /// (σ² = the encoder's floor 1e-6 wherever a posterior is read). Its
-    /// diversity is Euclidean on h: `loop.reward = { kind = "euclidean" }`
-    /// (Eq. 9) or kNN with `distance = "euclidean"`; KL rewards are refused.
-    LastObs,
-    /// Fig. 3's One-Shot Imitation (Duan et al. 2017): z = h = Linear(GRU
-    /// state after the whole (s, a) sequence), a point like `last_obs` (the
-    /// same rewards only). `encoder.hidden` is the GRU's state size.
-    Gru,
-    /// Fig. 7's VAE encoder (App. Q4): q(z | τ) = N(μ, σ²) from a masked mean
-    /// of per-step features (2 layers of `encoder.hidden`), the imitation loss
-    /// plus `encoder.vae_beta` · KL(q ‖ N(0, I)).
-    Vae,
-}
-
-/// The encoder (docs/algorithm.md: 3 × 32 ReLU, d = 16).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EncoderConfig {
-    /// Gaussian factors (the paper) or the last-obs baseline.
-    pub kind: EncoderKind,
-    /// Latent size d.
-    pub latent: usize,
-    /// Hidden width of f_φ.
-    pub hidden: usize,
-    /// Hidden layers of f_φ.
-    pub layers: usize,
-    /// Multiply in an N(0, I) prior factor (off, as in the paper; Gaussian only).
-    pub prior: bool,
-    /// β of the VAE encoder's KL term (`kind = "vae"`).
-    pub vae_beta: f64,
-    /// Encode only each trajectory's (and demo's) last k steps (paper Q8,
-    /// Fig. 10); absent: every step.
-    pub last_k: Option<usize>,
-}
-
-impl Default for EncoderConfig {
-    fn default() -> Self {
-        Self {
-            kind: EncoderKind::Gaussian,
-            latent: 16,
-            hidden: 32,
-            layers: 3,
-            prior: false,
-            vae_beta: 0.01,
-            last_k: None,
-        }
-    }
-}
-
-/// How z enters π (paper App. Q7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ConditioningMode {
-    /// [s, z] into one MLP.
-    #[default]
-    Concat,
-    /// Separate embeddings of s and z.
-    Net,
-    /// FiLM / conditional batch norm.
-    Cbn,
-}
-
-/// π(s, z) (docs/algorithm.md: 3 × 32 ReLU); the BC and no-encoder baselines use
-/// the same trunk without z.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PolicyConfig {
-    /// Hidden width.
-    pub hidden: usize,
-    /// Hidden layers.
-    pub layers: usize,
-    /// How z is used.
-    pub conditioning: ConditioningMode,
-}
-
-impl Default for PolicyConfig {
-    fn default() -> Self {
-        Self {
-            hidden: 32,
-            layers: 3,
-            conditioning: ConditioningMode::Concat,
-        }
-    }
-}
-
-/// The imitation step's optimisers (docs/algorithm.md: α = β = 1e-3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ImitationSettings {
-    /// α, the policy's learning rate.
-    pub lr_policy: f64,
-    /// β, the encoder's learning rate.
-    pub lr_encoder: f64,
-    /// Train with z sampled from the posterior (else its mean).
-    pub sample_z: bool,
-    /// How π(s, z) and E learn from B.
-    pub learner: ImitationLearnerKind,
-    /// Which implementation runs the BC step (the same function).
-    pub engine: ImitationEngine,
-}
-
-impl Default for ImitationSettings {
-    fn default() -> Self {
-        Self {
-            lr_policy: 1e-3,
-            lr_encoder: 1e-3,
-            sample_z: true,
-            learner: ImitationLearnerKind::Bc,
-            engine: ImitationEngine::Auto,
-        }
-    }
-}
-
-/// The implementation of the joint E + π(s, z) BC step. Both compute the
-/// same loss from the same weights, batch and noise with the same Adam; they
-/// differ in f32 summation order only (`onedemo_nn::fused::imitation`'s test
-/// bounds the difference to 1e-5 after 5 steps).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ImitationEngine {
-    /// `fused` where the fused engine implements the configured networks
-    /// (the Gaussian-factor encoder, `concat` conditioning, BC without the
-    /// DIAYN term), else `burn` ([`TrainConfig::imitation_engine`]): the
-    /// default since issue 24 (docs/results.md §12).
-    #[default]
-    Auto,
-    /// burn modules, autodiff and optimizers: the reference (every result in
-    /// docs/results.md before issue 24).
-    Burn,
-    /// Hand-written backward passes on plain buffers (`onedemo_nn::fused`),
-    /// ~2.5× burn's steps per second (docs/benchmarks.md). The default
-    /// networks only: the Gaussian-factor encoder with ReLU and π with
-    /// `concat` conditioning, learning by BC without the DIAYN term.
-    Fused,
-}
-
-/// How the context policy and E learn from B (paper Q3, Fig. 6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ImitationLearnerKind {
-    /// Behavioural cloning, E and π(s, z) jointly (Alg. 1 lines 5–10).
-    #[default]
-    Bc,
-    /// GAIL: π(s, z) by SAC on a z-conditioned discriminator's reward, E
-    /// through the discriminator only (`crate::gail`, `[gail]`).
-    Gail,
-}
-
-/// With several demonstrations per episode (paper Q5), how they combine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MultiDemo {
-    /// z = the mean of the demos' z_i (the paper's Fig. 8).
-    #[default]
-    Context,
-    /// a = the mean of π(s, z_i).
-    Action,
-}
-
-/// The evaluation protocol's settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EvaluationConfig {
-    /// Evaluation seed = demo seed + this (distinct from every demo seed).
-    pub seed_offset: u64,
-    /// Demonstrations per episode (1: one-shot).
-    pub demos: usize,
-    /// How several demos combine.
-    pub combine: MultiDemo,
-}
-
-impl Default for EvaluationConfig {
-    fn default() -> Self {
-        let core = EvalSettings::default();
-        Self {
-            seed_offset: core.seed_offset,
-            demos: core.demos,
-            combine: MultiDemo::Context,
-        }
-    }
-}
-
-impl EvaluationConfig {
-    /// Core's view of the protocol.
-    pub fn settings(&self) -> EvalSettings {
-        EvalSettings {
-            seed_offset: self.seed_offset,
-            demos: self.demos,
-        }
-    }
-}
-
-/// The baselines of docs/evaluation.md.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct BaselineConfig {
-    /// Full-batch gradient steps of each BC (1 demo) model on its demo.
-    pub bc_steps: usize,
-    /// BC's learning rate (as π's).
-    pub bc_lr: f64,
-    /// Env steps of each SAC of the RL baseline line (a manifest setting
-    /// with `kind = "rl"`, paper Fig. 3: one SAC per task of the demos, on
-    /// the true reward). Absent: One-Demo's own budget, iterations ×
-    /// loop.trajectories_per_iteration × T, per task.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rl_steps: Option<usize>,
-}
-
-impl Default for BaselineConfig {
-    fn default() -> Self {
-        Self {
-            bc_steps: 1_000,
-            bc_lr: 1e-3,
-            rl_steps: None,
-        }
-    }
-}
 
 /// A configuration that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -512,29 +292,31 @@ impl TrainConfig {
         }
     }
 
-    /// Checks ranges serde cannot.
+    /// Checks ranges serde cannot: each section's own ranges (beside its
+    /// struct: `sections.rs`, core's `LoopConfig`, `onedemo_sac`'s sections,
+    /// the explorer's file in `crate::explorers`), then the checks that span
+    /// sections.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |what: &str| Err(ConfigError::Invalid(what.to_string()));
-        let l = &self.algorithm;
+        let invalid = |e: String| ConfigError::Invalid(e);
         if self.iterations == 0 {
             return bad("iterations must be ≥ 1");
         }
         if self.eval_every == 0 || self.checkpoint_every == 0 {
             return bad("eval_every and checkpoint_every must be ≥ 1");
         }
-        if l.trajectories_per_iteration == 0 || l.imitation_batch == 0 {
-            return bad("loop.trajectories_per_iteration and imitation_batch must be ≥ 1");
-        }
-        self.sac.validate().map_err(ConfigError::Invalid)?;
-        self.goal.validate().map_err(ConfigError::Invalid)?;
-        self.latent.validate().map_err(ConfigError::Invalid)?;
-        self.icm.validate().map_err(ConfigError::Invalid)?;
-        // The explorer's own checks (crate::explorers: each explorer's file).
+        self.algorithm
+            .validate_counts()
+            .map_err(|e| invalid(e.to_string()))?;
+        self.sac.validate().map_err(invalid)?;
+        self.goal.validate().map_err(invalid)?;
+        self.latent.validate().map_err(invalid)?;
+        self.icm.validate().map_err(invalid)?;
         let entry = onedemo_envs::entry(&self.env).ok();
-        crate::explorers::validate(&self.explorer_settings(), entry.as_ref().map(|e| &e.spec))
-            .map_err(ConfigError::from)?;
+        let spec = entry.as_ref().map(|e| &e.spec);
+        crate::explorers::validate(&self.explorer_settings(), spec)?;
         if self.imitation.learner == ImitationLearnerKind::Gail {
-            self.gail.validate().map_err(ConfigError::Invalid)?;
+            self.gail.validate().map_err(invalid)?;
             if self.latent.recovery_weight > 0.0 {
                 return bad(
                     "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
@@ -549,97 +331,33 @@ impl TrainConfig {
                 "imitation.engine = \"fused\" implements the default networks only: it needs {need}"
             )));
         }
-        if !(l.reward_scale.is_finite() && l.reward_scale > 0.0) {
-            return bad("loop.reward_scale must be a positive finite number");
-        }
-        for (name, v, max) in [
-            ("iterations", self.iterations, usize::MAX),
-            (
-                "loop.trajectories_per_iteration",
-                l.trajectories_per_iteration,
-                1 << 20,
-            ),
-            ("loop.imitation_steps", l.imitation_steps, 1 << 20),
-            ("loop.imitation_batch", l.imitation_batch, 1 << 20),
-            ("encoder.latent", self.encoder.latent, 1 << 12),
-            (
-                "encoder.hidden",
-                self.encoder.hidden,
-                onedemo_sac::config::MAX_WIDTH,
-            ),
-            (
-                "encoder.layers",
-                self.encoder.layers,
-                onedemo_sac::config::MAX_LAYERS,
-            ),
-            (
-                "policy.hidden",
-                self.policy.hidden,
-                onedemo_sac::config::MAX_WIDTH,
-            ),
-            (
-                "policy.layers",
-                self.policy.layers,
-                onedemo_sac::config::MAX_LAYERS,
-            ),
-            ("baselines.bc_steps", self.baselines.bc_steps, 1 << 30),
-        ] {
-            if !(1..=max).contains(&v) {
-                return bad(&format!("{name} = {v} must be in 1..={max}"));
-            }
-        }
-        for (name, lr) in [
-            ("imitation.lr_policy", self.imitation.lr_policy),
-            ("imitation.lr_encoder", self.imitation.lr_encoder),
-            ("baselines.bc_lr", self.baselines.bc_lr),
-        ] {
-            if !(lr.is_finite() && lr > 0.0) {
-                return bad(&format!("{name} must be a positive finite number"));
-            }
-        }
-        if self.eval.demos == 0 {
-            return bad("eval.demos must be ≥ 1");
-        }
-        if self.baselines.rl_steps == Some(0) {
-            return bad("baselines.rl_steps must be at least 1");
-        }
-        if !(self.encoder.vae_beta.is_finite() && self.encoder.vae_beta >= 0.0) {
-            return bad(&format!(
-                "encoder.vae_beta = {} must be ≥ 0",
-                self.encoder.vae_beta
-            ));
-        }
+        self.encoder.validate()?;
+        self.policy.validate()?;
+        self.imitation.validate()?;
+        self.eval.validate()?;
+        self.baselines.validate()?;
         if let Some(what) = self.encoder_clash() {
-            let kind = match self.encoder.kind {
-                EncoderKind::Gaussian => "gaussian",
-                EncoderKind::LastObs => "last_obs",
-                EncoderKind::Gru => "gru",
-                EncoderKind::Vae => "vae",
-            };
             return bad(&format!(
-                "encoder.kind = \"{kind}\" cannot be used with {what}"
+                "encoder.kind = \"{}\" cannot be used with {what}",
+                self.encoder.kind.name()
             ));
         }
-        match self.encoder.last_k {
-            Some(0) => return bad("encoder.last_k = 0: encode at least 1 step (or leave it out)"),
-            Some(_)
-                if matches!(
-                    self.algorithm.reward,
-                    onedemo_core::reward::DiversityReward::PrefixKl { .. }
-                ) =>
-            {
-                return bad(
-                    "encoder.last_k with loop.reward = prefix_kl: the prefix rewards encode \
-                     every prefix from the first step",
-                );
-            }
-            _ => {}
+        if self.encoder.last_k.is_some()
+            && matches!(
+                self.algorithm.reward,
+                onedemo_core::reward::DiversityReward::PrefixKl { .. }
+            )
+        {
+            return bad(
+                "encoder.last_k with loop.reward = prefix_kl: the prefix rewards encode \
+                 every prefix from the first step",
+            );
         }
-        if let Ok(entry) = onedemo_envs::entry(&self.env) {
-            let spec = &entry.spec;
+        if let Some(spec) = spec {
             let trajectories = self.sac.buffer_capacity / spec.horizon.max(1);
-            l.validate(trajectories)
-                .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            self.algorithm
+                .validate(trajectories)
+                .map_err(|e| invalid(e.to_string()))?;
         }
         Ok(())
     }

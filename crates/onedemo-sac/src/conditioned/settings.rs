@@ -1,0 +1,220 @@
+//! The conditioned explorers' settings: `[goal]` (the goal explorer) and
+//! `[latent]` (the latent explorer), with their checks; the formulas they
+//! parameterise are in the module's documentation ([`super`]).
+
+use serde::{Deserialize, Serialize};
+
+/// The goal explorer's settings (`[goal]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoalConfig {
+    /// Probability that a replayed transition's goal is relabelled to a later
+    /// achieved state of its trajectory (HER "future"; 0.8 = their k = 4).
+    pub relabel_probability: f64,
+    /// Skew exponent α of the goal proposal p ∝ (density + ε)^α: −1 toward
+    /// the rarest endings, 0 uniform over B's endings.
+    pub skew: f64,
+    /// Kernel bandwidth of the density, as a fraction of the goal box's diagonal.
+    pub bandwidth: f64,
+    /// c of the control cost −c·mean(a²) in the goal reward.
+    pub action_cost: f64,
+    /// c₂ of the jerk cost −c₂·mean((a_k − a_{k−1})²) in the goal reward.
+    pub smoothness_cost: f64,
+    /// Collect with the policy's mean action instead of a sample.
+    pub deterministic: bool,
+    /// Where goals are proposed from.
+    pub proposal: GoalProposal,
+    /// `proposal = "mixture"`: the probability of a goal uniform in the box.
+    pub box_fraction: f64,
+    /// Leave the env's declared task entries ([`EnvSpec::task_entries`])
+    /// out of the explorer's input.
+    pub hide_task_entries: bool,
+    /// The goal reward's form.
+    pub reward: GoalReward,
+    /// How s and g enter the explorer's input.
+    pub input_scaling: InputScaling,
+    /// Also give the explorer g − φ(s), the offset still to go (scaled as
+    /// the goal is): the quantity its reward is a function of.
+    pub offset_input: bool,
+    /// Evaluation episodes toward goals uniform in the box at each
+    /// evaluation, for the competence diagnostic (issue 31 § 1; 0: none).
+    pub competence_episodes: usize,
+    /// Goals relative to the env's declared moving reference:
+    /// φ(s) = s[goal_space] − s[goal_reference] (point-chase: the agent's
+    /// offset from the target, so reaching a goal is pursuit). An env that
+    /// declares no reference makes this a config error.
+    pub relative: bool,
+}
+
+impl Default for GoalConfig {
+    fn default() -> Self {
+        Self {
+            relabel_probability: 0.8,
+            skew: -1.0,
+            bandwidth: 0.05,
+            action_cost: 0.0,
+            smoothness_cost: 0.0,
+            deterministic: false,
+            proposal: GoalProposal::Buffer,
+            box_fraction: 0.5,
+            hide_task_entries: false,
+            reward: GoalReward::Shifted,
+            input_scaling: InputScaling::Raw,
+            offset_input: false,
+            competence_episodes: 10,
+            relative: false,
+        }
+    }
+}
+
+/// The goal reward's form (`goal.reward`); each less the control and jerk costs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalReward {
+    /// r = 1 − ‖φ(s') − g‖ / D: positive inside the box, so a terminating
+    /// env never rewards ending early. With γ = 0.995 every Q is ≈ 1/(1 − γ)
+    /// = 200 of which the distance is a small part.
+    #[default]
+    Shifted,
+    /// r = −‖φ(s') − g‖ / D: the same differences without the constant,
+    /// so Q is the distance's alone (for envs that never terminate).
+    Distance,
+    /// r = 0 within [`REACHED_FRACTION`] of the diagonal, else −1 (HER's own
+    /// sparse reward, Andrychowicz et al. 2017).
+    Sparse,
+}
+
+/// The sparse goal reward's tolerance, in goal-box diagonals.
+pub const REACHED_FRACTION: f64 = 0.05;
+
+/// How the goal explorer's input is scaled (`goal.input_scaling`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputScaling {
+    /// As observed (metres on the arm: a 3 cm miss is 0.03 in the input).
+    #[default]
+    Raw,
+    /// Each observation entry mapped from its declared bounds to [−1, 1],
+    /// g (and g − φ(s)) from the goal box's: the fixed counterpart of the
+    /// running normaliser HER's implementations (Andrychowicz et al. 2017;
+    /// OpenAI baselines) depend on, without statistics that would drift.
+    Bounds,
+}
+
+/// Where the goal explorer's goals come from (`goal.proposal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalProposal {
+    /// B's endings, weighted by (density + ε)^skew (Skew-Fit / MEGA).
+    #[default]
+    Buffer,
+    /// Uniform in the declared goal box.
+    Box,
+    /// The box with probability `box_fraction`, else `buffer`.
+    Mixture,
+}
+
+impl GoalConfig {
+    /// One-line errors naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.relabel_probability) {
+            return Err(format!(
+                "goal.relabel_probability = {} must be in [0, 1]",
+                self.relabel_probability
+            ));
+        }
+        if !self.skew.is_finite() || self.skew > 0.0 {
+            return Err(format!(
+                "goal.skew = {} must be finite and ≤ 0 (0 = uniform over B's endings)",
+                self.skew
+            ));
+        }
+        if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
+            return Err(format!("goal.bandwidth = {} must be > 0", self.bandwidth));
+        }
+        if !(self.action_cost.is_finite() && self.action_cost >= 0.0) {
+            return Err(format!(
+                "goal.action_cost = {} must be ≥ 0",
+                self.action_cost
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.box_fraction) {
+            return Err(format!(
+                "goal.box_fraction = {} must be in [0, 1]",
+                self.box_fraction
+            ));
+        }
+        if !(self.smoothness_cost.is_finite() && self.smoothness_cost >= 0.0) {
+            return Err(format!(
+                "goal.smoothness_cost = {} must be ≥ 0",
+                self.smoothness_cost
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Where the latent-conditioned explorer draws c from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatentSource {
+    /// c ~ N(0, I).
+    #[default]
+    Normal,
+    /// c = μ_τ of a uniformly drawn trajectory of B (N(0, I) while B is empty).
+    Buffer,
+}
+
+/// The latent explorer's settings (`[latent]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LatentConfig {
+    /// Where c comes from.
+    pub source: LatentSource,
+    /// σ²_min added to the posterior variance in the reward.
+    pub var_floor: f64,
+    /// λ of the DIAYN-faithful term that also trains E to recover c from
+    /// the trajectory (docs/algorithm.md § latent_sac): the imitation loss
+    /// gains λ · mean_i (1/d) Σ_k ½[(c_ik − μ_ik)²/(σ²_ik + σ²_min) +
+    /// ln(σ²_ik + σ²_min)]. 0 (the default): E learns only from imitation.
+    pub recovery_weight: f64,
+}
+
+impl Default for LatentConfig {
+    fn default() -> Self {
+        Self {
+            source: LatentSource::Normal,
+            var_floor: 0.1,
+            recovery_weight: 0.0,
+        }
+    }
+}
+
+impl LatentConfig {
+    /// One-line errors naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.var_floor.is_finite() && self.var_floor > 0.0) {
+            return Err(format!("latent.var_floor = {} must be > 0", self.var_floor));
+        }
+        if !(self.recovery_weight.is_finite() && self.recovery_weight >= 0.0) {
+            return Err(format!(
+                "latent.recovery_weight = {} must be ≥ 0",
+                self.recovery_weight
+            ));
+        }
+        Ok(())
+    }
+
+    /// R = log N(c; μ, σ² + σ²_min).
+    pub fn reward(&self, c: &[f32], mean: &[f64], var: &[f64]) -> f64 {
+        let ln_2pi = (2.0 * std::f64::consts::PI).ln();
+        -0.5 * c
+            .iter()
+            .zip(mean.iter().zip(var))
+            .map(|(c, (m, v))| {
+                let s = v + self.var_floor;
+                (f64::from(*c) - m).powi(2) / s + s.ln() + ln_2pi
+            })
+            .sum::<f64>()
+    }
+}
