@@ -3,9 +3,10 @@
 //! A One-Demo training run as a library: the configuration tree (paper
 //! Table 1 defaults), Algorithm 1 with the real components, the evaluation
 //! protocol with its baselines, run directories (resolved config, metrics,
-//! plots, checkpoints, exact resume), multi-seed experiments and manifests
-//! of them (shardable across machines). The
-//! `onedemo` CLI is a thin shell over this crate.
+//! plots, checkpoints, exact resume), and the components a run composes
+//! ([`explorers`], [`imitator`], [`gail`]). Multi-seed experiments, the
+//! paper's manifest and the RL baseline line are the laboratory above it
+//! (`onedemo-lab`); the `onedemo` CLI is a thin shell over both.
 //!
 //! ## A tour
 //! ```no_run
@@ -24,12 +25,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! Where to read next: [`run::Run`] (a run in memory), [`run_dir`] (the
+//! Where to read next: [`run::Run`] (a run in memory), [`explorers`] (ρ as
+//! a component: one file per explorer, and how to add one), [`run_dir`] (the
 //! files of a run directory), [`agents`] (what the protocol scores),
-//! [`experiment`] (seeds, confidence intervals, the results table),
-//! [`manifest`] (the paper's experiments as one manifest: plan, shards,
-//! report), [`rl_baseline`] (Fig. 3's RL line: SAC on the true reward, scored
-//! by the same protocol).
+//! [`training`] (the one driver of One-Demo runs and SAC on the true reward).
 
 pub mod agents;
 pub mod builtin;
@@ -38,17 +37,14 @@ pub mod config;
 pub mod coverage;
 pub mod diagnostics;
 pub mod error;
-pub mod experiment;
 pub mod explorers;
 pub mod gail;
 pub mod imitate;
 pub mod imitator;
 pub mod lock;
-pub mod manifest;
 pub mod nan_json;
 pub mod observation;
 pub mod plot;
-pub mod rl_baseline;
 pub mod rl_run;
 pub mod run;
 pub mod run_dir;

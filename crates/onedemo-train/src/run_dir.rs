@@ -74,7 +74,7 @@ impl RunDir {
 }
 
 /// Writes an output file atomically.
-pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
     write_atomic(path, bytes).map_err(|source| RunError::Output {
         path: path.to_path_buf(),
         source,
@@ -82,7 +82,7 @@ pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
 }
 
 /// JSON of `value`, or the output error naming `path`.
-pub(crate) fn to_json<T: serde::Serialize>(
+pub fn to_json<T: serde::Serialize>(
     path: &Path,
     value: &T,
     pretty: bool,
@@ -251,7 +251,7 @@ pub fn metrics_csv(records: &[EvalRecord]) -> Result<String, RunError> {
 }
 
 /// How an env's score reads in tables and plots: its metric (docs/evaluation.md).
-pub(crate) fn score_label(env: &str) -> String {
+pub fn score_label(env: &str) -> String {
     match onedemo_envs::entry(env).map(|e| e.spec.metric) {
         Ok(onedemo_core::env::Metric::Return) => "score (return)".into(),
         _ => "score (final-step reward)".into(),

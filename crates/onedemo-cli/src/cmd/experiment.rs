@@ -1,8 +1,8 @@
 //! `onedemo experiment`: one configuration over several seeds in parallel,
 //! aggregated into a results table (mean ± 95% CI over seeds) and a plot.
 
-use onedemo_train::experiment::{results_markdown, run_experiment};
-use onedemo_train::manifest::{Manifest, Shard, Update, reuse_finished, run_planned};
+use onedemo_lab::experiment::{results_markdown, run_experiment};
+use onedemo_lab::manifest::{Manifest, Shard, Update, reuse_finished, run_planned};
 use onedemo_train::training::Training as _;
 use std::path::PathBuf;
 
@@ -117,7 +117,7 @@ fn threads(args: &Args) -> usize {
 fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
     let manifest = Manifest::load(path)?;
     let mut extra = if args.smoke {
-        onedemo_train::manifest::smoke_overrides()
+        onedemo_lab::manifest::smoke_overrides()
     } else {
         vec![]
     };

@@ -1,7 +1,7 @@
 //! `onedemo report`: the tables and curves of a manifest's runs, merged
 //! from any number of run directories (one per shard, or one for all).
 
-use onedemo_train::manifest::{Manifest, collect, report_markdown, write_report};
+use onedemo_lab::manifest::{Manifest, collect, report_markdown, write_report};
 use std::path::PathBuf;
 
 /// Arguments of `onedemo report`.

@@ -223,7 +223,7 @@ impl Run {
 /// told the demo's task, on the protocol's episodes. One-Demo's runs and the
 /// RL baseline ([`crate::rl_baseline`]) share it, so their scores are
 /// normalised alike.
-pub(crate) fn score_scale(
+pub fn score_scale(
     env: &mut dyn Env,
     demos: &[Demonstration],
     env_id: &str,

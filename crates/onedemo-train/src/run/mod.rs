@@ -9,7 +9,7 @@ mod records;
 
 pub use checkpoint::demo_fingerprint;
 use evaluation::empty_report;
-pub(crate) use evaluation::score_scale;
+pub use evaluation::score_scale;
 pub use records::{EvalRecord, Evaluations, PooledBcReport, References};
 
 use crate::config::{ImitationLearnerKind, TrainConfig};
@@ -340,10 +340,7 @@ fn observed_as(config: &TrainConfig) -> crate::observation::Observed<'_> {
 }
 
 /// The configured demo set, checked against the env (never empty).
-pub(crate) fn load_demos(
-    config: &TrainConfig,
-    spec: &EnvSpec,
-) -> Result<Vec<Demonstration>, RunError> {
+pub fn load_demos(config: &TrainConfig, spec: &EnvSpec) -> Result<Vec<Demonstration>, RunError> {
     let source = config.demo_source();
     let demos = source.load(Some(spec))?;
     if demos.is_empty() {

@@ -5,12 +5,13 @@
 
 use onedemo_core::mlp_policy::MlpPolicy;
 use onedemo_core::rollout::rollout;
+use onedemo_lab::rl_baseline::{RlBaselineResult, run_seed, tasks_of};
 use onedemo_train::config::TrainConfig;
-use onedemo_train::rl_baseline::{RlBaselineResult, run_seed, tasks_of};
 use onedemo_train::run::Run;
 use onedemo_train::run_dir::RunDir;
 use std::path::Path;
 
+#[path = "../../onedemo-train/tests/common/mod.rs"]
 mod common;
 
 /// A tiny RL baseline on point-multi-goal: 2 SAC episodes (400 steps) per
@@ -145,7 +146,7 @@ fn an_rl_directory_holding_another_run_is_refused_naming_why() {
     // an RL baseline's directory as a seed's before training anything.
     let exp = tmp.path().join("experiment");
     run(&exp.join("seed-3"), &long);
-    let e = onedemo_train::experiment::run_experiment(&long, &[3], &exp, 1, &|_, _, _| {})
+    let e = onedemo_lab::experiment::run_experiment(&long, &[3], &exp, 1, &|_, _, _| {})
         .expect_err("RL baseline directory")
         .to_string();
     assert!(e.contains("holds an RL baseline run"), "{e}");

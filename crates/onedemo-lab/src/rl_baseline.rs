@@ -10,7 +10,7 @@
 //! evaluation protocol of docs/evaluation.md on *the same episodes* as
 //! One-Demo and every baseline (each demo's evaluation seed and task, the
 //! final deterministic policy of that task's SAC) and normalised by the same
-//! random and expert references ([`crate::run`]'s `score_scale`), so it sits
+//! random and expert references (`onedemo_train::run`'s `score_scale`), so it sits
 //! on the scale of every row of the table.
 //!
 //! Budget: `baselines.rl_steps` env steps per task, by default One-Demo's own
@@ -27,7 +27,7 @@
 //!
 //! ```no_run
 //! use onedemo_train::config::TrainConfig;
-//! use onedemo_train::rl_baseline::run_seed;
+//! use onedemo_lab::rl_baseline::run_seed;
 //! use onedemo_train::run_dir::RunDir;
 //!
 //! let config = TrainConfig { env: "point-chase".into(), ..TrainConfig::default() };
@@ -36,14 +36,7 @@
 //! # Ok::<(), onedemo_train::error::RunError>(())
 //! ```
 
-use crate::config::TrainConfig;
-use crate::error::RunError;
 use crate::experiment::{AgentRow, Interval};
-use crate::plot::{Chart, Series};
-use crate::rl_run::{RlConfig, RlRecord, RlRun};
-use crate::run::{load_demos, score_scale};
-use crate::run_dir::{RunDir, to_json, write};
-use crate::training::{Start, train};
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::demo::Demonstration;
 use onedemo_core::evaluation::{DemoAgent, EvalReport, EvalSettings, evaluate, normalised_score};
@@ -51,12 +44,19 @@ use onedemo_core::mlp_policy::MlpPolicy;
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
+use onedemo_train::config::TrainConfig;
+use onedemo_train::error::RunError;
+use onedemo_train::plot::{Chart, Series};
+use onedemo_train::rl_run::{RlConfig, RlRecord, RlRun};
+use onedemo_train::run::{load_demos, score_scale};
+use onedemo_train::run_dir::{RunDir, to_json, write};
+use onedemo_train::training::{Start, train};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The resolved config of an RL baseline run (its presence marks the
 /// directory as one).
-pub const CONFIG_FILE: &str = crate::run_dir::RL_BASELINE_CONFIG_FILE;
+pub const CONFIG_FILE: &str = onedemo_train::run_dir::RL_BASELINE_CONFIG_FILE;
 /// Its outcome, written once every task's SAC is done and scored.
 pub const RESULT_FILE: &str = "rl_baseline.json";
 /// Evaluation episodes of each SAC's own curve (seeds 500, 501, …).
@@ -205,7 +205,7 @@ pub fn check_reusable(dir: &RunDir, config: &TrainConfig) -> Result<(), RunError
     }
     let existing = load_config(dir)?;
     let budget: [&str; 2] = ["iterations", "baselines.rl_steps"];
-    let differing: Vec<String> = crate::config::config_differences(&existing, config)
+    let differing: Vec<String> = onedemo_train::config::config_differences(&existing, config)
         .into_iter()
         .filter(|k| !budget.contains(&k.as_str()))
         .collect();
@@ -415,7 +415,7 @@ pub fn curves(env: &str, results: &[RlBaselineResult]) -> Chart {
             results.len()
         ),
         x_label: "environment steps per task".into(),
-        y_label: crate::run_dir::score_label(env),
+        y_label: onedemo_train::run_dir::score_label(env),
         series,
         references: vec![
             ("expert".into(), row("expert")),

@@ -3,7 +3,7 @@
 //! unsharded run reports, and bad manifests are one-line errors naming the
 //! entry or key.
 
-use onedemo_train::manifest::{
+use onedemo_lab::manifest::{
     CellRuns, Manifest, PlannedRun, RunKind, Shard, collect, report_markdown, run_planned,
     smoke_overrides as tiny,
 };
@@ -38,7 +38,7 @@ fn every_entry_of_the_paper_manifest_runs_a_tiny_version() {
             continue;
         }
         let only_available = Manifest {
-            entries: vec![onedemo_train::manifest::Entry {
+            entries: vec![onedemo_lab::manifest::Entry {
                 envs: available.into_iter().cloned().collect(),
                 ..e.clone()
             }],
@@ -302,7 +302,7 @@ fn a_run_differing_only_in_eval_demos_is_rescored_and_equals_training_it() {
     run_planned(&one, reused_out.path(), 1, &|_, _| {}).expect("train one");
     let every: Vec<PlannedRun> = one.iter().chain(&two).cloned().collect();
     let reused =
-        onedemo_train::manifest::reuse_finished(&two, &every, reused_out.path()).expect("reuse");
+        onedemo_lab::manifest::reuse_finished(&two, &every, reused_out.path()).expect("reuse");
     assert_eq!(reused.len(), 1);
     assert!(reused[0].rescored);
     run_planned(&two, direct_out.path(), 1, &|_, _| {}).expect("train two directly");

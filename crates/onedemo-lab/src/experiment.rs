@@ -3,13 +3,13 @@
 //! then aggregated: mean and 95% confidence interval over seeds (not over the
 //! demos of one run), a Markdown table and a plot of every curve.
 
-use crate::config::TrainConfig;
-use crate::error::RunError;
-use crate::plot::{Chart, Series};
-use crate::run::{EvalRecord, References, Run};
-use crate::run_dir::RunDir;
-use crate::table::markdown_table;
-use crate::training::{Start, train};
+use onedemo_train::config::TrainConfig;
+use onedemo_train::error::RunError;
+use onedemo_train::plot::{Chart, Series};
+use onedemo_train::run::{EvalRecord, References, Run};
+use onedemo_train::run_dir::RunDir;
+use onedemo_train::table::markdown_table;
+use onedemo_train::training::{Start, train};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -160,7 +160,7 @@ pub fn run_experiment(
     on_progress: &(dyn Fn(u64, &Run, bool) + Sync),
 ) -> Result<ExperimentResult, RunError> {
     let start = std::time::Instant::now();
-    let _lock = crate::lock::RunLock::acquire(out)?;
+    let _lock = onedemo_train::lock::RunLock::acquire(out)?;
     // A finished or interrupted seed is resumed only if it is this
     // experiment's run (its iterations may grow); anything else is refused
     // before any training starts.
@@ -249,7 +249,7 @@ pub(crate) fn check_reusable(
         seed,
         ..config.clone()
     };
-    let differing: Vec<String> = crate::config::config_differences(&existing, &wanted)
+    let differing: Vec<String> = onedemo_train::config::config_differences(&existing, &wanted)
         .into_iter()
         .filter(|k| k != "iterations")
         .collect();
@@ -266,11 +266,11 @@ pub(crate) fn check_reusable(
 }
 
 fn write_experiment(out: &Path, r: &ExperimentResult) -> Result<(), RunError> {
-    let write = |name: &str, bytes: &[u8]| crate::run_dir::write(&out.join(name), bytes);
+    let write = |name: &str, bytes: &[u8]| onedemo_train::run_dir::write(&out.join(name), bytes);
     write("results.md", results_markdown(r).as_bytes())?;
     write(
         "results.json",
-        &crate::run_dir::to_json(&out.join("results.json"), r, true)?,
+        &onedemo_train::run_dir::to_json(&out.join("results.json"), r, true)?,
     )?;
     let chart = curves(r);
     write("curves.svg", chart.to_svg()?.as_bytes())?;
@@ -321,7 +321,7 @@ mean ± 95% CI over seeds (Student t). Wall time of this invocation {:.0} s \
         steps,
         r.wall_s
     );
-    let score = crate::run_dir::score_label(&r.config.env);
+    let score = onedemo_train::run_dir::score_label(&r.config.env);
     let rows: Vec<Vec<String>> = r
         .rows
         .iter()
@@ -474,7 +474,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
     Chart {
         title: format!("{}: One-Demo over {} seeds", r.config.env, r.seeds.len()),
         x_label: "environment steps".into(),
-        y_label: crate::run_dir::score_label(&r.config.env),
+        y_label: onedemo_train::run_dir::score_label(&r.config.env),
         series,
         references: vec![
             ("expert".into(), row("expert")),
