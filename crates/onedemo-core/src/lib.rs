@@ -41,6 +41,7 @@
 
 pub mod algorithm;
 pub mod buffer;
+pub mod checkpoint;
 pub mod demo;
 pub mod diversity;
 pub mod env;

@@ -201,7 +201,7 @@ pub(crate) fn train_seed(
     dir: &RunDir,
     on_progress: &(dyn Fn(&Run, bool) + Sync),
 ) -> Result<SeedResult, RunError> {
-    let start = if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
+    let start = if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some() {
         Start::Resume {
             total: Some(config.iterations as u64),
         }
@@ -241,7 +241,7 @@ pub(crate) fn check_reusable(
             what: "holds an RL baseline run, not a One-Demo run; use another --out".into(),
         });
     }
-    if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
+    if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_none() {
         return Ok(());
     }
     let existing = TrainConfig::load(&dir.config())?;

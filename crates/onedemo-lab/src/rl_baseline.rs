@@ -174,7 +174,7 @@ pub fn load(dir: &RunDir) -> Result<Option<RlBaselineResult>, RunError> {
     if !path.exists() {
         return Ok(None);
     }
-    Ok(Some(onedemo_sac::checkpoint::read_json(&path)?))
+    Ok(Some(onedemo_core::checkpoint::read_json(&path)?))
 }
 
 /// Whether `dir` holds an RL baseline run (finished or not).
@@ -195,7 +195,7 @@ pub fn check_reusable(dir: &RunDir, config: &TrainConfig) -> Result<(), RunError
         path: dir.root.display().to_string(),
         what,
     };
-    if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
+    if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some() {
         return Err(refuse(
             "holds a One-Demo run, not an RL baseline; use another --out".into(),
         ));
@@ -261,7 +261,7 @@ pub fn run_seed(
     for task in tasks_of(&demos) {
         let name = task_dir(task);
         let task_run = RunDir::new(dir.root.join(&name));
-        let start = if onedemo_sac::checkpoint::last_complete(&task_run.checkpoint()).is_some() {
+        let start = if onedemo_core::checkpoint::last_complete(&task_run.checkpoint()).is_some() {
             Start::Resume {
                 total: Some(steps as u64),
             }

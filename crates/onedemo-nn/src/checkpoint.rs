@@ -5,28 +5,11 @@ use burn::module::Module;
 use burn::optim::ModuleOptimizer;
 use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// Why a checkpoint could not be written or read.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckpointError {
-    /// File system error.
-    #[error("checkpoint {}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// The bytes are not a record of this module or optimizer.
-    #[error("checkpoint {}: {what}", path.display())]
-    Record {
-        /// The file.
-        path: PathBuf,
-        /// burn's message.
-        what: String,
-    },
-}
+/// Why a checkpoint could not be written or read (core's, shared by every
+/// crate that saves one).
+pub use onedemo_core::checkpoint::CheckpointError;
 
 fn record_err(path: &Path, e: impl std::fmt::Display) -> CheckpointError {
     CheckpointError::Record {
@@ -36,20 +19,26 @@ fn record_err(path: &Path, e: impl std::fmt::Display) -> CheckpointError {
 }
 
 /// A module's parameters as burnpack bytes.
-pub fn module_bytes<M: Module>(module: &M) -> Result<Vec<u8>, String> {
+pub fn module_bytes<M: Module>(module: &M) -> Result<Vec<u8>, crate::layout::LayoutError> {
     module
         .clone()
         .into_record()
         .into_bytes()
         .map(|b| b.to_vec())
-        .map_err(|e| e.to_string())
+        .map_err(|e| crate::layout::LayoutError::Record(e.to_string()))
 }
 
 /// Loads parameters from burnpack bytes into `module` (same architecture).
-pub fn module_from_bytes<M: Module>(module: M, bytes: &[u8]) -> Result<M, String> {
+pub fn module_from_bytes<M: Module>(
+    module: M,
+    bytes: &[u8],
+) -> Result<M, crate::layout::LayoutError> {
+    use crate::layout::LayoutError;
     let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| e.to_string())?;
-    module.try_load_record(record).map_err(|e| e.to_string())
+        .map_err(|e| LayoutError::Record(e.to_string()))?;
+    module
+        .try_load_record(record)
+        .map_err(|e| LayoutError::Record(e.to_string()))
 }
 
 /// Saves a module atomically.
@@ -67,7 +56,7 @@ pub fn load_module<M: Module>(module: M, path: &Path) -> Result<M, CheckpointErr
         path: path.to_path_buf(),
         source,
     })?;
-    module_from_bytes(module, &bytes).map_err(|e| record_err(path, e))
+    module_from_bytes(module, &bytes).map_err(|e| record_err(path, e.to_string()))
 }
 
 /// Saves an optimizer's state atomically.

@@ -165,22 +165,23 @@ pub fn parameters<M: burn::module::Module>(module: &M) -> Vec<(Vec<usize>, Vec<f
 pub fn with_parameters<M: burn::module::Module>(
     module: M,
     values: &[Vec<f32>],
-) -> Result<M, String> {
+) -> Result<M, crate::layout::LayoutError> {
     let shapes = parameters(&module);
     if shapes.len() != values.len() {
-        return Err(format!(
-            "{} parameter tensors given, the network has {}",
-            values.len(),
-            shapes.len()
-        ));
+        return Err(crate::layout::LayoutError::Count {
+            given: values.len(),
+            expected: shapes.len(),
+        });
     }
     for (i, ((shape, _), v)) in shapes.iter().zip(values).enumerate() {
         let n: usize = shape.iter().product();
         if n != v.len() {
-            return Err(format!(
-                "parameter {i} {shape:?} needs {n} values, {} given",
-                v.len()
-            ));
+            return Err(crate::layout::LayoutError::Length {
+                index: i,
+                shape: shape.clone(),
+                needed: n,
+                given: v.len(),
+            });
         }
     }
     struct Replace<'a>(std::slice::Iter<'a, Vec<f32>>);

@@ -79,6 +79,7 @@ pub mod imitation;
 pub mod imitator;
 pub mod init;
 pub mod last_obs_encoder;
+pub mod layout;
 pub mod mlp;
 pub mod trajectory_encoder;
 pub mod vae_encoder;

@@ -12,6 +12,7 @@ use onedemo_core::buffer::TransitionBatch;
 use onedemo_nn::convert::{parameters, tensor2, values, with_parameters};
 use onedemo_nn::gaussian_head::SquashedSample;
 use onedemo_nn::init::seeded;
+use onedemo_nn::layout::LayoutError;
 
 /// A batch on the device.
 struct Batch {
@@ -231,12 +232,12 @@ impl BurnSac {
 
     /// The same networks on the fused engine (Adam moments start at zero:
     /// burn's optimizer state is not readable from outside burn).
-    pub(crate) fn to_fused(&self) -> Result<FusedSac, String> {
+    pub(crate) fn to_fused(&self) -> Result<FusedSac, LayoutError> {
         use crate::fused::{actor::Actor as FusedActor, stack::Stack};
         let critic = parameters(&self.critic);
         let target = parameters(&self.target);
         let half = critic.len() / 2;
-        let twin = |p: &[(Vec<usize>, Vec<f32>)]| -> Result<[Stack; 2], String> {
+        let twin = |p: &[(Vec<usize>, Vec<f32>)]| -> Result<[Stack; 2], LayoutError> {
             Ok([
                 Stack::from_parameters(&p[..half], false)?,
                 Stack::from_parameters(&p[half..], false)?,
@@ -245,7 +246,7 @@ impl BurnSac {
         let log_alpha = values(self.log_alpha.log_alpha().detach())
             .first()
             .copied()
-            .ok_or("log α has no value")?;
+            .ok_or(LayoutError::Structure("log α has no value"))?;
         Ok(FusedSac::new(
             FusedActor::from_parameters(&parameters(&self.actor))?,
             twin(&critic)?,
@@ -256,7 +257,7 @@ impl BurnSac {
 
     /// These networks with the fused engine's parameters (the optimizers
     /// are left as they are).
-    pub(crate) fn with_networks_of(mut self, fused: &FusedSac) -> Result<Self, String> {
+    pub(crate) fn with_networks_of(mut self, fused: &FusedSac) -> Result<Self, LayoutError> {
         let twin = |t: &[crate::fused::stack::Stack; 2]| {
             let mut v = t[0].parameter_values();
             v.extend(t[1].parameter_values());

@@ -72,29 +72,56 @@ pub const MAX_WIDTH: usize = 1 << 16;
 /// See [`MAX_WIDTH`].
 pub const MAX_LAYERS: usize = 64;
 
+/// A setting out of its range, or settings that do not fit together (the
+/// explorers' and SAC's sections): the message names the key, e.g.
+/// `sac.gamma = 1 must be in [0, 1)`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidSetting(pub String);
+
+// Read as its message (`e.contains("sac.gamma")`).
+impl std::ops::Deref for InvalidSetting {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl From<String> for InvalidSetting {
+    fn from(message: String) -> Self {
+        Self(message)
+    }
+}
+
+impl From<&str> for InvalidSetting {
+    fn from(message: &str) -> Self {
+        Self(message.into())
+    }
+}
+
 impl SacConfig {
     /// Checks every setting's range; the message names the key (`sac.<key>`).
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = |name: &str, v: f64| {
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        let positive = |name: &str, v: f64| -> Result<(), InvalidSetting> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("sac.{name} = {v} must be a positive finite number"))
+                Err(format!("sac.{name} = {v} must be a positive finite number").into())
             }
         };
-        let count = |name: &str, v: usize, max: usize| {
+        let count = |name: &str, v: usize, max: usize| -> Result<(), InvalidSetting> {
             if (1..=max).contains(&v) {
                 Ok(())
             } else {
-                Err(format!("sac.{name} = {v} must be in 1..={max}"))
+                Err(format!("sac.{name} = {v} must be in 1..={max}").into())
             }
         };
         positive("lr", self.lr)?;
         if !(0.0..1.0).contains(&self.gamma) {
-            return Err(format!("sac.gamma = {} must be in [0, 1)", self.gamma));
+            return Err(format!("sac.gamma = {} must be in [0, 1)", self.gamma).into());
         }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
-            return Err(format!("sac.tau = {} must be in (0, 1]", self.tau));
+            return Err(format!("sac.tau = {} must be in (0, 1]", self.tau).into());
         }
         count("buffer_capacity", self.buffer_capacity, 1 << 30)?;
         count("layers", self.layers, MAX_LAYERS)?;
@@ -102,10 +129,7 @@ impl SacConfig {
         count("batch_size", self.batch_size, 1 << 20)?;
         count("updates_per_step", self.updates_per_step, 1 << 10)?;
         if self.random_steps > 1 << 40 {
-            return Err(format!(
-                "sac.random_steps = {} is too large",
-                self.random_steps
-            ));
+            return Err(format!("sac.random_steps = {} is too large", self.random_steps).into());
         }
         match self.temperature {
             Temperature::Auto {
@@ -114,16 +138,16 @@ impl SacConfig {
             } => {
                 positive("temperature.initial", initial)?;
                 if let Some(t) = target_entropy.filter(|t| !t.is_finite()) {
-                    return Err(format!(
-                        "sac.temperature.target_entropy = {t} must be finite"
-                    ));
+                    return Err(
+                        format!("sac.temperature.target_entropy = {t} must be finite").into(),
+                    );
                 }
             }
             Temperature::Fixed { alpha } => {
                 if !(alpha.is_finite() && alpha >= 0.0) {
-                    return Err(format!(
-                        "sac.temperature.alpha = {alpha} must be finite and ≥ 0"
-                    ));
+                    return Err(
+                        format!("sac.temperature.alpha = {alpha} must be finite and ≥ 0").into(),
+                    );
                 }
             }
         }

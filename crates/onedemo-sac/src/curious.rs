@@ -56,13 +56,13 @@ impl Default for IcmSettings {
 
 impl IcmSettings {
     /// One-line errors naming the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), crate::config::InvalidSetting> {
         for (key, v) in [
             ("icm.weight", self.weight),
             ("icm.diversity_weight", self.diversity_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{key} = {v} must be ≥ 0"));
+                return Err(format!("{key} = {v} must be ≥ 0").into());
             }
         }
         if self.weight == 0.0 && self.diversity_weight == 0.0 {
@@ -72,10 +72,11 @@ impl IcmSettings {
             return Err(format!(
                 "icm.forward_weight = {} must be in [0, 1]",
                 self.forward_weight
-            ));
+            )
+            .into());
         }
         if !(self.lr.is_finite() && self.lr > 0.0) {
-            return Err(format!("icm.lr = {} must be > 0", self.lr));
+            return Err(format!("icm.lr = {} must be > 0", self.lr).into());
         }
         if self.features == 0 || self.hidden == 0 {
             return Err("icm.features and icm.hidden must be ≥ 1".into());

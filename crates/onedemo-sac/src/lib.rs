@@ -53,7 +53,7 @@ pub mod shadow;
 pub mod stats;
 pub mod trainer;
 
-pub use config::{Engine, SacConfig, Temperature};
+pub use config::{Engine, InvalidSetting, SacConfig, Temperature};
 pub use sac::Sac;
 pub use shadow::{Divergence, ShadowConfig, ShadowError};
 pub use stats::{SacParameters, UpdateStats};

@@ -121,7 +121,7 @@ impl Sac {
             return Err(ShadowError::Invalid("every must be at least 1".into()));
         }
         let config = shadow.sac_config(&self.config);
-        config.validate().map_err(ShadowError::Invalid)?;
+        config.validate().map_err(|e| ShadowError::Invalid(e.0))?;
         let twin = Sac::new(self.obs_dim, self.act_dim, config.clone(), seeds);
         if twin.parameters() != self.parameters() {
             return Err(ShadowError::Invalid(
@@ -308,12 +308,13 @@ impl Sac {
         let burn = match &self.networks {
             Networks::Burn(b) => b.as_ref(),
             Networks::Fused(f) => {
-                converted = self.blank_burn().with_networks_of(f).map_err(|what| {
-                    CheckpointError::Json {
-                        path: dir.to_path_buf(),
-                        what,
-                    }
-                })?;
+                converted =
+                    self.blank_burn()
+                        .with_networks_of(f)
+                        .map_err(|e| CheckpointError::Json {
+                            path: dir.to_path_buf(),
+                            what: e.to_string(),
+                        })?;
                 let state = FusedOptimizers {
                     steps: f.steps,
                     actor: f.actor.moments(),
@@ -374,7 +375,7 @@ impl Sac {
         // Sizes from the file are checked before anything is allocated.
         let dims_ok = |d: usize| (1..=crate::config::MAX_WIDTH).contains(&d);
         let invalid = match state.config.validate() {
-            Err(what) => Some(what),
+            Err(what) => Some(what.0),
             Ok(()) if !(dims_ok(state.obs_dim) && dims_ok(state.act_dim)) => Some(format!(
                 "obs_dim {} / act_dim {} out of range",
                 state.obs_dim, state.act_dim
@@ -410,14 +411,15 @@ impl Sac {
                     what,
                 };
                 let optim: FusedOptimizers = crate::checkpoint::read_json(&path)?;
-                let mut f = b.to_fused().map_err(bad)?;
+                let layout = |e: onedemo_nn::layout::LayoutError| bad(e.to_string());
+                let mut f = b.to_fused().map_err(layout)?;
                 f.steps = optim.steps;
-                f.actor.set_moments(optim.actor).map_err(bad)?;
+                f.actor.set_moments(optim.actor).map_err(layout)?;
                 let per_critic = optim.critic.len() / 2;
                 let mut critic = optim.critic;
                 let second = critic.split_off(per_critic);
-                f.critics[0].set_moments(critic).map_err(bad)?;
-                f.critics[1].set_moments(second).map_err(bad)?;
+                f.critics[0].set_moments(critic).map_err(layout)?;
+                f.critics[1].set_moments(second).map_err(layout)?;
                 if optim.log_alpha.m.len() != 1 || optim.log_alpha.v.len() != 1 {
                     return Err(bad("log α needs one moment each".into()));
                 }

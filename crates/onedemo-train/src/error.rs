@@ -4,9 +4,9 @@
 //! view's, a checkpoint's) converts into it with `?`.
 
 use onedemo_core::algorithm::LoopError;
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::demo::DemoError;
 use onedemo_core::evaluation::EvalError;
-use onedemo_sac::checkpoint::CheckpointError;
 
 /// Why a run could not be built, stepped, evaluated or restored.
 #[derive(Debug, thiserror::Error)]
@@ -46,9 +46,6 @@ pub enum RunError {
     /// A checkpoint could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
-    /// A network or optimizer file could not be read.
-    #[error(transparent)]
-    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
     /// SAC training on the true reward failed (the env rejected an action,
     /// the buffer a trajectory).
     #[error(transparent)]

@@ -32,6 +32,7 @@
 use burn::prelude::*;
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::buffer::{TrajectoryBuffer, TransitionBatch};
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::Env;
 use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, Seeds};
@@ -41,7 +42,6 @@ use onedemo_nn::gail::{AdversarialBatch, Discriminator, DiscriminatorConfig};
 use onedemo_nn::imitation::ImitationLearner;
 use onedemo_nn::init::seeded;
 use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
-use onedemo_sac::checkpoint::CheckpointError;
 use onedemo_sac::{Sac, SacConfig};
 use rand::Rng as _;
 use serde::{Deserialize, Serialize};
@@ -54,9 +54,6 @@ pub enum GailError {
     /// Its SAC agent or state file could not be read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
-    /// A network or optimizer file could not be read.
-    #[error(transparent)]
-    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
     /// The saved rollout pairs are malformed.
     #[error("checkpoint {path}: {what}")]
     Mismatch {
@@ -109,7 +106,7 @@ impl Default for GailSettings {
 
 impl GailSettings {
     /// One-line errors naming the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), onedemo_sac::InvalidSetting> {
         for (key, v) in [
             ("gail.rollouts", self.rollouts),
             ("gail.discriminator_steps", self.discriminator_steps),
@@ -119,14 +116,11 @@ impl GailSettings {
             ("gail.hidden", self.hidden),
         ] {
             if v == 0 {
-                return Err(format!("{key} must be ≥ 1"));
+                return Err(format!("{key} must be ≥ 1").into());
             }
         }
         if !(self.lr.is_finite() && self.lr > 0.0) {
-            return Err(format!(
-                "gail.lr must be a positive number, not {}",
-                self.lr
-            ));
+            return Err(format!("gail.lr must be a positive number, not {}", self.lr).into());
         }
         Ok(())
     }
@@ -440,7 +434,7 @@ impl GailLearner {
         self.sac.save(&dir.join("sac"))?;
         save_module(&self.disc.net, &dir.join("disc.bpk"))?;
         save_optimizer(self.disc.optimizer(), &dir.join("disc_optim.bpk"))?;
-        onedemo_sac::checkpoint::write_json(
+        onedemo_core::checkpoint::write_json(
             &dir.join("state.json"),
             &GailState {
                 rng: self.rng.clone(),
@@ -486,7 +480,7 @@ impl GailLearner {
             &dir.join("disc_optim.bpk"),
         )?;
         learner.disc.set_optimizer(optim);
-        let state: GailState = onedemo_sac::checkpoint::read_json(&dir.join("state.json"))?;
+        let state: GailState = onedemo_core::checkpoint::read_json(&dir.join("state.json"))?;
         let bad = |e: onedemo_core::trajectory::TrajectoryError| GailError::Mismatch {
             path: dir.join("state.json").display().to_string(),
             what: e.to_string(),

@@ -12,6 +12,7 @@ use burn::module::Module as _;
 use burn::prelude::*;
 use onedemo_core::algorithm::{ComponentError, Imitator};
 use onedemo_core::buffer::{TrajectoryBuffer, TrajectoryId};
+use onedemo_core::checkpoint::{CheckpointError, read_json, write_json};
 use onedemo_core::env::EnvSpec;
 use onedemo_core::gaussian::GaussianBatch;
 use onedemo_core::seed::Rng;
@@ -29,7 +30,6 @@ use onedemo_nn::init::seeded;
 use onedemo_nn::last_obs_encoder::LastObsEncoderConfig;
 use onedemo_nn::trajectory_encoder::TrajectoryEncoder;
 use onedemo_nn::vae_encoder::VaeEncoderConfig;
-use onedemo_sac::checkpoint::{CheckpointError, read_json, write_json};
 use std::path::Path;
 
 /// E + π(s, z), and π(s) on the same batches.

@@ -16,10 +16,10 @@ use crate::error::RunError;
 use crate::plot::{Chart, Series};
 use crate::run_dir::{RunDir, three_decimals, to_csv, to_json, write, write_metrics_and_curve};
 use crate::training::{Progress, Training};
+use onedemo_core::checkpoint::{read_json, write_dir_atomically, write_json};
 use onedemo_core::env::{Backend, Env};
 use onedemo_core::seed::Seeds;
 use onedemo_core::task::Task;
-use onedemo_sac::checkpoint::{read_json, write_dir_atomically, write_json};
 use onedemo_sac::{RlTrainer, Sac, SacConfig, UpdateStats};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -76,7 +76,7 @@ impl RlConfig {
         if self.eval_every == 0 || self.eval_episodes == 0 {
             return bad("eval_every and eval_episodes must be at least 1");
         }
-        self.sac.validate().map_err(ConfigError::Invalid)?;
+        self.sac.validate()?;
         onedemo_envs::entry(&self.env)
             .map(|_| ())
             .map_err(|e| ConfigError::Invalid(e.to_string()))
@@ -253,7 +253,7 @@ impl Training for RlRun {
 
     fn resume(dir: &RunDir, total: Option<u64>) -> Result<Self, RunError> {
         let mut config: RlConfig = read_json(&dir.root.join(RUN_FILE))?;
-        let ckpt = onedemo_sac::checkpoint::open_checkpoint(&dir.checkpoint())?;
+        let ckpt = onedemo_core::checkpoint::open_checkpoint(&dir.checkpoint())?;
         let trainer = RlTrainer::load(&ckpt)?;
         let done = trainer.env_steps();
         if let Some(steps) = total {

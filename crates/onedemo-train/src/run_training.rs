@@ -28,7 +28,7 @@ impl Training for Run {
     fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
         // `.checkpoint.old` counts: it is the last good state of a save
         // that stopped between its renames.
-        if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some() {
+        if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some() {
             return Err(RunError::Mismatch {
                 path: dir.root.display().to_string(),
                 what: "already holds a run; resume it or choose another directory".into(),

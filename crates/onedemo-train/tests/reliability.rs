@@ -304,11 +304,11 @@ fn a_checkpoint_from_before_the_hindsight_baseline_resumes_without_it() {
     train_fresh(config, &dir);
     // Make the checkpoint look like an older one: no hindsight files, and
     // its manifest not listing them.
-    let ckpt = onedemo_sac::checkpoint::last_complete(&dir.join("checkpoint")).expect("ckpt");
+    let ckpt = onedemo_core::checkpoint::last_complete(&dir.join("checkpoint")).expect("ckpt");
     for f in ["hindsight.bpk", "hindsight_optim.bpk"] {
         std::fs::remove_file(ckpt.join(f)).expect("remove");
     }
-    let manifest = ckpt.join(onedemo_sac::checkpoint::MANIFEST);
+    let manifest = ckpt.join(onedemo_core::checkpoint::MANIFEST);
     let mut sums: std::collections::BTreeMap<String, String> =
         serde_json::from_str(&std::fs::read_to_string(&manifest).expect("read")).expect("json");
     sums.retain(|k, _| !k.starts_with("hindsight"));

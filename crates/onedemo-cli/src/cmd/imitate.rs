@@ -41,7 +41,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let ckpt = args.run.join("checkpoint");
     anyhow::ensure!(
-        onedemo_sac::checkpoint::last_complete(&ckpt).is_some(),
+        onedemo_core::checkpoint::last_complete(&ckpt).is_some(),
         "--run: no checkpoint in {}",
         args.run.display()
     );

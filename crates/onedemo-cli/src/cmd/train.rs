@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     if matches!(start, Start::Resume { .. }) {
         anyhow::ensure!(
-            onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_some(),
+            onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some(),
             "--resume: no checkpoint in {}",
             dir.root.display()
         );

@@ -378,25 +378,36 @@ fn key_hint(e: &toml::de::Error, text: &str) -> String {
         .unwrap_or_default()
 }
 
+/// Why a setting's config could not be resolved for an env.
+#[derive(Debug, thiserror::Error)]
+enum ResolveError {
+    /// The built-in config or an override is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// `preset = "paper"` for an env without a paper preset.
+    #[error("preset = \"paper\": no built-in configs/{0}")]
+    NoPaperPreset(String),
+    /// The env is unknown or its backend is not built.
+    #[error(transparent)]
+    Env(#[from] onedemo_envs::MakeError),
+}
+
 fn resolve(
     entry: &Entry,
     setting: &Setting,
     env: &str,
     extra: &[String],
-) -> Result<TrainConfig, String> {
+) -> Result<TrainConfig, ResolveError> {
     let base = match setting.preset {
-        Preset::Default => onedemo_train::config::default_config(env)
-            .map_err(|e| e.to_string())?
-            .unwrap_or_default(),
+        Preset::Default => onedemo_train::config::default_config(env)?.unwrap_or_default(),
         Preset::Paper => {
             let name = format!("paper/{env}.toml");
             let text = onedemo_train::builtin::config(&name)
-                .ok_or_else(|| format!("preset = \"paper\": no built-in configs/{name}"))?;
+                .ok_or_else(|| ResolveError::NoPaperPreset(name.clone()))?;
             TrainConfig::from_toml(
                 text,
                 &format!("{}/configs/{name}", onedemo_train::builtin::PREFIX),
-            )
-            .map_err(|e: ConfigError| e.to_string())?
+            )?
         }
     };
     let mut all = vec![format!("env=\"{env}\"")];
@@ -405,7 +416,7 @@ fn resolve(
     }
     all.extend(setting.overrides.iter().cloned());
     all.extend(extra.iter().cloned());
-    let config = base.with_overrides(&all).map_err(|e| e.to_string())?;
-    onedemo_envs::entry(&config.env).map_err(|e| e.to_string())?;
+    let config = base.with_overrides(&all)?;
+    onedemo_envs::entry(&config.env)?;
     Ok(config)
 }

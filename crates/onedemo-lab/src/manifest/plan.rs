@@ -193,7 +193,7 @@ pub fn reuse_finished(
         let finished = |c: &&PlannedRun| -> Result<bool, RunError> {
             let from = c.dir(out);
             if from.root == dir.root
-                || onedemo_sac::checkpoint::last_complete(&from.checkpoint()).is_none()
+                || onedemo_core::checkpoint::last_complete(&from.checkpoint()).is_none()
             {
                 return Ok(false);
             }

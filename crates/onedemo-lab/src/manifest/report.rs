@@ -134,7 +134,8 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<Cell>, RunError> {
                             };
                             (rl_baseline::load_config(&dir)?, Found::Rl(result))
                         } else {
-                            if onedemo_sac::checkpoint::last_complete(&dir.checkpoint()).is_none() {
+                            if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_none()
+                            {
                                 continue;
                             }
                             let run = Run::load(&dir.checkpoint())?;

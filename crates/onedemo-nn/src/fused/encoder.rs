@@ -107,7 +107,7 @@ impl FusedEncoder {
             other => return Err(FusedEncoderError::Activation(other)),
         }
         let net = Stack::from_parameters(&crate::convert::parameters(encoder.net()), false)
-            .map_err(FusedEncoderError::Parameters)?;
+            .map_err(|e| FusedEncoderError::Parameters(e.to_string()))?;
         if net.output() != 2 * encoder.latent() {
             return Err(FusedEncoderError::Parameters(format!(
                 "{} outputs for d = {}",

@@ -135,7 +135,7 @@ impl FusedImitation {
         }
         let encoder = FusedEncoder::from_burn(encoder)?;
         let policy = Stack::from_parameters(&crate::convert::parameters(policy), false)
-            .map_err(FusedImitationError::Shape)?;
+            .map_err(|e| FusedImitationError::Shape(e.to_string()))?;
         Ok(Self {
             encoder,
             policy,

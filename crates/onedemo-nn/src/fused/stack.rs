@@ -4,6 +4,7 @@
 
 use super::adam::{AdamStep, Moments};
 use super::dense::Dense;
+use crate::layout::LayoutError;
 
 /// Layers applied in order; ReLU after each but the last, and after the
 /// last too when `relu_last` (the actor's trunk feeds its head through one).
@@ -131,24 +132,23 @@ impl Stack {
 
     /// Sets the moments from [`Stack::moments`]' layout; errors (nothing
     /// changed) when any length differs.
-    pub fn set_moments(&mut self, moments: Vec<Moments>) -> Result<(), String> {
+    pub fn set_moments(&mut self, moments: Vec<Moments>) -> Result<(), LayoutError> {
         let mut layers = self.layers.clone();
         if moments.len() != 2 * layers.len() {
-            return Err(format!(
-                "{} moment tensors for {} layers",
-                moments.len(),
-                layers.len()
-            ));
+            return Err(LayoutError::MomentCount {
+                given: moments.len(),
+                layers: layers.len(),
+            });
         }
         let mut it = moments.into_iter();
         for l in &mut layers {
             l.w_moments = it.next().unwrap_or_else(|| Moments::zeros(0));
             l.b_moments = it.next().unwrap_or_else(|| Moments::zeros(0));
             if !l.is_consistent() {
-                return Err(format!(
-                    "moments do not fit a {} × {} layer",
-                    l.input, l.output
-                ));
+                return Err(LayoutError::MomentShape {
+                    input: l.input,
+                    output: l.output,
+                });
             }
         }
         self.layers = layers;
@@ -168,12 +168,9 @@ impl Stack {
     pub fn from_parameters(
         params: &[(Vec<usize>, Vec<f32>)],
         relu_last: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, LayoutError> {
         if params.is_empty() || !params.len().is_multiple_of(2) {
-            return Err(format!(
-                "{} tensors are not (weight, bias) pairs",
-                params.len()
-            ));
+            return Err(LayoutError::NotPairs(params.len()));
         }
         let mut layers = Vec::new();
         for pair in params.chunks_exact(2) {
@@ -182,11 +179,16 @@ impl Stack {
                 ([i, o], [ob]) if o == ob && w.len() == i * o && b.len() == *o => {
                     layers.push(Dense::new(*i, *o, w.clone(), b.clone()));
                 }
-                _ => return Err(format!("shapes {ws:?}, {bs:?} are not a linear layer")),
+                _ => {
+                    return Err(LayoutError::NotLinear {
+                        weight: ws.clone(),
+                        bias: bs.clone(),
+                    });
+                }
             }
         }
         if layers.windows(2).any(|p| p[0].output != p[1].input) {
-            return Err("consecutive layers do not connect".into());
+            return Err(LayoutError::Disconnected);
         }
         Ok(Self { layers, relu_last })
     }

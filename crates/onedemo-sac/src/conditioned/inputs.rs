@@ -3,6 +3,7 @@
 //! box and diagonal D, the proposals, the reward (module docs of [`super`]).
 
 use super::settings::*;
+use crate::config::InvalidSetting;
 use onedemo_core::env::{EnvSpec, to_unit};
 use onedemo_core::seed::Rng;
 use rand::Rng as _;
@@ -70,14 +71,14 @@ impl ConditionedInputs {
         spec: &EnvSpec,
         time_fraction: bool,
         goal: Option<GoalConfig>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, InvalidSetting> {
         let hidden = match &goal {
             Some(g) if g.hide_task_entries => {
                 if spec.task_entries.is_empty() {
                     return Err(format!(
                         "goal.hide_task_entries = true needs declared task entries, and env `{}` declares none",
                         spec.id
-                    ));
+                    ).into());
                 }
                 let mut h = spec.task_entries.clone();
                 h.sort_unstable();
@@ -94,14 +95,15 @@ impl ConditionedInputs {
                     return Err(format!(
                         "explorer = \"goal_sac\" needs a goal space, and env `{}` declares none",
                         spec.id
-                    ));
+                    )
+                    .into());
                 }
                 let reference = if config.relative {
                     if spec.goal_reference.len() != spec.goal_space.len() {
                         return Err(format!(
                             "goal.relative = true needs a moving reference of the goal space, and env `{}` declares none",
                             spec.id
-                        ));
+                        ).into());
                     }
                     spec.goal_reference.clone()
                 } else {
@@ -141,7 +143,7 @@ impl ConditionedInputs {
     }
 
     /// Latent conditioning with c ∈ R^dim (`explorer = "latent_sac"`).
-    pub fn with_latent(mut self, dim: usize, config: LatentConfig) -> Result<Self, String> {
+    pub fn with_latent(mut self, dim: usize, config: LatentConfig) -> Result<Self, InvalidSetting> {
         config.validate()?;
         if self.goal.is_some() {
             return Err("an explorer is conditioned on a goal or on a latent, not both".into());

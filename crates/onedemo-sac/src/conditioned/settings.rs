@@ -2,6 +2,7 @@
 //! `[latent]` (the latent explorer), with their checks; the formulas they
 //! parameterise are in the module's documentation ([`super`]).
 
+use crate::config::InvalidSetting;
 use serde::{Deserialize, Serialize};
 
 /// The goal explorer's settings (`[goal]`).
@@ -116,39 +117,40 @@ pub enum GoalProposal {
 
 impl GoalConfig {
     /// One-line errors naming the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
         if !(0.0..=1.0).contains(&self.relabel_probability) {
             return Err(format!(
                 "goal.relabel_probability = {} must be in [0, 1]",
                 self.relabel_probability
-            ));
+            )
+            .into());
         }
         if !self.skew.is_finite() || self.skew > 0.0 {
             return Err(format!(
                 "goal.skew = {} must be finite and ≤ 0 (0 = uniform over B's endings)",
                 self.skew
-            ));
+            )
+            .into());
         }
         if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
-            return Err(format!("goal.bandwidth = {} must be > 0", self.bandwidth));
+            return Err(format!("goal.bandwidth = {} must be > 0", self.bandwidth).into());
         }
         if !(self.action_cost.is_finite() && self.action_cost >= 0.0) {
-            return Err(format!(
-                "goal.action_cost = {} must be ≥ 0",
-                self.action_cost
-            ));
+            return Err(format!("goal.action_cost = {} must be ≥ 0", self.action_cost).into());
         }
         if !(0.0..=1.0).contains(&self.box_fraction) {
             return Err(format!(
                 "goal.box_fraction = {} must be in [0, 1]",
                 self.box_fraction
-            ));
+            )
+            .into());
         }
         if !(self.smoothness_cost.is_finite() && self.smoothness_cost >= 0.0) {
             return Err(format!(
                 "goal.smoothness_cost = {} must be ≥ 0",
                 self.smoothness_cost
-            ));
+            )
+            .into());
         }
         Ok(())
     }
@@ -192,15 +194,16 @@ impl Default for LatentConfig {
 
 impl LatentConfig {
     /// One-line errors naming the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
         if !(self.var_floor.is_finite() && self.var_floor > 0.0) {
-            return Err(format!("latent.var_floor = {} must be > 0", self.var_floor));
+            return Err(format!("latent.var_floor = {} must be > 0", self.var_floor).into());
         }
         if !(self.recovery_weight.is_finite() && self.recovery_weight >= 0.0) {
             return Err(format!(
                 "latent.recovery_weight = {} must be ≥ 0",
                 self.recovery_weight
-            ));
+            )
+            .into());
         }
         Ok(())
     }

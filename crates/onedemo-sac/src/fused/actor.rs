@@ -7,6 +7,7 @@ use super::adam::{AdamStep, Moments};
 use super::dense::Dense;
 use super::stack::{Stack, Tape};
 use onedemo_nn::gaussian_head::{LOG_STD_MAX, LOG_STD_MIN};
+use onedemo_nn::layout::LayoutError;
 
 /// π(a | s).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -158,9 +159,11 @@ impl Actor {
 
     /// Sets the moments from [`Actor::moments`]' layout (nothing changed on
     /// an error).
-    pub fn set_moments(&mut self, mut moments: Vec<Moments>) -> Result<(), String> {
+    pub fn set_moments(&mut self, mut moments: Vec<Moments>) -> Result<(), LayoutError> {
         if moments.len() < 4 {
-            return Err("an actor's moments end with two heads".into());
+            return Err(LayoutError::Structure(
+                "an actor's moments end with two heads",
+            ));
         }
         let heads = moments.split_off(moments.len() - 4);
         let mut next = self.clone();
@@ -170,7 +173,7 @@ impl Actor {
             l.w_moments = it.next().unwrap_or_else(|| Moments::zeros(0));
             l.b_moments = it.next().unwrap_or_else(|| Moments::zeros(0));
             if !l.is_consistent() {
-                return Err("head moments do not fit".into());
+                return Err(LayoutError::Structure("head moments do not fit"));
             }
         }
         *self = next;
@@ -188,9 +191,9 @@ impl Actor {
     }
 
     /// The actor from burn-ordered parameters (`networks::Actor`'s).
-    pub fn from_parameters(params: &[(Vec<usize>, Vec<f32>)]) -> Result<Self, String> {
+    pub fn from_parameters(params: &[(Vec<usize>, Vec<f32>)]) -> Result<Self, LayoutError> {
         if params.len() < 6 {
-            return Err("an actor has a trunk and two heads".into());
+            return Err(LayoutError::Structure("an actor has a trunk and two heads"));
         }
         let (trunk, heads) = params.split_at(params.len() - 4);
         let trunk = Stack::from_parameters(trunk, true)?;
@@ -202,7 +205,7 @@ impl Actor {
             || log_std.input != trunk.output()
             || mean.output != log_std.output
         {
-            return Err("actor heads do not fit the trunk".into());
+            return Err(LayoutError::Structure("actor heads do not fit the trunk"));
         }
         Ok(Self {
             trunk,

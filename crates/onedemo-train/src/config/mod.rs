@@ -133,6 +133,12 @@ pub enum ConfigError {
     Invalid(String),
 }
 
+impl From<onedemo_sac::InvalidSetting> for ConfigError {
+    fn from(e: onedemo_sac::InvalidSetting) -> Self {
+        ConfigError::Invalid(e.0)
+    }
+}
+
 impl From<crate::explorers::ExplorerError> for ConfigError {
     fn from(e: crate::explorers::ExplorerError) -> Self {
         match e {
@@ -298,7 +304,6 @@ impl TrainConfig {
     /// sections.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |what: &str| Err(ConfigError::Invalid(what.to_string()));
-        let invalid = |e: String| ConfigError::Invalid(e);
         if self.iterations == 0 {
             return bad("iterations must be ≥ 1");
         }
@@ -307,16 +312,16 @@ impl TrainConfig {
         }
         self.algorithm
             .validate_counts()
-            .map_err(|e| invalid(e.to_string()))?;
-        self.sac.validate().map_err(invalid)?;
-        self.goal.validate().map_err(invalid)?;
-        self.latent.validate().map_err(invalid)?;
-        self.icm.validate().map_err(invalid)?;
+            .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+        self.sac.validate()?;
+        self.goal.validate()?;
+        self.latent.validate()?;
+        self.icm.validate()?;
         let entry = onedemo_envs::entry(&self.env).ok();
         let spec = entry.as_ref().map(|e| &e.spec);
         crate::explorers::validate(&self.explorer_settings(), spec)?;
         if self.imitation.learner == ImitationLearnerKind::Gail {
-            self.gail.validate().map_err(invalid)?;
+            self.gail.validate()?;
             if self.latent.recovery_weight > 0.0 {
                 return bad(
                     "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
@@ -357,7 +362,7 @@ impl TrainConfig {
             let trajectories = self.sac.buffer_capacity / spec.horizon.max(1);
             self.algorithm
                 .validate(trajectories)
-                .map_err(|e| invalid(e.to_string()))?;
+                .map_err(|e| ConfigError::Invalid(e.to_string()))?;
         }
         Ok(())
     }

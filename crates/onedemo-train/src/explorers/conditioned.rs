@@ -9,12 +9,12 @@ use super::{
     ExplorerEntry, ExplorerError, ExplorerKind, ExplorerSettings, ExplorerState, RunExplorer,
 };
 use crate::competence::Competence;
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::diversity::RewardNormalisation;
 use onedemo_core::env::{Env, EnvError, EnvSpec};
 use onedemo_core::reward::DiversityReward;
 use onedemo_core::seed::Seeds;
 use onedemo_sac::Sac;
-use onedemo_sac::checkpoint::CheckpointError;
 use onedemo_sac::conditioned::{ConditionedInputs, ConditionedSac};
 use std::path::Path;
 
@@ -86,11 +86,11 @@ pub(super) fn inputs(
 ) -> Result<ConditionedInputs, ExplorerError> {
     let goal = (settings.kind == ExplorerKind::GoalSac).then(|| settings.goal.clone());
     let mut inputs = ConditionedInputs::new(spec, settings.time_fraction, goal)
-        .map_err(ExplorerError::Invalid)?;
+        .map_err(|e| ExplorerError::Invalid(e.0))?;
     if settings.kind == ExplorerKind::LatentSac {
         inputs = inputs
             .with_latent(settings.latent_dim, settings.latent.clone())
-            .map_err(ExplorerError::Invalid)?;
+            .map_err(|e| ExplorerError::Invalid(e.0))?;
     }
     Ok(inputs)
 }

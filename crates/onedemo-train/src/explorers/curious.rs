@@ -7,12 +7,12 @@ use super::{
     ExplorerEntry, ExplorerError, ExplorerKind, ExplorerSettings, ExplorerState, RunExplorer,
 };
 use burn::prelude::*;
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::EnvSpec;
 use onedemo_core::seed::Seeds;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::init::seeded;
 use onedemo_sac::Sac;
-use onedemo_sac::checkpoint::CheckpointError;
 use onedemo_sac::curious::CuriousSac;
 use std::path::Path;
 

@@ -25,9 +25,9 @@ mod sac;
 use crate::competence::Competence;
 use crate::observation::ObservationScaling;
 use onedemo_core::algorithm::{Explorer, LoopConfig};
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::{Env, EnvError, EnvSpec};
 use onedemo_core::seed::{Rng, Seeds};
-use onedemo_sac::checkpoint::CheckpointError;
 use onedemo_sac::conditioned::{ConditionedState, GoalConfig, LatentConfig};
 use onedemo_sac::curious::IcmSettings;
 use onedemo_sac::{Sac, SacConfig};
@@ -171,9 +171,6 @@ pub enum ExplorerError {
     /// Its SAC agent or a state file could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
-    /// A network or optimizer file could not be read.
-    #[error(transparent)]
-    Record(#[from] onedemo_nn::checkpoint::CheckpointError),
     /// The checkpoint does not hold this explorer.
     #[error("checkpoint {path}: {what}")]
     Mismatch {

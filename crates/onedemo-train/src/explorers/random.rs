@@ -6,10 +6,10 @@ use super::{
 };
 use onedemo_core::algorithm::Explorer;
 use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TransitionBatch};
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::EnvSpec;
 use onedemo_core::policy::{Policy, RandomPolicy};
 use onedemo_core::seed::{Rng, Seeds};
-use onedemo_sac::checkpoint::CheckpointError;
 use std::path::Path;
 
 pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {

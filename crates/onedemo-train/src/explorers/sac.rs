@@ -6,10 +6,10 @@
 use super::{
     ExplorerEntry, ExplorerError, ExplorerKind, ExplorerSettings, ExplorerState, RunExplorer,
 };
+use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::EnvSpec;
 use onedemo_core::seed::Seeds;
 use onedemo_sac::Sac;
-use onedemo_sac::checkpoint::CheckpointError;
 use std::path::Path;
 
 pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {

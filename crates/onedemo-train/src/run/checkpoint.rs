@@ -10,9 +10,9 @@ use crate::gail::GailLearner;
 use crate::imitator::RunImitator;
 use onedemo_core::algorithm::{LoopStreams, PhaseTimes};
 use onedemo_core::buffer::TrajectoryBuffer;
+use onedemo_core::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use onedemo_core::demo::Demonstration;
 use onedemo_core::seed::Rng;
-use onedemo_sac::checkpoint::{CheckpointError, read_json, write_dir_atomically, write_json};
 use onedemo_sac::conditioned::ConditionedState;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -92,7 +92,7 @@ impl Run {
     /// renames is found under its `.old` name; every file is checked against
     /// the checkpoint's manifest (a corrupt file is a typed error naming it).
     pub fn load(dir: &Path) -> Result<Self, RunError> {
-        let dir = &onedemo_sac::checkpoint::open_checkpoint(dir)?;
+        let dir = &onedemo_core::checkpoint::open_checkpoint(dir)?;
         let path = dir.join("state.json");
         let raw: serde_json::Value = read_json(&path)?;
         // A checkpoint written before a key existed ran on burn, whatever
