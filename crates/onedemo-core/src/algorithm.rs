@@ -601,6 +601,15 @@ mod tests {
     use std::cell::RefCell;
     use std::rc::Rc;
 
+    /// Table 1's schedule (SAC's defaults; core declares none).
+    fn table1() -> OffPolicySchedule {
+        OffPolicySchedule {
+            random_steps: 200,
+            updates_per_step: 1,
+            batch_size: 64,
+        }
+    }
+
     type Log = Rc<RefCell<Vec<&'static str>>>;
 
     /// x ← x + 0.1 a on a line, T = 5.
@@ -750,7 +759,7 @@ mod tests {
         TrajectoryBuffer,
         IterationReport,
     ) {
-        run_with(config, &OffPolicySchedule::default())
+        run_with(config, &table1())
     }
 
     fn run_with(
@@ -848,7 +857,7 @@ mod tests {
         let schedule = OffPolicySchedule {
             batch_size: 8,
             random_steps: 0,
-            ..OffPolicySchedule::default()
+            ..table1()
         };
         let (calls, _, buffer, report) = run_with(&config, &schedule);
         let mut phases: Vec<&str> = calls.clone();
@@ -874,7 +883,7 @@ mod tests {
         };
         let schedule = OffPolicySchedule {
             batch_size: 16,
-            ..OffPolicySchedule::default()
+            ..table1()
         };
         let (_, explorer, buffer, report) = run_with(&config, &schedule);
         // Each trajectory's rewards are 0 except its last, which is R_i ≥ 0.
@@ -925,7 +934,7 @@ mod tests {
         let run = |c: &LoopConfig| {
             let schedule = OffPolicySchedule {
                 random_steps: 0,
-                ..OffPolicySchedule::default()
+                ..table1()
             };
             run_with(c, &schedule)
         };
@@ -1017,7 +1026,7 @@ mod tests {
         };
         let schedule = OffPolicySchedule {
             random_steps: 7,
-            ..OffPolicySchedule::default()
+            ..table1()
         };
         let (calls, _, buffer, _) = run_with(&config, &schedule);
         // 20 steps collected, the first 7 random: ρ acted 13 times.

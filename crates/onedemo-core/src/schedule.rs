@@ -9,7 +9,9 @@
 use crate::policy::{Policy, RandomPolicy};
 use crate::task::Task;
 
-/// When an off-policy learner collects and trains (Table 1).
+/// When an off-policy learner collects and trains (Table 1). It has no
+/// defaults of its own: Table 1's values are SAC's
+/// (`onedemo_sac::SacConfig::default().schedule()`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OffPolicySchedule {
     /// Environment steps taken with uniform random actions before the
@@ -19,16 +21,6 @@ pub struct OffPolicySchedule {
     pub updates_per_step: usize,
     /// Transitions per minibatch (Table 1: 64).
     pub batch_size: usize,
-}
-
-impl Default for OffPolicySchedule {
-    fn default() -> Self {
-        Self {
-            random_steps: 200,
-            updates_per_step: 1,
-            batch_size: 64,
-        }
-    }
 }
 
 impl OffPolicySchedule {
@@ -96,7 +88,11 @@ mod tests {
 
     #[test]
     fn random_steps_left_saturates() {
-        let s = OffPolicySchedule::default();
+        let s = OffPolicySchedule {
+            random_steps: 200,
+            updates_per_step: 1,
+            batch_size: 64,
+        };
         assert_eq!(s.random_steps_left(0), 200);
         assert_eq!(s.random_steps_left(150), 50);
         assert_eq!(s.random_steps_left(10_000), 0);

@@ -271,7 +271,6 @@ pub(crate) mod tests {
     use crate::context_policy::ContextPolicyConfig;
     use crate::encoder::GaussianEncoderConfig;
     use crate::imitation::{ImitationBatch, ImitationLearner};
-    use burn::prelude::*;
     use onedemo_core::prelude::*;
 
     /// E (obs 3, act 2, d = 4, hidden 8) and π on it, from `seed`: the

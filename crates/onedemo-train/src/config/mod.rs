@@ -553,7 +553,14 @@ mod tests {
         );
         assert_eq!((c.policy.hidden, c.policy.layers), (32, 3));
         assert_eq!(c.algorithm.imitation_batch, 20);
-        assert_eq!(c.sac.schedule(), OffPolicySchedule::default());
+        assert_eq!(
+            c.sac.schedule(),
+            OffPolicySchedule {
+                random_steps: 200,
+                updates_per_step: 1,
+                batch_size: 64,
+            }
+        );
         assert_eq!(
             (c.imitation.lr_policy, c.imitation.lr_encoder),
             (1e-3, 1e-3)

@@ -63,15 +63,18 @@ pub struct EncoderConfig {
     pub last_k: Option<usize>,
 }
 
+// Table 1's values are declared once, in onedemo-nn's network configs
+// (their `#[config(default)]`s); the run's sections read them from there.
 impl Default for EncoderConfig {
     fn default() -> Self {
+        let gaussian = onedemo_nn::encoder::GaussianEncoderConfig::new(1, 1);
         Self {
             kind: EncoderKind::Gaussian,
-            latent: 16,
-            hidden: 32,
-            layers: 3,
-            prior: false,
-            vae_beta: 0.01,
+            latent: gaussian.latent,
+            hidden: gaussian.hidden,
+            layers: gaussian.layers,
+            prior: gaussian.prior,
+            vae_beta: onedemo_nn::vae_encoder::VaeEncoderConfig::new(1).beta,
             last_k: None,
         }
     }
@@ -126,10 +129,22 @@ pub struct PolicyConfig {
 
 impl Default for PolicyConfig {
     fn default() -> Self {
+        let policy = onedemo_nn::context_policy::ContextPolicyConfig::new(1, 1, 1);
         Self {
-            hidden: 32,
-            layers: 3,
-            conditioning: ConditioningMode::Concat,
+            hidden: policy.hidden,
+            layers: policy.layers,
+            conditioning: policy.conditioning.into(),
+        }
+    }
+}
+
+impl From<onedemo_nn::context_policy::Conditioning> for ConditioningMode {
+    fn from(c: onedemo_nn::context_policy::Conditioning) -> Self {
+        use onedemo_nn::context_policy::Conditioning;
+        match c {
+            Conditioning::Concat => ConditioningMode::Concat,
+            Conditioning::Net => ConditioningMode::Net,
+            Conditioning::Cbn => ConditioningMode::Cbn,
         }
     }
 }
@@ -160,10 +175,11 @@ pub struct ImitationSettings {
 
 impl Default for ImitationSettings {
     fn default() -> Self {
+        let step = onedemo_nn::imitation::ImitationConfig::new();
         Self {
-            lr_policy: 1e-3,
-            lr_encoder: 1e-3,
-            sample_z: true,
+            lr_policy: step.lr_policy,
+            lr_encoder: step.lr_encoder,
+            sample_z: step.sample_z,
             learner: ImitationLearnerKind::Bc,
             engine: ImitationEngine::Auto,
         }

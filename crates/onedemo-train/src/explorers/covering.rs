@@ -2,15 +2,12 @@
 //! diagnostic, issue 31 § 3; `onedemo_envs::covering`): steer to a random
 //! target per episode, no learning — a buffer that covers the space evenly.
 
+use super::scripted::{DrawStream, Scripted};
 use super::{
     ExplorerEntry, ExplorerError, ExplorerKind, ExplorerSettings, ExplorerState, RunExplorer,
 };
 use crate::observation::ObservationScaling;
-use onedemo_core::algorithm::Explorer;
-use onedemo_core::buffer::{BufferError, TrajectoryBuffer, TransitionBatch};
-use onedemo_core::checkpoint::CheckpointError;
 use onedemo_core::env::EnvSpec;
-use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, Seeds};
 use onedemo_envs::covering::{CoveringExplorer, covering_explorer};
 use std::path::Path;
@@ -33,8 +30,11 @@ fn validate(settings: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), 
     Ok(())
 }
 
-/// The env's covering explorer.
-struct Covering(Box<dyn CoveringExplorer>);
+impl DrawStream for Box<dyn CoveringExplorer> {
+    fn stream(&self) -> &Rng {
+        self.rng()
+    }
+}
 
 fn build(
     settings: &ExplorerSettings<'_>,
@@ -48,7 +48,7 @@ fn build(
                 settings.env
             ))
         })?;
-    Ok(Box::new(Covering(explorer)))
+    Ok(Box::new(Scripted(explorer)))
 }
 
 fn load(
@@ -67,30 +67,5 @@ fn load(
             settings.env
         ),
     })?;
-    Ok(Box::new(Covering(explorer)))
-}
-
-impl Explorer for Covering {
-    fn policy(&mut self) -> &mut dyn Policy {
-        self.0.as_mut()
-    }
-
-    fn update(&mut self, _: &TransitionBatch) {}
-
-    /// It learns nothing: no batches are drawn.
-    fn explore_step(
-        &mut self,
-        _: &TrajectoryBuffer,
-        _: &mut Rng,
-        _: usize,
-    ) -> Result<(), BufferError> {
-        Ok(())
-    }
-}
-
-impl RunExplorer for Covering {
-    fn save(&self, _: &Path, state: &mut ExplorerState) -> Result<(), CheckpointError> {
-        state.scripted = Some(self.0.rng().clone());
-        Ok(())
-    }
+    Ok(Box::new(Scripted(explorer)))
 }

@@ -18,25 +18,10 @@ use std::path::Path;
 
 pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {
     kind: ExplorerKind::IcmSac,
-    validate: no_time_fraction,
+    validate: super::no_time_fraction,
     build,
     load,
 };
-
-/// t/T is an input of the SAC explorers on the diversity reward only.
-pub(super) fn no_time_fraction(
-    settings: &ExplorerSettings<'_>,
-    _: Option<&EnvSpec>,
-) -> Result<(), ExplorerError> {
-    if settings.time_fraction {
-        return Err(ExplorerError::Invalid(
-            "time_fraction is for the SAC explorers on the diversity reward \
-             (sac, goal_sac, latent_sac), not icm_sac or random"
-                .into(),
-        ));
-    }
-    Ok(())
-}
 
 fn build(
     settings: &ExplorerSettings<'_>,

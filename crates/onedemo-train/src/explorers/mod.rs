@@ -21,6 +21,7 @@ mod covering;
 mod curious;
 mod random;
 mod sac;
+mod scripted;
 
 use crate::competence::Competence;
 use crate::observation::ObservationScaling;
@@ -75,6 +76,9 @@ pub const REGISTRY: &[ExplorerEntry] = &[
     covering::ENTRY,
 ];
 
+/// A built or restored explorer, or why not.
+pub type Built = Result<Box<dyn RunExplorer>, ExplorerError>;
+
 /// An explorer's entry points.
 pub struct ExplorerEntry {
     /// The config name it answers to.
@@ -82,15 +86,9 @@ pub struct ExplorerEntry {
     /// Checks the settings it reads (the env's spec where the env is known).
     pub validate: fn(&ExplorerSettings<'_>, Option<&EnvSpec>) -> Result<(), ExplorerError>,
     /// A fresh explorer: networks and streams from the run's seeds.
-    pub build:
-        fn(&ExplorerSettings<'_>, &EnvSpec, &Seeds) -> Result<Box<dyn RunExplorer>, ExplorerError>,
+    pub build: fn(&ExplorerSettings<'_>, &EnvSpec, &Seeds) -> Built,
     /// The explorer [`RunExplorer::save`] wrote into a checkpoint directory.
-    pub load: fn(
-        &ExplorerSettings<'_>,
-        &EnvSpec,
-        &Path,
-        ExplorerState,
-    ) -> Result<Box<dyn RunExplorer>, ExplorerError>,
+    pub load: fn(&ExplorerSettings<'_>, &EnvSpec, &Path, ExplorerState) -> Built,
 }
 
 /// ρ as a run holds it: Algorithm 1's [`Explorer`] plus what the run asks
@@ -219,6 +217,21 @@ pub fn load(
 
 /// A check that accepts every setting.
 fn no_checks(_: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), ExplorerError> {
+    Ok(())
+}
+
+/// t/T is an input of the SAC explorers on the diversity reward only.
+fn no_time_fraction(
+    settings: &ExplorerSettings<'_>,
+    _: Option<&EnvSpec>,
+) -> Result<(), ExplorerError> {
+    if settings.time_fraction {
+        return Err(ExplorerError::Invalid(
+            "time_fraction is for the SAC explorers on the diversity reward \
+             (sac, goal_sac, latent_sac), not icm_sac or random"
+                .into(),
+        ));
+    }
     Ok(())
 }
 
