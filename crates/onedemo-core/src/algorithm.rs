@@ -26,8 +26,8 @@ use crate::knn::{KnnError, knn_diversity};
 use crate::policy::{Policy, RandomPolicy};
 use crate::prefix::prefix_kl_diversity;
 use crate::reward::{DiversityReward, RewardConfigError, prefix_signal, spread_terminal};
-use crate::rollout::{RolloutError, rollout};
-use crate::schedule::{OffPolicySchedule, WarmupPolicy};
+use crate::rollout::RolloutError;
+use crate::schedule::{OffPolicySchedule, warmup_rollout};
 use crate::seed::{Rng, Seeds};
 use crate::trajectory::Trajectory;
 
@@ -412,12 +412,15 @@ fn collect(
         let seed = streams.episode_seeds.seed(&streams.episodes.to_string());
         streams.episodes += 1;
         let mut random = RandomPolicy::new(streams.random_actions.clone());
-        let mut policy = WarmupPolicy {
-            random: &mut random,
-            policy: explorer.policy(),
-            remaining: schedule.random_steps_left(streams.env_steps),
-        };
-        let episode = rollout(env, &mut policy, seed, None)?;
+        let episode = warmup_rollout(
+            env,
+            explorer.policy(),
+            &mut random,
+            schedule,
+            streams.env_steps,
+            seed,
+            None,
+        )?;
         streams.random_actions = random.rng().clone();
         streams.env_steps += episode.trajectory.len() as u64;
         steps += episode.trajectory.len();
@@ -586,7 +589,7 @@ fn explore(
     schedule: &OffPolicySchedule,
     env_steps: usize,
 ) -> Result<(), LoopError> {
-    for _ in 0..env_steps * schedule.updates_per_step {
+    for _ in 0..schedule.gradient_steps(env_steps) {
         explorer.explore_step(buffer, &mut streams.replay, schedule.batch_size)?;
     }
     Ok(())

@@ -1,12 +1,16 @@
-//! The off-policy schedule shared by every SAC loop (One-Demo's explorer and
-//! the RL baseline): Table 1's random initial steps, minibatch size and
-//! gradient steps per environment step, and the warm-up policy that takes
-//! the random steps.
+//! The off-policy schedule shared by every SAC loop (One-Demo's explorer,
+//! the RL baseline, GAIL's π): Table 1's random initial steps, minibatch
+//! size and gradient steps per environment step; the warm-up policy that
+//! takes the random steps, the one warm-up episode every loop collects with
+//! ([`warmup_rollout`]), and the one count of gradient steps due
+//! ([`OffPolicySchedule::gradient_steps`]).
 //!
 //! The values are declared once, in SAC's own config
 //! (`onedemo_sac::SacConfig::schedule`); the loops read them from there.
 
+use crate::env::Env;
 use crate::policy::{Policy, RandomPolicy};
+use crate::rollout::{Episode, RolloutError, rollout};
 use crate::task::Task;
 
 /// When an off-policy learner collects and trains (Table 1). It has no
@@ -28,6 +32,34 @@ impl OffPolicySchedule {
     pub fn random_steps_left(&self, env_steps: u64) -> u64 {
         (self.random_steps as u64).saturating_sub(env_steps)
     }
+
+    /// The gradient steps due for `collected` new environment steps
+    /// (Table 1: one per step).
+    pub fn gradient_steps(&self, collected: usize) -> usize {
+        collected * self.updates_per_step
+    }
+}
+
+/// One episode of `policy` from reset `seed` (and `task`), its first steps
+/// uniformly random while the warm-up lasts (`env_steps` taken so far;
+/// [`WarmupPolicy`]), the random actions drawn from `random`, whose state
+/// carries to the next episode. Every loop that collects for SAC does it
+/// this way: Algorithm 1's explorer and SAC on the true reward.
+pub fn warmup_rollout(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    random: &mut RandomPolicy,
+    schedule: &OffPolicySchedule,
+    env_steps: u64,
+    seed: u64,
+    task: Option<Task>,
+) -> Result<Episode, RolloutError> {
+    let mut warmup = WarmupPolicy {
+        random,
+        policy,
+        remaining: schedule.random_steps_left(env_steps),
+    };
+    rollout(env, &mut warmup, seed, task)
 }
 
 /// Uniform random actions for the first `remaining` steps, then `policy`
@@ -84,6 +116,17 @@ mod tests {
         }
         w.act(&[], &mut a);
         assert_eq!(a, [0.0; 3]);
+    }
+
+    #[test]
+    fn gradient_steps_are_updates_per_step_times_the_steps_collected() {
+        let s = OffPolicySchedule {
+            random_steps: 0,
+            updates_per_step: 3,
+            batch_size: 8,
+        };
+        assert_eq!(s.gradient_steps(0), 0);
+        assert_eq!(s.gradient_steps(200), 600);
     }
 
     #[test]

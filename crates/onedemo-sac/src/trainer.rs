@@ -15,7 +15,7 @@ use onedemo_core::buffer::{BufferError, TrajectoryBuffer};
 use onedemo_core::env::Env;
 use onedemo_core::policy::{Policy, RandomPolicy};
 use onedemo_core::rollout::{RolloutError, rollout};
-use onedemo_core::schedule::WarmupPolicy;
+use onedemo_core::schedule::warmup_rollout;
 use onedemo_core::seed::{Rng, Seeds};
 use onedemo_core::task::Task;
 
@@ -171,18 +171,20 @@ impl RlTrainer {
     /// Collects one episode, stores it, and runs its updates.
     pub fn episode(&mut self, env: &mut dyn Env) -> Result<EpisodeReport, TrainError> {
         let schedule = self.sac.config().schedule();
-        let remaining = schedule.random_steps_left(self.env_steps as u64);
         let seed = self.episode_seed(self.episodes);
         let mut sac = SacPolicy {
             sac: &mut self.sac,
             deterministic: false,
         };
-        let mut policy = WarmupPolicy {
-            random: &mut self.random,
-            policy: &mut sac,
-            remaining,
-        };
-        let ep = rollout(env, &mut policy, seed, self.task)?;
+        let ep = warmup_rollout(
+            env,
+            &mut sac,
+            &mut self.random,
+            &schedule,
+            self.env_steps as u64,
+            seed,
+            self.task,
+        )?;
         let len = ep.trajectory.len();
         let episode_return = ep.trajectory.rewards().iter().map(|r| f64::from(*r)).sum();
         self.buffer.push(ep.trajectory)?;
@@ -192,7 +194,7 @@ impl RlTrainer {
         if self.env_steps >= schedule.random_steps
             && self.buffer.transitions() >= schedule.batch_size
         {
-            for _ in 0..len * schedule.updates_per_step {
+            for _ in 0..schedule.gradient_steps(len) {
                 let batch = self
                     .buffer
                     .sample_transitions(schedule.batch_size, &mut self.batch_rng)?;

@@ -390,8 +390,13 @@ impl GailLearner {
             return Err("the GAIL reward is not finite".into());
         }
         let reward_mean = rewards.iter().map(|r| f64::from(*r)).sum::<f64>() / rows as f64;
-        let batch = self.sac.config().batch_size;
-        for _ in 0..steps * self.settings.updates_per_step {
+        // SAC's schedule with GAIL's own gradient steps per env step.
+        let schedule = onedemo_core::schedule::OffPolicySchedule {
+            updates_per_step: self.settings.updates_per_step,
+            ..self.sac.config().schedule()
+        };
+        let batch = schedule.batch_size;
+        for _ in 0..schedule.gradient_steps(steps) {
             let mut b = TransitionBatch {
                 obs: Vec::with_capacity(batch * (od + d)),
                 actions: Vec::with_capacity(batch * ad),

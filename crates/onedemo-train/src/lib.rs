@@ -41,6 +41,7 @@ pub mod explorers;
 pub mod gail;
 pub mod imitate;
 pub mod imitator;
+pub mod learner;
 pub mod lock;
 pub mod nan_json;
 pub mod observation;

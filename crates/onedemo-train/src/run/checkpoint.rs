@@ -3,10 +3,9 @@
 //! exactly as the saved one would have.
 
 use super::{EvalRecord, References, Run, load_demos, observed_as};
-use crate::config::{ImitationEngine, ImitationLearnerKind, TrainConfig};
+use crate::config::{ImitationEngine, TrainConfig};
 use crate::error::RunError;
 use crate::explorers::ExplorerState;
-use crate::gail::GailLearner;
 use crate::imitator::RunImitator;
 use onedemo_core::algorithm::{LoopStreams, PhaseTimes};
 use onedemo_core::buffer::TrajectoryBuffer;
@@ -60,9 +59,7 @@ impl Run {
             let mut explorer = ExplorerState::default();
             self.explorer.save(tmp, &mut explorer)?;
             self.imitator.save(tmp)?;
-            if let Some(g) = &self.gail {
-                g.save(&tmp.join("gail"))?;
-            }
+            self.learner.save(tmp)?;
             write_json(&tmp.join("buffer.json"), &self.buffer.snapshot())?;
             write_json(
                 &tmp.join("state.json"),
@@ -136,16 +133,7 @@ impl Run {
             },
         )?;
         let imitator = RunImitator::load(&config, &spec, dir, state.z_noise)?;
-        let gail = match config.imitation.learner {
-            ImitationLearnerKind::Gail => Some(GailLearner::load(
-                &dir.join("gail"),
-                spec.obs_dim,
-                spec.act_dim,
-                config.encoder.latent,
-                config.gail.clone(),
-            )?),
-            ImitationLearnerKind::Bc => None,
-        };
+        let learner = crate::learner::load(&config, &spec, dir)?;
         let buffer =
             TrajectoryBuffer::restore(read_json(&dir.join("buffer.json"))?).map_err(|e| {
                 RunError::Mismatch {
@@ -160,7 +148,7 @@ impl Run {
             demos,
             explorer,
             imitator,
-            gail,
+            learner,
             buffer,
             streams: state.streams,
             diagnostics_rng: state.diagnostics_rng,

@@ -4,8 +4,8 @@
 
 use super::{EvalRecord, Evaluations, PooledBcReport, References, Run};
 use crate::agents::{
-    BcAgent, BcSettings, ContextNet, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent,
-    PooledBcAgent, RandomAgent,
+    BcAgent, BcSettings, ExpertAgent, HindsightAgent, NoEncoderAgent, OneDemoAgent, PooledBcAgent,
+    RandomAgent,
 };
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
@@ -97,10 +97,7 @@ impl Run {
     pub fn one_demo_agent(&self) -> OneDemoAgent {
         OneDemoAgent {
             encoder: self.imitator.main.learner.encoder.valid(),
-            policy: match &self.gail {
-                Some(g) => ContextNet::Gail(g.actor()),
-                None => ContextNet::Bc(Box::new(self.imitator.main.learner.policy.valid())),
-            },
+            policy: self.learner.context_net(&self.imitator),
             combine: self.config.eval.combine,
             last_k: self.config.encoder.last_k,
         }

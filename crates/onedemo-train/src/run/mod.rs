@@ -12,10 +12,10 @@ use evaluation::empty_report;
 pub use evaluation::score_scale;
 pub use records::{EvalRecord, Evaluations, PooledBcReport, References};
 
-use crate::config::{ImitationLearnerKind, TrainConfig};
+use crate::config::TrainConfig;
 use crate::explorers::RunExplorer;
-use crate::gail::GailLearner;
 use crate::imitator::RunImitator;
+use crate::learner::RunLearner;
 use onedemo_core::algorithm::{IterationReport, LoopStreams, PhaseTimes, iteration};
 use onedemo_core::buffer::TrajectoryBuffer;
 use onedemo_core::demo::Demonstration;
@@ -35,8 +35,8 @@ pub struct Run {
     /// ρ (`crate::explorers`).
     explorer: Box<dyn RunExplorer>,
     imitator: RunImitator,
-    /// GAIL's π(s, z) and discriminator (`imitation.learner = "gail"`).
-    gail: Option<GailLearner>,
+    /// How E and π learn (`imitation.learner`; `crate::learner`).
+    learner: Box<dyn RunLearner>,
     buffer: TrajectoryBuffer,
     streams: LoopStreams,
     diagnostics_rng: Rng,
@@ -71,18 +71,9 @@ impl Run {
         let seeds = Seeds::new(config.seed);
         let explorer = crate::explorers::build(&config.explorer_settings(), &spec, &seeds)?;
         let imitator = RunImitator::new(&config, &spec, &seeds)?;
-        let gail = (config.imitation.learner == ImitationLearnerKind::Gail).then(|| {
-            GailLearner::new(
-                spec.obs_dim,
-                spec.act_dim,
-                config.encoder.latent,
-                config.gail.clone(),
-                config.sac.clone(),
-                &seeds.child("gail"),
-            )
-        });
+        let learner = crate::learner::build(&config, &spec, &seeds);
         let mut run = Self {
-            gail,
+            learner,
             buffer: TrajectoryBuffer::new(config.sac.buffer_capacity),
             streams: LoopStreams::new(&seeds.child("loop")),
             diagnostics_rng: seeds.rng("diagnostics"),
@@ -125,7 +116,7 @@ impl Run {
     /// Env steps of GAIL's rollouts of π(s, z) (`imitation.learner =
     /// "gail"`; 0 otherwise), beyond the explorer's [`Run::env_steps`].
     pub fn gail_env_steps(&self) -> u64 {
-        self.gail.as_ref().map_or(0, GailLearner::env_steps)
+        self.learner.env_steps()
     }
 
     /// Outer iterations done.
@@ -277,22 +268,23 @@ impl Run {
             source,
         })?;
         let mut report = report;
-        if let Some(g) = &mut self.gail {
-            // GAIL in place of the BC step (crate::gail): its phase is the
-            // iteration's imitation, its discriminator loss the loss.
-            let t = std::time::Instant::now();
-            let phase = g
-                .phase(
-                    self.env.as_mut(),
-                    &self.buffer,
-                    &mut self.imitator.main.learner,
-                    self.config.encoder.last_k,
-                )
-                .map_err(|e| RunError::Loop {
-                    iteration: self.iteration,
-                    source: onedemo_core::algorithm::LoopError::Imitator(e),
-                })?;
-            report.imitation_loss = phase.discriminator_loss;
+        // A learner with a phase of its own (GAIL, crate::learner) runs it
+        // after the iteration; its loss is the iteration's imitation loss.
+        let t = std::time::Instant::now();
+        let phase = self
+            .learner
+            .phase(
+                self.env.as_mut(),
+                &self.buffer,
+                &mut self.imitator,
+                self.config.encoder.last_k,
+            )
+            .map_err(|e| RunError::Loop {
+                iteration: self.iteration,
+                source: onedemo_core::algorithm::LoopError::Imitator(e),
+            })?;
+        if let Some(loss) = phase {
+            report.imitation_loss = loss;
             report.times.imitate += t.elapsed().as_secs_f64();
         }
         self.iteration += 1;
@@ -302,7 +294,7 @@ impl Run {
             ("diversity reward (max)", report.reward_max),
         ];
         checks.extend(self.explorer.sac().and_then(Sac::non_finite));
-        checks.extend(self.gail.as_ref().and_then(|g| g.sac.non_finite()));
+        checks.extend(self.learner.non_finite());
         if let Some((quantity, value)) = checks.into_iter().find(|(_, v)| !v.is_finite()) {
             return Err(RunError::NonFinite {
                 iteration: self.iteration,
