@@ -43,13 +43,15 @@ pub struct IcmSettings {
 
 impl Default for IcmSettings {
     fn default() -> Self {
+        // The networks' defaults are declared once, in onedemo-nn's IcmConfig.
+        let icm = onedemo_nn::icm::IcmConfig::new(1, 1);
         Self {
             weight: 1.0,
             diversity_weight: 0.0,
-            features: 32,
-            hidden: 64,
-            forward_weight: 0.2,
-            lr: 1e-3,
+            features: icm.features,
+            hidden: icm.hidden,
+            forward_weight: icm.forward_weight,
+            lr: icm.lr,
         }
     }
 }

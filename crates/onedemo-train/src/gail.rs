@@ -98,8 +98,9 @@ impl Default for GailSettings {
             rows_per_source: 8,
             updates_per_step: 1,
             replay_rollouts: 200,
-            hidden: 64,
-            lr: 1e-3,
+            // D's defaults are declared once, in onedemo-nn's config.
+            hidden: DiscriminatorConfig::new(1, 1, 0).hidden,
+            lr: DiscriminatorConfig::new(1, 1, 0).lr,
         }
     }
 }
