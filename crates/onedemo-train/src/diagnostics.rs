@@ -139,7 +139,7 @@ pub fn diagnose(
         let pred = policy.forward(obs.clone(), tensor2(z, rows, d, &dev));
         f64::from(values(euclidean_loss(pred, actions.clone()))[0])
     };
-    let no_encoder = imitator.no_encoder.policy.valid();
+    let no_encoder = imitator.baselines.no_encoder.policy.valid();
     let loss_no_encoder = f64::from(
         values(euclidean_loss(
             no_encoder.forward(obs.clone()),

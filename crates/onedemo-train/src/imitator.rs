@@ -1,9 +1,8 @@
-//! The imitation learner of a run: E and π(s, z) (core's [`Imitator`]), and
-//! the no-encoder baseline π(s) trained alongside on exactly the same
-//! minibatches (paper Fig. 4), so the two differ only by z — and, on the
-//! same minibatches again, the goal-conditioned hindsight baseline π(s, g)
-//! (`onedemo_nn::hindsight`), so all three differ only in what they condition on.
+//! The imitation learner of a run: E and π(s, z) (core's [`Imitator`]),
+//! with the baselines trained on exactly its minibatches
+//! ([`crate::baselines`]: the no-encoder π(s), the hindsight π(s, g)).
 
+use crate::baselines::BaselinesOnB;
 use crate::config::{
     ConditioningMode, EncoderKind, ExplorerKind, ImitationEngine, ImitationLearnerKind, TrainConfig,
 };
@@ -19,11 +18,10 @@ use onedemo_core::seed::Rng;
 use onedemo_core::seed::Seeds;
 use onedemo_core::trajectory::Trajectory;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
-use onedemo_nn::context_policy::{BcPolicyConfig, Conditioning, ContextPolicyConfig};
+use onedemo_nn::context_policy::{Conditioning, ContextPolicyConfig};
 use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::gru_encoder::GruEncoderConfig;
-use onedemo_nn::hindsight::HindsightLearner;
-use onedemo_nn::imitation::{BcLearner, ImitationBatch, LatentRecovery};
+use onedemo_nn::imitation::{ImitationBatch, LatentRecovery};
 use onedemo_nn::imitation::{ImitationConfig, ImitationLearner};
 use onedemo_nn::imitator::GaussianImitator;
 use onedemo_nn::init::seeded;
@@ -36,16 +34,8 @@ use std::path::Path;
 pub struct RunImitator {
     /// One-Demo's learner (and its autodiff device).
     pub main: GaussianImitator,
-    /// The no-encoder baseline.
-    pub no_encoder: BcLearner,
-    /// The no-encoder loss of the last step.
-    pub last_no_encoder_loss: f64,
-    /// The hindsight baseline π(s, g); `None` in a run resumed from a
-    /// checkpoint written before it existed (its scores are then NaN, not
-    /// those of a policy trained on part of the run).
-    pub hindsight: Option<HindsightLearner>,
-    /// Its loss at the last step.
-    pub last_hindsight_loss: f64,
+    /// The baselines trained on the same batches (`crate::baselines`).
+    pub baselines: BaselinesOnB,
     /// The latent explorer's DIAYN term (`latent.recovery_weight > 0`).
     pub recovery: Option<LatentRecovery>,
     /// Whether E and π(s, z) learn by the BC step; `false` under GAIL
@@ -159,21 +149,7 @@ impl RunImitator {
                 .init(&device),
             &mut init,
         );
-        let no_encoder = seeded(
-            BcPolicyConfig::new(spec.obs_dim, spec.act_dim)
-                .with_hidden(p.hidden)
-                .with_layers(p.layers)
-                .init(&device),
-            &mut seeds.rng("no-encoder-init"),
-        );
-        // π(s, g): the policy's network, g (an observation) in place of z.
-        let hindsight = seeded(
-            ContextPolicyConfig::new(spec.obs_dim, spec.obs_dim, spec.act_dim)
-                .with_hidden(p.hidden)
-                .with_layers(p.layers)
-                .init(&device),
-            &mut seeds.rng("hindsight-init"),
-        );
+        let baselines = BaselinesOnB::build(config, spec, seeds, &device);
         let i = &config.imitation;
         RunImitator {
             main: GaussianImitator {
@@ -191,10 +167,7 @@ impl RunImitator {
                 fused: None,
                 shadow: None,
             },
-            no_encoder: BcLearner::new(no_encoder, i.lr_policy),
-            last_no_encoder_loss: f64::NAN,
-            hindsight: Some(HindsightLearner::new(hindsight, i.lr_policy)),
-            last_hindsight_loss: f64::NAN,
+            baselines,
             // The DIAYN term, only for the latent explorer that asks for it.
             recovery: (config.explorer == ExplorerKind::LatentSac
                 && config.latent.recovery_weight > 0.0)
@@ -232,16 +205,7 @@ impl RunImitator {
         if let Some(f) = &self.main.fused {
             write_json(&dir.join("imitation_fused.json"), &f.state())?;
         }
-        save_module(&self.no_encoder.policy, &dir.join("no_encoder.bpk"))?;
-        save_optimizer(
-            self.no_encoder.optimizer(),
-            &dir.join("no_encoder_optim.bpk"),
-        )?;
-        if let Some(h) = &self.hindsight {
-            save_module(&h.policy, &dir.join("hindsight.bpk"))?;
-            save_optimizer(h.optimizer(), &dir.join("hindsight_optim.bpk"))?;
-        }
-        Ok(())
+        self.baselines.save(dir)
     }
 
     /// The imitator [`RunImitator::save`] wrote into `dir`; `z_noise` is the
@@ -274,31 +238,13 @@ impl RunImitator {
                 })?;
             }
         }
-        let ne = &mut imitator.no_encoder;
-        ne.policy = load_module(ne.policy.clone(), &dir.join("no_encoder.bpk"))?;
-        let ne_opt = load_optimizer(ne.optimizer().clone(), &dir.join("no_encoder_optim.bpk"))?;
-        ne.set_optimizer(ne_opt);
-        // A checkpoint from before the hindsight baseline has none: it stays
-        // absent (NaN scores) rather than starting half-way through the run.
-        if dir.join("hindsight.bpk").exists() {
-            if let Some(h) = &mut imitator.hindsight {
-                h.policy = load_module(h.policy.clone(), &dir.join("hindsight.bpk"))?;
-                let h_opt =
-                    load_optimizer(h.optimizer().clone(), &dir.join("hindsight_optim.bpk"))?;
-                h.set_optimizer(h_opt);
-            }
-        } else {
-            imitator.hindsight = None;
-        }
+        imitator.baselines = imitator.baselines.load(dir)?;
         Ok(imitator)
     }
 
     /// One step of both baselines on One-Demo's own batch.
     fn step_baselines(&mut self, batch: ImitationBatch) {
-        if let Some(h) = &mut self.hindsight {
-            self.last_hindsight_loss = f64::from(h.step(&batch));
-        }
-        self.last_no_encoder_loss = f64::from(self.no_encoder.step(batch.obs, batch.actions));
+        self.baselines.step(batch);
     }
 }
 

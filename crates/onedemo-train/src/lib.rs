@@ -31,6 +31,7 @@
 //! [`training`] (the one driver of One-Demo runs and SAC on the true reward).
 
 pub mod agents;
+pub mod baselines;
 pub mod builtin;
 pub mod competence;
 pub mod config;

@@ -114,11 +114,11 @@ impl Run {
         let mut agent = self.one_demo_agent();
         let one_demo = evaluate(self.env.as_mut(), &self.demos, &mut agent, &settings)?;
         let mut baseline = NoEncoderAgent {
-            policy: self.imitator.no_encoder.policy.valid(),
+            policy: self.imitator.baselines.no_encoder.policy.valid(),
             obs_dim: self.spec.obs_dim,
         };
         let no_encoder = evaluate(self.env.as_mut(), &self.demos, &mut baseline, &settings)?;
-        let hindsight = match &self.imitator.hindsight {
+        let hindsight = match &self.imitator.baselines.hindsight {
             Some(h) => {
                 let mut agent = HindsightAgent {
                     policy: h.policy.valid(),
