@@ -48,6 +48,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     init_logging();
+    // SIGINT/SIGTERM: finish the unit, write a checkpoint, exit 130/143.
+    if let Err(e) = onedemo_train::training::stop::install() {
+        eprintln!("warning: signal handlers not installed ({e}): Ctrl-C ends the process at once");
+    }
     let result = match cli.command {
         Command::Train(a) => cmd::train::run(a),
         Command::Imitate(a) => cmd::imitate::run(a),
@@ -61,11 +65,29 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", one_line(&e));
-            ExitCode::FAILURE
-        }
+        Err(e) => match interrupted_by(&e) {
+            // Stopped on request, with a checkpoint: the shell's 128 + signal.
+            Some(signal) => {
+                eprintln!("stopped: {}", one_line(&e));
+                ExitCode::from(onedemo_train::training::stop::exit_status(signal))
+            }
+            None => {
+                eprintln!("error: {}", one_line(&e));
+                ExitCode::FAILURE
+            }
+        },
     }
+}
+
+/// The signal that stopped a run, when that is what `e` is.
+fn interrupted_by(e: &anyhow::Error) -> Option<&'static str> {
+    use onedemo_train::error::RunError;
+    e.chain().find_map(|c| match c.downcast_ref() {
+        Some(RunError::Interrupted { signal, .. } | RunError::NotStarted { signal }) => {
+            Some(*signal)
+        }
+        _ => None,
+    })
 }
 
 /// The error and its causes on one line, no backtrace; a cause whose text

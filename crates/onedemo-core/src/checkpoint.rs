@@ -83,6 +83,15 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Check
 /// The manifest every checkpoint directory carries: a CRC-32 per file.
 pub const MANIFEST: &str = "MANIFEST.json";
 
+/// The marker every checkpoint directory written with a manifest carries:
+/// without the manifest beside it the checkpoint is refused (deleting
+/// `MANIFEST.json` must not turn the check off); only a checkpoint with
+/// neither, written before manifests existed, loads unchecked.
+pub const FORMAT: &str = "FORMAT";
+
+/// [`FORMAT`]'s content.
+const FORMAT_TEXT: &str = "onedemo checkpoint 2: every file is listed in MANIFEST.json\n";
+
 /// `dir`'s sibling `.<name>.<suffix>` (the swap's temporary names).
 fn sibling(dir: &Path, suffix: &str) -> PathBuf {
     let parent = dir.parent().unwrap_or(Path::new("."));
@@ -150,19 +159,64 @@ fn write_manifest(dir: &Path) -> Result<(), CheckpointError> {
     for rel in files_under(dir)?.into_iter().filter(|f| f != MANIFEST) {
         sums.insert(rel.clone(), format!("{:08x}", crc32_of(&dir.join(&rel))?));
     }
+    // The manifest's own entry: the CRC-32 of the other entries, so a
+    // corrupt manifest is told apart from a missing or corrupt file.
+    let own = self_sum(&sums);
+    sums.insert(MANIFEST.to_string(), own);
     write_json(&dir.join(MANIFEST), &sums)
+}
+
+/// The CRC-32 of a manifest's entries (its own excluded), as JSON.
+fn self_sum(sums: &std::collections::BTreeMap<String, String>) -> String {
+    let mut h = crc32fast::Hasher::new();
+    for (k, v) in sums.iter().filter(|(k, _)| *k != MANIFEST) {
+        h.update(k.as_bytes());
+        h.update(&[0]);
+        h.update(v.as_bytes());
+        h.update(&[0]);
+    }
+    format!("{:08x}", h.finalize())
 }
 
 /// Checks every file of a checkpoint against its manifest; a typed error
 /// names the first file that is missing or whose bytes changed. A
-/// checkpoint written before manifests existed (none in `dir`) passes.
+/// checkpoint written before manifests existed (no manifest and no
+/// [`FORMAT`] marker in `dir`) passes.
 pub fn verify(dir: &Path) -> Result<(), CheckpointError> {
     let path = dir.join(MANIFEST);
     if !path.exists() {
+        if dir.join(FORMAT).exists() {
+            return Err(CheckpointError::Corrupt {
+                path,
+                what: "missing: this checkpoint was written with a manifest, and without it \
+                       its files cannot be checked"
+                    .into(),
+            });
+        }
         return Ok(());
     }
-    let sums: std::collections::BTreeMap<String, String> = read_json(&path)?;
-    for (rel, want) in sums {
+    let sums: std::collections::BTreeMap<String, String> =
+        read_json(&path).map_err(|e| CheckpointError::Corrupt {
+            path: path.clone(),
+            what: format!(
+                "MANIFEST.json is corrupt ({}): the checkpoint cannot be checked",
+                match e {
+                    CheckpointError::Json { what, .. } => what,
+                    other => other.to_string(),
+                }
+            ),
+        })?;
+    // Manifests written before the own entry existed have none.
+    if let Some(own) = sums.get(MANIFEST)
+        && *own != self_sum(&sums)
+    {
+        return Err(CheckpointError::Corrupt {
+            path,
+            what: "MANIFEST.json is corrupt (its own CRC-32 differs): the checkpoint cannot be checked"
+                .into(),
+        });
+    }
+    for (rel, want) in sums.into_iter().filter(|(k, _)| k != MANIFEST) {
         let file = dir.join(&rel);
         if !file.is_file() {
             return Err(CheckpointError::Corrupt {
@@ -199,6 +253,8 @@ pub fn write_dir_atomically(
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| io_err(&tmp, e))?;
     write(&tmp)?;
+    crate::io::write_atomic(&tmp.join(FORMAT), FORMAT_TEXT.as_bytes())
+        .map_err(|e| io_err(&tmp.join(FORMAT), e))?;
     write_manifest(&tmp)?;
     // Swap directories: old → .old, new → dir, then drop .old.
     let _ = std::fs::remove_dir_all(&old);

@@ -148,6 +148,15 @@ pub fn aggregate(seeds: &[SeedResult]) -> Vec<AgentRow> {
     rows
 }
 
+/// The files an experiment writes beside its `seed-<s>/` runs.
+pub const EXPERIMENT_FILES: &[&str] = &[
+    "results.md",
+    "results.json",
+    "curves.png",
+    "curves.svg",
+    onedemo_train::lock::LOCK_FILE,
+];
+
 /// Runs `config` once per seed into `out/seed-<s>/` with `threads` runs at
 /// a time, and aggregates. A seed whose directory already holds a finished
 /// run is resumed (and so only re-read), so an interrupted experiment can be
@@ -160,13 +169,42 @@ pub fn run_experiment(
     on_progress: &(dyn Fn(u64, &Run, bool) + Sync),
 ) -> Result<ExperimentResult, RunError> {
     let start = std::time::Instant::now();
-    let _lock = onedemo_train::lock::RunLock::acquire(out)?;
+    // An empty experiment would overwrite results.md with empty tables.
+    if seeds.is_empty() {
+        return Err(onedemo_train::config::ConfigError::Invalid(
+            "an experiment needs at least one seed".into(),
+        )
+        .into());
+    }
+    // Only an experiment's own files: seed-<s>/ runs, the tables, the curves.
+    onedemo_train::run_dir::check_out_dir(out, "an experiment", &|n| {
+        EXPERIMENT_FILES.contains(&n)
+            || n.strip_prefix("seed-")
+                .is_some_and(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit()))
+    })?;
+    // Tables and curves are an experiment's only beside its results.json.
+    let results = out.join("results.json");
+    let ours = || -> Option<()> {
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&results).ok()?).ok()?;
+        (v.get("rows").is_some() && v.get("seeds").is_some()).then_some(())
+    };
+    let tables = EXPERIMENT_FILES[..4].iter().any(|f| out.join(f).exists());
+    if tables && ours().is_none() {
+        return Err(RunError::WrongKind {
+            dir: out.to_path_buf(),
+            what: "holds results or curves files but no experiment's results.json: nothing \
+                   was written; choose an empty or a new directory"
+                .into(),
+        });
+    }
     // A finished or interrupted seed is resumed only if it is this
     // experiment's run (its iterations may grow); anything else is refused
-    // before any training starts.
+    // before any training starts, and before the lock is taken (a refused
+    // directory is left as it was).
     for &seed in seeds {
         check_reusable(&RunDir::new(out.join(format!("seed-{seed}"))), config, seed)?;
     }
+    let _lock = onedemo_train::lock::RunLock::acquire(out)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
@@ -242,7 +280,9 @@ pub(crate) fn check_reusable(
         });
     }
     if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_none() {
-        return Ok(());
+        // A fresh start: refused here, before any seed trains, if the
+        // directory is the user's.
+        return onedemo_train::run_dir::check_fresh_run_dir(dir);
     }
     let existing = TrainConfig::load(&dir.config())?;
     let wanted = TrainConfig {

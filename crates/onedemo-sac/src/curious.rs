@@ -80,8 +80,12 @@ impl IcmSettings {
         if !(self.lr.is_finite() && self.lr > 0.0) {
             return Err(format!("icm.lr = {} must be > 0", self.lr).into());
         }
-        if self.features == 0 || self.hidden == 0 {
-            return Err("icm.features and icm.hidden must be ≥ 1".into());
+        for (key, v) in [("icm.features", self.features), ("icm.hidden", self.hidden)] {
+            if !(1..=crate::config::MAX_WIDTH).contains(&v) {
+                return Err(
+                    format!("{key} = {v} must be in 1..={}", crate::config::MAX_WIDTH).into(),
+                );
+            }
         }
         Ok(())
     }

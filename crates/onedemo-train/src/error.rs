@@ -51,10 +51,9 @@ pub enum RunError {
     #[error(transparent)]
     Rl(#[from] onedemo_sac::TrainError),
     /// A number became NaN or infinite: the run stops before it reaches a
-    /// metrics file or a checkpoint (the last good checkpoint stays).
-    #[error(
-        "iteration {iteration}: {quantity} = {value}: training diverged; the last checkpoint is kept"
-    )]
+    /// metrics file or a checkpoint (the driver says whether a checkpoint
+    /// was kept: [`RunError::Diverged`]).
+    #[error("iteration {iteration}: {quantity} = {value}: training diverged")]
     NonFinite {
         /// The iteration (or env step, for SAC on the true reward) it appeared at.
         iteration: usize,
@@ -62,6 +61,54 @@ pub enum RunError {
         quantity: &'static str,
         /// Its value.
         value: f64,
+    },
+    /// A run stopped on an error after its directory was set up
+    /// ([`crate::training::train`]): whether a checkpoint to resume from
+    /// is kept.
+    #[error("{source}; {}", match kept {
+        Some(done) => format!("the last checkpoint (after {done}) is kept"),
+        None => "no checkpoint had been written yet".to_string(),
+    })]
+    Diverged {
+        /// The divergence.
+        source: Box<RunError>,
+        /// The units the kept checkpoint holds (`None`: there is none).
+        kept: Option<String>,
+    },
+    /// SIGINT or SIGTERM asked the run to stop: it finished its unit and
+    /// wrote a checkpoint ([`crate::training::train`]).
+    #[error("{signal} received: stopped after {done} of {total} {unit}; the checkpoint is written")]
+    Interrupted {
+        /// `SIGINT` or `SIGTERM`.
+        signal: &'static str,
+        /// Units done (and saved).
+        done: u64,
+        /// Units configured.
+        total: u64,
+        /// What a unit is.
+        unit: &'static str,
+    },
+    /// SIGINT or SIGTERM came before the run started: nothing was written.
+    #[error("{signal} received before the run started: nothing was written")]
+    NotStarted {
+        /// `SIGINT` or `SIGTERM`.
+        signal: &'static str,
+    },
+    /// The directory holds another command's output.
+    #[error("{}: {what}", dir.display())]
+    WrongKind {
+        /// The directory.
+        dir: std::path::PathBuf,
+        /// What it holds and what to do.
+        what: String,
+    },
+    /// The evaluation demo set differs from the one the run started with.
+    #[error("demo set {dir}: {what}")]
+    DemoSetChanged {
+        /// The demo set (a directory, or a built-in set).
+        dir: String,
+        /// What differs.
+        what: String,
     },
     /// Another process holds the run directory.
     #[error("run directory {} is in use by process {holder} (one train/rl/experiment per directory)", dir.display())]

@@ -119,6 +119,16 @@ impl GailSettings {
             if v == 0 {
                 return Err(format!("{key} must be ≥ 1").into());
             }
+            // The networks' widths share SAC's cap; the counts a far larger
+            // one (each is a loop count or a buffer of rollouts).
+            let max = if key == "gail.hidden" {
+                onedemo_sac::config::MAX_WIDTH
+            } else {
+                1 << 20
+            };
+            if v > max {
+                return Err(format!("{key} = {v} must be at most {max}").into());
+            }
         }
         if !(self.lr.is_finite() && self.lr > 0.0) {
             return Err(format!("gail.lr must be a positive number, not {}", self.lr).into());

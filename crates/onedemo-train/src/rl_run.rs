@@ -77,9 +77,15 @@ impl RlConfig {
             return bad("eval_every and eval_episodes must be at least 1");
         }
         self.sac.validate()?;
-        onedemo_envs::entry(&self.env)
-            .map(|_| ())
-            .map_err(|e| ConfigError::Invalid(e.to_string()))
+        let spec = onedemo_envs::entry(&self.env)
+            .map_err(|e| ConfigError::Invalid(e.to_string()))?
+            .spec;
+        // Sizes that pass every range may still exceed the machine (issue 29).
+        crate::config::check_memory(crate::config::sac_memory(
+            &self.sac,
+            spec.obs_dim,
+            spec.act_dim,
+        ))
     }
 }
 
@@ -126,7 +132,7 @@ pub struct RlRun {
     last_return: f64,
 }
 
-const RUN_FILE: &str = "run.json";
+use crate::run_dir::RL_RUN_FILE as RUN_FILE;
 const STATE_FILE: &str = "run_state.json";
 
 impl RlRun {
@@ -230,13 +236,23 @@ impl RlRun {
 impl Training for RlRun {
     type Config = RlConfig;
 
-    fn create(config: RlConfig, dir: &RunDir) -> Result<Self, RunError> {
+    fn check_fresh(dir: &RunDir) -> Result<(), RunError> {
         if dir.root.join(RUN_FILE).exists() {
             return Err(RunError::Mismatch {
                 path: dir.root.display().to_string(),
                 what: "already holds a run; use --resume or another --out".into(),
             });
         }
+        // Without its run.json (written first) nothing here is an rl run's
+        // but a lock.
+        crate::run_dir::check_out_dir(&dir.root, "an `onedemo rl` run", &|n| {
+            n == crate::lock::LOCK_FILE
+        })
+    }
+
+    fn create(config: RlConfig, dir: &RunDir) -> Result<Self, RunError> {
+        // Again under the lock: another process may have started since.
+        Self::check_fresh(dir)?;
         config.validate()?;
         let spec = onedemo_envs::entry(&config.env)?.spec;
         let seeds = Seeds::new(config.seed);
@@ -252,6 +268,16 @@ impl Training for RlRun {
     }
 
     fn resume(dir: &RunDir, total: Option<u64>) -> Result<Self, RunError> {
+        if !dir.holds_rl_run() && dir.config().is_file() {
+            return Err(RunError::WrongKind {
+                dir: dir.root.clone(),
+                what: format!(
+                    "this is a One-Demo run, not an `onedemo rl` run: continue it with \
+                     `onedemo train --resume {}`",
+                    dir.root.display()
+                ),
+            });
+        }
         let mut config: RlConfig = read_json(&dir.root.join(RUN_FILE))?;
         let ckpt = onedemo_core::checkpoint::open_checkpoint(&dir.checkpoint())?;
         let trainer = RlTrainer::load(&ckpt)?;

@@ -31,7 +31,116 @@ pub struct RunDir {
 /// presence marks the directory as one.
 pub const RL_BASELINE_CONFIG_FILE: &str = "rl_baseline.toml";
 
+/// The file that marks a directory as an `onedemo rl` run (its config).
+pub const RL_RUN_FILE: &str = "run.json";
+
+/// The names a One-Demo run writes into its directory.
+pub const RUN_FILES: &[&str] = &[
+    "config.toml",
+    "references.json",
+    "metrics.jsonl",
+    "metrics.csv",
+    "curve.svg",
+    "curve.png",
+    "endings.svg",
+    "summary.md",
+    "checkpoint",
+    ".checkpoint.old",
+    ".checkpoint.partial",
+    crate::lock::LOCK_FILE,
+];
+
+/// Refuses to write into `dir` when it holds anything but what its command
+/// writes: every entry's name must pass `own` (a directory that does not
+/// exist, or is empty, passes). `kind` names what the command writes ("a
+/// One-Demo run"), for the message. Checked before anything is written,
+/// so a user's files are never overwritten (docs/reliability.md).
+pub fn check_out_dir(dir: &Path, kind: &str, own: &dyn Fn(&str) -> bool) -> Result<(), RunError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(source) => {
+            return Err(RunError::Input {
+                path: dir.to_path_buf(),
+                source,
+            });
+        }
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    // A crash can leave an atomic write's temporary `.<name>.tmp.<pid>`.
+    let leftover = |n: &str| {
+        n.strip_prefix('.')
+            .and_then(|n| n.rsplit_once(".tmp."))
+            .is_some_and(|(base, pid)| own(base) && pid.chars().all(|c| c.is_ascii_digit()))
+    };
+    if let Some(foreign) = names.iter().find(|n| !own(n) && !leftover(n)) {
+        return Err(RunError::WrongKind {
+            dir: dir.to_path_buf(),
+            what: format!(
+                "not empty, and `{foreign}` is not part of {kind}: nothing was written; \
+                 choose an empty or a new directory"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Whether a fresh One-Demo run may start in `dir` (which holds no
+/// checkpoint): it is new or empty, or a run started there and stopped
+/// before its first checkpoint — only a run's files, its `config.toml`
+/// reading as a config. Anything else of the user's is refused before
+/// anything is written.
+pub fn check_fresh_run_dir(dir: &RunDir) -> Result<(), RunError> {
+    if dir.holds_rl_run() {
+        return Err(RunError::WrongKind {
+            dir: dir.root.clone(),
+            what: "holds an `onedemo rl` run, not a One-Demo run; choose another directory".into(),
+        });
+    }
+    check_out_dir(&dir.root, "a One-Demo run", &|n| RUN_FILES.contains(&n))?;
+    let started = std::fs::read_dir(&dir.root).is_ok_and(|d| {
+        d.filter_map(|e| e.ok())
+            .any(|e| e.file_name() != crate::lock::LOCK_FILE)
+    });
+    if started {
+        // A run writes its whole resolved config first: an empty or partial
+        // config.toml (which would parse as the defaults) is not a run's.
+        let resolved = std::fs::read_to_string(dir.config())
+            .ok()
+            .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+            .is_some_and(|t| {
+                ["env", "seed", "iterations", "sac", "loop"]
+                    .iter()
+                    .all(|k| t.contains_key(*k))
+            });
+        let parsed = TrainConfig::load(&dir.config());
+        if !resolved || parsed.is_err() {
+            return Err(RunError::WrongKind {
+                dir: dir.root.clone(),
+                what: format!(
+                    "not empty, and not a run's directory (its config.toml {}): nothing was \
+                     written; choose an empty or a new directory",
+                    match parsed {
+                        Err(e) => format!("does not read: {e}"),
+                        Ok(_) => "is not a run's resolved config".to_string(),
+                    }
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 impl RunDir {
+    /// Whether the directory holds an `onedemo rl` run (finished or not).
+    pub fn holds_rl_run(&self) -> bool {
+        self.root.join(RL_RUN_FILE).is_file()
+    }
+
     /// Whether the directory holds an RL baseline run (finished or not), not
     /// a One-Demo run.
     pub fn holds_rl_baseline(&self) -> bool {

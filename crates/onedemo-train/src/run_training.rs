@@ -25,7 +25,7 @@ pub fn write_state(dir: &RunDir, run: &Run) -> Result<(), RunError> {
 impl Training for Run {
     type Config = TrainConfig;
 
-    fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
+    fn check_fresh(dir: &RunDir) -> Result<(), RunError> {
         // `.checkpoint.old` counts: it is the last good state of a save
         // that stopped between its renames.
         if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some() {
@@ -34,6 +34,12 @@ impl Training for Run {
                 what: "already holds a run; resume it or choose another directory".into(),
             });
         }
+        crate::run_dir::check_fresh_run_dir(dir)
+    }
+
+    fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
+        // Again under the lock: another process may have started since.
+        Self::check_fresh(dir)?;
         std::fs::create_dir_all(&dir.root).map_err(|source| RunError::Output {
             path: dir.root.clone(),
             source,

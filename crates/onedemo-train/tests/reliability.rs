@@ -278,7 +278,11 @@ fn a_diverging_run_stops_before_writing_non_finite_numbers() {
     )
     .err()
     .expect("diverges");
-    assert!(matches!(e, RunError::NonFinite { .. }), "{e}");
+    // The driver says whether a checkpoint is kept (issue 29, case 11).
+    assert!(
+        matches!(&e, RunError::Diverged { source, .. } if matches!(**source, RunError::NonFinite { .. })),
+        "{e}"
+    );
     assert!(e.to_string().contains("SAC"), "{e}");
     assert!(
         !dir.join("checkpoint").exists(),
@@ -311,7 +315,8 @@ fn a_checkpoint_from_before_the_hindsight_baseline_resumes_without_it() {
     let manifest = ckpt.join(onedemo_core::checkpoint::MANIFEST);
     let mut sums: std::collections::BTreeMap<String, String> =
         serde_json::from_str(&std::fs::read_to_string(&manifest).expect("read")).expect("json");
-    sums.retain(|k, _| !k.starts_with("hindsight"));
+    // An older manifest has no entry of its own either.
+    sums.retain(|k, _| !k.starts_with("hindsight") && k != onedemo_core::checkpoint::MANIFEST);
     std::fs::write(&manifest, serde_json::to_string(&sums).expect("json")).expect("write");
     let resumed = resume(&dir, 4).expect("an older checkpoint resumes");
     let (a, b) = (full.records(), resumed.records());

@@ -645,6 +645,7 @@ fn a_run_checkpoint_that_names_no_engine_resumes_on_burn() {
     }
     std::fs::write(&state, serde_json::to_vec(&json).expect("json")).expect("write");
     std::fs::remove_file(ckpt.join("MANIFEST.json")).expect("manifest");
+    std::fs::remove_file(ckpt.join(onedemo_core::checkpoint::FORMAT)).expect("format marker");
     let mut run = Run::load(&ckpt).expect("a legacy checkpoint loads");
     assert_eq!(run.config().sac.engine, onedemo_sac::Engine::Burn);
     assert_eq!(

@@ -22,13 +22,44 @@ pub struct Args {
     /// Demonstration i is reset with seed `seed_base + i`. Evaluation seeds must differ.
     #[arg(long, default_value_t = 1000)]
     seed_base: u64,
-    /// Write into a non-empty --out (replacing the demo files there); without it a
-    /// non-empty directory is refused, so an existing set is never overwritten by accident.
+    /// Replace the demo set in a non-empty --out: the new set's files are written and the
+    /// old set's other demo_*.json removed (a directory holding anything but demo files is
+    /// still refused). Without it a non-empty directory is refused, so an existing set is
+    /// never overwritten by accident.
     #[arg(long)]
     force: bool,
     /// Simulator backend (default: the env's first backend).
     #[arg(long, value_parser = super::parse_backend)]
     backend: Option<Backend>,
+}
+
+/// A demo set's file name (`demo_000.json`, …: what `load_demo_dir` reads).
+pub fn is_demo_file(name: &str) -> bool {
+    name.strip_prefix("demo_")
+        .and_then(|n| n.strip_suffix(".json"))
+        .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
+}
+
+/// Every demo_*.json in `dir` reads as a demonstration: a file of that
+/// name that is not one is the user's, not a set `--force` may replace.
+pub fn check_demo_files(dir: &std::path::Path) -> anyhow::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for path in entries.filter_map(|e| e.ok().map(|e| e.path())) {
+        if path
+            .file_name()
+            .is_some_and(|n| is_demo_file(&n.to_string_lossy()))
+        {
+            Demonstration::load(&path, None).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: not a demonstration ({e}): nothing was written; choose an empty or a new directory",
+                    path.display()
+                )
+            })?;
+        }
+    }
+    Ok(())
 }
 
 /// Records `n` demonstrations. For envs with several tasks, demonstration
@@ -46,6 +77,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "--out {} is not empty (it may hold another demo set); choose another directory or pass --force",
         args.out.display()
     );
+    // --force replaces a demo set, never anything else.
+    onedemo_train::run_dir::check_out_dir(&args.out, "a demo set", &is_demo_file)?;
+    check_demo_files(&args.out)?;
+    let old_set: Vec<PathBuf> = std::fs::read_dir(&args.out)
+        .map(|d| {
+            d.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.file_name()
+                        .is_some_and(|n| is_demo_file(&n.to_string_lossy()))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let mut scores = vec![];
@@ -75,6 +119,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             spec.metric.name()
         );
         scores.push(score);
+    }
+    // The old set's files the new one did not overwrite: a mixed set would
+    // be evaluated as one.
+    let written: Vec<PathBuf> = (0..args.n)
+        .map(|i| args.out.join(demo_file_name(i)))
+        .collect();
+    for stale in old_set.iter().filter(|p| !written.contains(p)) {
+        std::fs::remove_file(stale).with_context(|| format!("removing {}", stale.display()))?;
     }
     let mean = scores.iter().sum::<f64>() / scores.len() as f64;
     println!(

@@ -38,7 +38,7 @@ pub struct Args {
     /// Number of seeds: 0, 1, …, N−1 (docs/evaluation.md: at least 5).
     #[arg(long, default_value_t = 5, conflicts_with = "manifest")]
     pub seeds: u64,
-    /// First seed (seeds are first, first+1, …).
+    /// First seed (seeds are first, first+1, …; the last at most 2^63 − 1: configs are TOML).
     #[arg(long, default_value_t = 0, conflicts_with = "manifest")]
     pub first_seed: u64,
     /// Outer iterations per run; overrides the config's.
@@ -71,7 +71,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.iterations,
         &args.overrides,
     )?;
-    let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
+    // Seeds go into each run's config.toml: TOML integers, at most 2^63 − 1.
+    let last = args
+        .first_seed
+        .checked_add(args.seeds - 1)
+        .filter(|&l| l <= i64::MAX as u64);
+    anyhow::ensure!(
+        last.is_some(),
+        "--first-seed {} with --seeds {} runs past the largest seed a config can hold ({})",
+        args.first_seed,
+        args.seeds,
+        i64::MAX
+    );
+    let seeds: Vec<u64> = (args.first_seed..=last.unwrap_or(args.first_seed)).collect();
     let threads = threads(&args);
     std::fs::create_dir_all(&args.out)?;
     println!(
@@ -81,7 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         config.iterations,
         args.out.display()
     );
-    let result = run_experiment(
+    let result = resumable(run_experiment(
         &config,
         &seeds,
         &args.out,
@@ -99,13 +111,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 );
             }
         },
-    )?;
+    ))?;
     println!("\n{}", results_markdown(&result));
     println!(
         "written: {}/results.md, results.json, curves.png, curves.svg",
         args.out.display()
     );
     Ok(())
+}
+
+/// An experiment stopped by a signal says how to go on: every seed saved
+/// its checkpoint, and the same command resumes them.
+fn resumable<T>(r: Result<T, onedemo_train::error::RunError>) -> anyhow::Result<T> {
+    use onedemo_train::error::RunError;
+    r.map_err(|e| match e {
+        RunError::Interrupted { .. } | RunError::NotStarted { .. } => {
+            let text = e.to_string();
+            anyhow::Error::new(e).context(format!(
+                "experiment: {text}; every started seed is checkpointed: run the same command again to resume"
+            ))
+        }
+        other => other.into(),
+    })
 }
 
 fn threads(args: &Args) -> usize {
@@ -171,31 +198,36 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         threads(args),
         args.out.display()
     );
-    run_planned(&runs, &args.out, threads(args), &|r, update| match update {
-        Update::OneDemo(run, true) => {
-            if let Some(e) = run.records().last() {
-                println!(
-                    "{}/{}/{} seed {}: iteration {}/{}: one-demo normalised {:.2}",
-                    r.entry,
-                    r.setting,
-                    r.env,
-                    r.seed,
-                    e.iteration,
-                    run.config().iterations,
-                    e.one_demo_normalised
-                );
+    resumable(run_planned(
+        &runs,
+        &args.out,
+        threads(args),
+        &|r, update| match update {
+            Update::OneDemo(run, true) => {
+                if let Some(e) = run.records().last() {
+                    println!(
+                        "{}/{}/{} seed {}: iteration {}/{}: one-demo normalised {:.2}",
+                        r.entry,
+                        r.setting,
+                        r.env,
+                        r.seed,
+                        e.iteration,
+                        run.config().iterations,
+                        e.one_demo_normalised
+                    );
+                }
             }
-        }
-        Update::Rl(task, run, true) => {
-            if let Some(line) = run.evaluation_line() {
-                println!(
-                    "{}/{}/{} seed {}: RL baseline, task {task:?}: {line}",
-                    r.entry, r.setting, r.env, r.seed
-                );
+            Update::Rl(task, run, true) => {
+                if let Some(line) = run.evaluation_line() {
+                    println!(
+                        "{}/{}/{} seed {}: RL baseline, task {task:?}: {line}",
+                        r.entry, r.setting, r.env, r.seed
+                    );
+                }
             }
-        }
-        _ => {}
-    })?;
+            _ => {}
+        },
+    ))?;
     println!(
         "done: {} runs; `onedemo report --manifest {} {}` writes the tables",
         runs.len(),

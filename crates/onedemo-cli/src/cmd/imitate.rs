@@ -35,10 +35,17 @@ pub struct Args {
     /// the demo's path and the imitations'.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace an earlier imitation's output in a non-empty --out (its demo_*.json and
+    /// paths.*); without it a non-empty --out is refused. Never writes over --demo.
+    #[arg(long, requires = "out")]
+    pub force: bool,
 }
 
 /// Loads the run and the demo, imitates, prints the scores, writes the outputs.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.out {
+        check_out(out, &args.demo, args.force)?;
+    }
     let ckpt = args.run.join("checkpoint");
     anyhow::ensure!(
         onedemo_core::checkpoint::last_complete(&ckpt).is_some(),
@@ -80,6 +87,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     if let Some(out) = &args.out {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        // --force replaces the earlier output whole (a longer earlier one
+        // would leave its extra rollouts beside the new ones).
+        for e in std::fs::read_dir(out)?.filter_map(|e| e.ok()) {
+            std::fs::remove_file(e.path())
+                .with_context(|| format!("removing {}", e.path().display()))?;
+        }
         for (i, r) in imitation.rollouts.iter().enumerate() {
             r.save(&out.join(demo_file_name(i)))?;
         }
@@ -95,5 +108,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         println!("written to {}: {written}", out.display());
     }
+    Ok(())
+}
+
+/// `--out` must be empty or new, or (with `--force`) hold only an earlier
+/// imitation's files; it must never hold the demonstration being imitated.
+/// Checked before the run is loaded, so nothing is written on refusal.
+fn check_out(out: &std::path::Path, demo: &std::path::Path, force: bool) -> anyhow::Result<()> {
+    let occupied = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
+    anyhow::ensure!(
+        !occupied || force,
+        "--out {} is not empty; choose another directory, or pass --force to replace an earlier imitation's output",
+        out.display()
+    );
+    onedemo_train::run_dir::check_out_dir(out, "an imitation's output", &|n| {
+        super::demo::is_demo_file(n) || matches!(n, "paths.svg" | "paths.png")
+    })?;
+    super::demo::check_demo_files(out)?;
+    let inside = |p: &std::path::Path| {
+        let (Ok(p), Ok(o)) = (std::path::absolute(p), std::path::absolute(out)) else {
+            return false;
+        };
+        p.starts_with(&o) || p == o
+    };
+    anyhow::ensure!(
+        !inside(demo),
+        "--out {} holds the --demo {}: its files would be overwritten; choose another --out",
+        out.display(),
+        demo.display()
+    );
     Ok(())
 }

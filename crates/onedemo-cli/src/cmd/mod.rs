@@ -10,7 +10,6 @@ pub mod rl;
 pub mod rollout;
 pub mod train;
 
-use anyhow::Context as _;
 use onedemo_core::env::Backend;
 use onedemo_train::run_dir::RunDir;
 use onedemo_train::training::{Start, Training, train};
@@ -86,8 +85,13 @@ pub fn say(bar: &indicatif::ProgressBar, line: &str) {
 }
 
 /// Drives any [`Training`] in `dir` with a progress bar and a line per
-/// evaluation (the one driver behind `train` and `rl`).
-pub fn drive<T: Training>(dir: &RunDir, start: Start<T::Config>) -> anyhow::Result<T> {
+/// evaluation (the one driver behind `train` and `rl`); `resume` is the
+/// command that continues the run, for the hint of an interrupted one.
+pub fn drive<T: Training>(
+    dir: &RunDir,
+    start: Start<T::Config>,
+    resume: &str,
+) -> anyhow::Result<T> {
     let bar = progress_bar(0, 0, "");
     let mut unit = "";
     let run = train(dir, start, &mut |run: &T, evaluated| {
@@ -103,7 +107,18 @@ pub fn drive<T: Training>(dir: &RunDir, start: Start<T::Config>) -> anyhow::Resu
             say(&bar, &line);
         }
     })
-    .with_context(|| format!("run {}", dir.root.display()))?;
+    .map_err(|e| {
+        bar.finish_and_clear();
+        let root = dir.root.display();
+        let context = match &e {
+            // The cause, then how to go on (one_line does not repeat it).
+            onedemo_train::error::RunError::Interrupted { .. } => {
+                format!("run {root}: {e}; resume with `{resume}`")
+            }
+            _ => format!("run {root}"),
+        };
+        anyhow::Error::new(e).context(context)
+    })?;
     bar.finish_and_clear();
     Ok(run)
 }

@@ -20,6 +20,9 @@ pub struct Args {
 
 /// Collects, prints and writes the report.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    for d in &args.dirs {
+        anyhow::ensure!(d.is_dir(), "{}: no such directory", d.display());
+    }
     let manifest = args.manifest.as_deref().map(Manifest::load).transpose()?;
     let cells = collect(&args.dirs)?;
     anyhow::ensure!(

@@ -53,7 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let dir = RunDir::new(&args.out);
     let start = if args.resume {
         anyhow::ensure!(
-            dir.root.join("run.json").exists(),
+            dir.holds_rl_run() || dir.config().is_file(),
             "--resume: no run in {}",
             dir.root.display()
         );
@@ -69,7 +69,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("reading {}", path.display()))?;
-                toml::from_str(&text).with_context(|| format!("{}", path.display()))?
+                toml::from_str(&text).map_err(|e| {
+                    anyhow::anyhow!(
+                        "{}: {}",
+                        path.display(),
+                        onedemo_train::config::toml_message(&e, &text)
+                    )
+                })?
             }
         };
         if let Some(g) = args.gamma {
@@ -86,7 +92,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             sac,
         }))
     };
-    let run: RlRun = super::drive(&dir, start)?;
+    let run: RlRun = super::drive(
+        &dir,
+        start,
+        &format!("onedemo rl --resume --out {}", dir.root.display()),
+    )?;
     let final_score = run.records().last().map_or(f64::NAN, |r| r.eval_score);
     println!(
         "{} SAC, seed {}: {} env steps; final evaluation {} {final_score:.3}; run directory {}",

@@ -57,7 +57,7 @@ pub fn resolve(
         all.push(format!("iterations={n}"));
     }
     all.extend(overrides.iter().cloned());
-    let config = base.with_overrides(&all)?;
+    let config = base.with_overrides(&all)?.with_absolute_paths();
     onedemo_envs::entry(&config.env)?;
     Ok(config)
 }
@@ -87,13 +87,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     if matches!(start, Start::Resume { .. }) {
         anyhow::ensure!(
+            !dir.holds_rl_run(),
+            "{}: this is an `onedemo rl` run, not a One-Demo run: continue it with `onedemo rl --resume --out {}`",
+            dir.root.display(),
+            dir.root.display()
+        );
+        anyhow::ensure!(
             onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some(),
             "--resume: no checkpoint in {}",
             dir.root.display()
         );
     }
     println!("run directory: {}", dir.root.display());
-    let run: Run = super::drive(&dir, start)?;
+    let run: Run = super::drive(
+        &dir,
+        start,
+        &format!("onedemo train --resume {}", dir.root.display()),
+    )?;
     println!("\n{}", onedemo_train::run_dir::summary_table(&run));
     println!(
         "results: {} (metrics.jsonl, metrics.csv, curve.png, curve.svg, summary.md, checkpoint/)",

@@ -12,7 +12,13 @@ use onedemo_sac::curious::IcmSettings;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+mod memory;
 mod sections;
+
+pub use memory::{
+    LIMIT_VAR as MEMORY_LIMIT_VAR, check_parts as check_memory, estimate as memory_estimate,
+    sac_parts as sac_memory,
+};
 
 pub use sections::{
     BaselineConfig, ConditioningMode, EncoderConfig, EncoderKind, EvaluationConfig,
@@ -192,21 +198,35 @@ impl TrainConfig {
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
             origin: origin.into(),
-            message: e.message().to_string()
-                + &span_hint(text, e.span())
-                + moved_key_hint(e.message()),
+            message: toml_message(&e, text) + moved_key_hint(e.message()),
         })?;
         config.validate()?;
         Ok(config)
     }
 
-    /// Reads and validates a TOML file.
+    /// Reads and validates a TOML file. A relative `demos` path is the
+    /// file's: it is resolved against the file's directory, as a path
+    /// written in a file is read by every tool that takes one.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let mut config = Self::from_toml(&text, &path.display().to_string())?;
+        if let Some(d) = config.demos.as_mut().filter(|d| d.is_relative()) {
+            *d = absolute(&path.parent().unwrap_or(Path::new("")).join(&*d));
+        }
+        Ok(config)
+    }
+
+    /// `demos` made absolute (a relative path is the current directory's,
+    /// as a command-line path is): what a run records in its
+    /// `config.toml`, so that the file means the same wherever it is read.
+    pub fn with_absolute_paths(mut self) -> Self {
+        if let Some(d) = self.demos.as_mut() {
+            *d = absolute(d);
+        }
+        self
     }
 
     /// The resolved configuration as TOML (what a run directory records).
@@ -216,25 +236,32 @@ impl TrainConfig {
     }
 
     /// Applies `key.path=value` overrides (TOML values; bare words are
-    /// strings), then validates. Unknown keys are rejected.
+    /// strings), then validates. One override is one key: a value that
+    /// holds a line break or a second `key = value` is refused, as are
+    /// unknown keys; a value of the wrong type or range is reported with
+    /// its key (`--set sac.batch_size=-1: …`).
     pub fn with_overrides(&self, overrides: &[String]) -> Result<Self, ConfigError> {
         if overrides.is_empty() {
             return Ok(self.clone());
         }
-        let mut text = self.to_toml();
-        let mut tree: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
-            origin: "resolved config".into(),
-            message: e.to_string(),
-        })?;
+        // The config's own tree: `to_toml` always gives a table.
+        let mut tree: toml::Table = toml::from_str(&self.to_toml()).unwrap_or_default();
         for item in overrides {
             let (key, raw) = item
                 .split_once('=')
                 .ok_or_else(|| ConfigError::Override(item.clone()))?;
             let path: Vec<&str> = key.trim().split('.').collect();
-            if path.iter().any(|p| p.is_empty()) {
+            if path
+                .iter()
+                .any(|p| p.trim().is_empty() || p.contains(char::is_whitespace))
+            {
                 return Err(ConfigError::Override(item.clone()));
             }
-            let value = parse_value(raw.trim());
+            let value =
+                parse_value(raw.trim()).map_err(|BadValue(message)| ConfigError::Parse {
+                    origin: format!("--set {}", one_line_value(item)),
+                    message,
+                })?;
             let mut table = &mut tree;
             for part in &path[..path.len() - 1] {
                 let entry = table
@@ -247,11 +274,38 @@ impl TrainConfig {
             }
             table.insert(path[path.len() - 1].to_string(), value);
         }
-        text = toml::to_string(&tree).map_err(|e| ConfigError::Parse {
+        // A type error names the key's line of this document: say which
+        // `--set` it was instead.
+        let text = toml::to_string(&tree).map_err(|e| ConfigError::Parse {
             origin: "--set".into(),
             message: e.to_string(),
         })?;
-        Self::from_toml(&text, "--set")
+        let config: Self = toml::from_str(&text).map_err(|e| {
+            let key = e.span().and_then(|s| key_at(&text, s.start));
+            let origin = key
+                .as_ref()
+                .and_then(|k| {
+                    overrides.iter().rev().find(|o| {
+                        o.split_once('=').is_some_and(|(ok, _)| {
+                            let ok = ok.trim();
+                            ok == k || ok.starts_with(&format!("{k}."))
+                        })
+                    })
+                })
+                .map_or_else(
+                    || match &key {
+                        Some(k) => format!("--set {k}"),
+                        None => format!("--set {}", overrides.join(" --set ")),
+                    },
+                    |o| format!("--set {o}"),
+                );
+            ConfigError::Parse {
+                origin,
+                message: shorten_numbers(e.message()) + moved_key_hint(e.message()),
+            }
+        })?;
+        config.validate()?;
+        Ok(config)
     }
 
     /// What the explorer reads of this config (`crate::explorers`).
@@ -307,6 +361,14 @@ impl TrainConfig {
         if self.iterations == 0 {
             return bad("iterations must be ≥ 1");
         }
+        if self.seed > i64::MAX as u64 {
+            // config.toml could not record it: TOML's integers are signed 64-bit.
+            return bad(&format!(
+                "seed = {} must be at most {}",
+                self.seed,
+                i64::MAX
+            ));
+        }
         if self.eval_every == 0 || self.checkpoint_every == 0 {
             return bad("eval_every and checkpoint_every must be ≥ 1");
         }
@@ -320,14 +382,15 @@ impl TrainConfig {
         let entry = onedemo_envs::entry(&self.env).ok();
         let spec = entry.as_ref().map(|e| &e.spec);
         crate::explorers::validate(&self.explorer_settings(), spec)?;
-        if self.imitation.learner == ImitationLearnerKind::Gail {
-            self.gail.validate()?;
-            if self.latent.recovery_weight > 0.0 {
-                return bad(
-                    "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
-                     with imitation.learner = \"gail\" E learns only through the discriminator",
-                );
-            }
+        // Every section is checked whatever the mode, as `goal.*` is: a bad
+        // value must not wait in a config until the mode that reads it.
+        self.gail.validate()?;
+        if self.imitation.learner == ImitationLearnerKind::Gail && self.latent.recovery_weight > 0.0
+        {
+            return bad(
+                "latent.recovery_weight > 0 trains E by the BC step's DIAYN term; \
+                 with imitation.learner = \"gail\" E learns only through the discriminator",
+            );
         }
         if self.imitation.engine == ImitationEngine::Fused
             && let Some(need) = self.fused_imitation_needs()
@@ -363,6 +426,7 @@ impl TrainConfig {
             self.algorithm
                 .validate(trajectories)
                 .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            memory::check(self, spec)?;
         }
         Ok(())
     }
@@ -419,14 +483,14 @@ pub fn config_differences(a: &TrainConfig, b: &TrainConfig) -> Vec<String> {
         out
     };
     let (ta, tb) = (tree(a), tree(b));
-    let mut keys: Vec<String> = ta
+    // Each key once (a key of both trees would come twice from the chain).
+    let keys: std::collections::BTreeSet<String> = ta
         .keys()
         .chain(tb.keys())
         .filter(|k| ta.get(*k) != tb.get(*k))
         .cloned()
         .collect();
-    keys.dedup();
-    keys
+    keys.into_iter().collect()
 }
 
 /// Where a run's evaluation demonstrations come from.
@@ -479,12 +543,125 @@ pub fn default_demo_dir(env: &str) -> PathBuf {
         .join(env)
 }
 
-/// A TOML value, or the text as a string when it is not one (`env=point-chase`).
-fn parse_value(raw: &str) -> toml::Value {
-    toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()))
+/// `path` made absolute without touching the file system (it may not exist).
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// A TOML value, or the text as a string when it is not one
+/// (`env=point-chase`). A value that is not one value (a line break, a
+/// second `key = value`) or a number TOML cannot hold is an error: it must
+/// not become a string or drop its second half silently.
+fn parse_value(raw: &str) -> Result<toml::Value, BadValue> {
+    if raw.contains(['\n', '\r']) {
+        return Err(BadValue(
+            "a value must be on one line (one --set sets one key)".into(),
+        ));
+    }
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {raw}"));
+    match parsed {
+        Ok(mut t) if t.len() == 1 => Ok(t.remove("v").unwrap_or(toml::Value::Boolean(false))),
+        Ok(_) => Err(BadValue(
+            "a value must be one value (one --set sets one key)".into(),
+        )),
+        Err(e) => {
+            let digits = raw.trim_start_matches(['+', '-']);
+            if !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit() || c == '_') {
+                Err(BadValue(format!(
+                    "`{}` is out of the range of TOML's integers ({} to {})",
+                    shorten_numbers(raw),
+                    i64::MIN,
+                    i64::MAX
+                )))
+            } else if raw.contains('=') || digits.starts_with(|c: char| c.is_ascii_digit()) {
+                // `0.001 seed=77`, `1.2.3`: not one value, and not a word.
+                Err(BadValue(format!(
+                    "`{}` is not one TOML value ({}); one --set sets one key",
+                    shorten_numbers(raw),
+                    e.message()
+                )))
+            } else {
+                Ok(toml::Value::String(raw.to_string()))
+            }
+        }
+    }
+}
+
+/// Why a `--set` value is not one TOML value.
+struct BadValue(String);
+
+/// `--set` text for a message: line breaks shown as `\n`.
+fn one_line_value(item: &str) -> String {
+    item.replace('\n', "\\n").replace('\r', "\\r")
+}
+
+/// The dotted key defined on the line of byte `at` of a TOML document
+/// written by `toml::to_string` (`[a.b]` headers, then `k = v` lines).
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let mut table = String::new();
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let end = start + line.len();
+        let t = line.trim();
+        let header = t.strip_prefix('[').and_then(|h| h.strip_suffix(']'));
+        if let Some(h) = header {
+            table = h.trim_matches(['[', ']']).to_string();
+        }
+        if (start..end).contains(&at) {
+            // A table where a value belongs (`--set sac.lr={}`) is its header.
+            if header.is_some() {
+                return Some(table);
+            }
+            let key = t.split_once('=')?.0.trim().trim_matches('"');
+            return Some(if table.is_empty() {
+                key.to_string()
+            } else {
+                format!("{table}.{key}")
+            });
+        }
+        start = end;
+    }
+    None
+}
+
+/// A TOML parse error on one line: its message, and where (line, column);
+/// the parser's caret diagram spans lines and is not repeated (every
+/// TOML file the project reads reports its errors this way).
+pub fn toml_message(e: &toml::de::Error, text: &str) -> String {
+    let at = e.span().map_or_else(String::new, |s| {
+        let before = &text[..s.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        format!(" (line {line}, column {column})")
+    });
+    shorten_numbers(e.message()) + &at
+}
+
+/// Writes a run of more than 24 digits (serde prints 1e308 as 309 of them)
+/// in scientific notation.
+pub(crate) fn shorten_numbers(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut digits = String::new();
+    let flush = |digits: &mut String, out: &mut String| {
+        if digits.len() > 24
+            && let Ok(v) = digits.parse::<f64>()
+        {
+            out.push_str(&format!("{v:e}"));
+        } else {
+            out.push_str(digits);
+        }
+        digits.clear();
+    };
+    for c in message.chars() {
+        if c.is_ascii_digit() {
+            digits.push(c);
+        } else {
+            flush(&mut digits, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut digits, &mut out);
+    out
 }
 
 /// The loop's copies of SAC's schedule were removed (each value is declared
@@ -496,15 +673,6 @@ fn moved_key_hint(message: &str) -> &'static str {
     } else {
         ""
     }
-}
-
-/// " (line L)" for a parse error's byte span.
-fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
-    span.map(|s| {
-        let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-        format!(" (line {line})")
-    })
-    .unwrap_or_default()
 }
 
 #[cfg(test)]

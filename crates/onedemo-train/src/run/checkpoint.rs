@@ -89,6 +89,18 @@ impl Run {
     /// renames is found under its `.old` name; every file is checked against
     /// the checkpoint's manifest (a corrupt file is a typed error naming it).
     pub fn load(dir: &Path) -> Result<Self, RunError> {
+        if let Some(root) = dir.parent()
+            && crate::run_dir::RunDir::new(root).holds_rl_run()
+        {
+            return Err(RunError::WrongKind {
+                dir: root.to_path_buf(),
+                what: format!(
+                    "this is an `onedemo rl` run, not a One-Demo run: continue it with \
+                     `onedemo rl --resume --out {}`",
+                    root.display()
+                ),
+            });
+        }
         let dir = &onedemo_core::checkpoint::open_checkpoint(dir)?;
         let path = dir.join("state.json");
         let raw: serde_json::Value = read_json(&path)?;
@@ -112,8 +124,8 @@ impl Run {
         let demos = load_demos(&config, env.spec())?;
         let fingerprint = demo_fingerprint(&demos);
         if let Some(saved) = state.demo_fingerprint.filter(|f| *f != fingerprint) {
-            return Err(RunError::Mismatch {
-                path: config.demo_source().to_string(),
+            return Err(RunError::DemoSetChanged {
+                dir: config.demo_source().to_string(),
                 what: format!(
                     "the demo set changed since the run started ({saved} then, {fingerprint} now): \
                      restore it, or start a new run"
