@@ -1,26 +1,84 @@
 //! ρ, Algorithm 1's explorer, as a component of a run: each explorer owns
 //! its settings check, its construction from (settings, spec, seeds), its
-//! checkpoint and its errors, in its own file; [`REGISTRY`] lists them, one
-//! line each. A run holds a `Box<dyn RunExplorer>` and never asks which one
-//! it is.
+//! checkpoint and its errors, in its own file; one line of `explorers!`
+//! declares its file, its [`ExplorerKind`] and its [`REGISTRY`] entry. A
+//! run holds a `Box<dyn RunExplorer>` and never asks which one it is.
 //!
 //! ## Adding an explorer
 //! 1. One file here: a type implementing core's
 //!    [`Explorer`](onedemo_core::algorithm::Explorer) (Algorithm 1's calls)
 //!    and [`RunExplorer`] (checkpoint; SAC inside, if any), and an
-//!    [`ExplorerEntry`] with its `validate`, `build` and `load`.
-//! 2. One variant in [`ExplorerKind`] (its config name, `explorer = "…"`).
-//! 3. One line in [`REGISTRY`].
+//!    [`ExplorerEntry`] named `ENTRY` with its `validate`, `build` and `load`.
+//! 2. One line in the `explorers!` list below: `mod file { Kind => ENTRY }`
+//!    (the kind's config name is its snake case, `explorer = "kind"`).
 //!
 //! Its settings come through [`ExplorerSettings`], a borrowed view of the
 //! run's config (the explorers' sections live in `onedemo_sac`), so this
 //! module depends on no other file of the run.
 
-mod conditioned;
-mod covering;
-mod curious;
-mod random;
-mod sac;
+/// Declares each explorer's file, its [`ExplorerKind`] variant and its
+/// [`REGISTRY`] line from one line per explorer: a kind cannot lack its
+/// entry, nor an entry its kind.
+macro_rules! explorers {
+    ($( mod $file:ident { $( $(#[$meta:meta])* $kind:ident => $entry:ident ),+ $(,)? } )+) => {
+        $( mod $file; )+
+
+        /// Who collects B's trajectories (`explorer`).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum ExplorerKind {
+            $( $( $(#[$meta])* $kind, )+ )+
+        }
+
+        impl ExplorerKind {
+            /// Every kind, in the registry's order.
+            pub const ALL: &[ExplorerKind] = &[$( $( ExplorerKind::$kind, )+ )+];
+        }
+
+        /// Every explorer's entry points, in the order of `explorers!`.
+        pub const REGISTRY: &[ExplorerEntry] = &[$( $( $file::$entry, )+ )+];
+    };
+}
+
+explorers! {
+    mod sac {
+        /// SAC on the diversity reward (the paper).
+        #[default]
+        Sac => ENTRY
+    }
+    mod conditioned {
+        /// SAC conditioned on a goal in the env's goal space, drawn from B's
+        /// rarely reached endings and rewarded for reaching it, with hindsight
+        /// relabelling (`onedemo_sac::conditioned`): learned coverage.
+        GoalSac => GOAL_ENTRY,
+        /// SAC conditioned on a latent c drawn per episode and rewarded by how
+        /// well the encoder recovers c from the trajectory (DIAYN with E as the
+        /// discriminator; `onedemo_sac::conditioned`).
+        LatentSac => LATENT_ENTRY,
+    }
+    mod curious {
+        /// SAC on a curiosity bonus (ICM, Pathak et al. 2017), optionally mixed
+        /// with the diversity reward (`[icm]`; `onedemo_sac::curious`): the
+        /// explorer of Fig. 3's One-Shot Imitation + ICM and Fig. 5's "ICM" and
+        /// "diversity + ICM".
+        IcmSac => ENTRY
+    }
+    mod random {
+        /// Uniformly random actions, no learning: Fig. 5's "random" collection.
+        Random => ENTRY
+    }
+    mod covering {
+        /// Diagnostic, point and Sawyer tasks: a scripted covering explorer, no
+        /// learning (`onedemo_envs::covering`): on the point tasks PD to a
+        /// uniformly random target per episode; on Sawyer Reach steer to a
+        /// random target in the workspace, on Sawyer Pick approach a random
+        /// point near the block and close from a random step. Tests the
+        /// encoder and π on a buffer that covers the space evenly.
+        RandomTargets => ENTRY
+    }
+}
+
+/// What the scripted explorers share (not an explorer itself).
 mod scripted;
 
 use crate::competence::Competence;
@@ -34,47 +92,6 @@ use onedemo_sac::curious::IcmSettings;
 use onedemo_sac::{Sac, SacConfig};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Who collects B's trajectories (`explorer`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExplorerKind {
-    /// SAC on the diversity reward (the paper).
-    #[default]
-    Sac,
-    /// SAC conditioned on a goal in the env's goal space, drawn from B's
-    /// rarely reached endings and rewarded for reaching it, with hindsight
-    /// relabelling (`onedemo_sac::conditioned`): learned coverage.
-    GoalSac,
-    /// SAC conditioned on a latent c drawn per episode and rewarded by how
-    /// well the encoder recovers c from the trajectory (DIAYN with E as the
-    /// discriminator; `onedemo_sac::conditioned`).
-    LatentSac,
-    /// SAC on a curiosity bonus (ICM, Pathak et al. 2017), optionally mixed
-    /// with the diversity reward (`[icm]`; `onedemo_sac::curious`): the
-    /// explorer of Fig. 3's One-Shot Imitation + ICM and Fig. 5's "ICM" and
-    /// "diversity + ICM".
-    IcmSac,
-    /// Uniformly random actions, no learning: Fig. 5's "random" collection.
-    Random,
-    /// Diagnostic, point and Sawyer tasks: a scripted covering explorer, no
-    /// learning (`onedemo_envs::covering`): on the point tasks PD to a
-    /// uniformly random target per episode; on Sawyer Reach steer to a
-    /// random target in the workspace, on Sawyer Pick approach a random
-    /// point near the block and close from a random step. Tests the
-    /// encoder and π on a buffer that covers the space evenly.
-    RandomTargets,
-}
-
-/// Every explorer, one line each: its kind and its entry points.
-pub const REGISTRY: &[ExplorerEntry] = &[
-    sac::ENTRY,
-    conditioned::GOAL_ENTRY,
-    conditioned::LATENT_ENTRY,
-    curious::ENTRY,
-    random::ENTRY,
-    covering::ENTRY,
-];
 
 /// A built or restored explorer, or why not.
 pub type Built = Result<Box<dyn RunExplorer>, ExplorerError>;
@@ -249,8 +266,8 @@ mod tests {
 
     #[test]
     fn registry_covers_every_kind_once() {
-        use ExplorerKind::*;
-        for kind in [Sac, GoalSac, LatentSac, IcmSac, Random, RandomTargets] {
+        assert_eq!(ExplorerKind::ALL.len(), REGISTRY.len());
+        for &kind in ExplorerKind::ALL {
             let n = REGISTRY.iter().filter(|e| e.kind == kind).count();
             assert_eq!(n, 1, "{kind:?} has {n} registry lines");
         }
