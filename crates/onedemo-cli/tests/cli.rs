@@ -2,17 +2,8 @@
 
 use std::process::Command;
 
-fn onedemo(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_onedemo"))
-        .args(args)
-        .output()
-        .expect("run onedemo");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{TINY, onedemo};
 
 #[test]
 fn envs_lists_the_four_pure_rust_tasks() {
@@ -186,30 +177,6 @@ fn rl_runs_and_resumes_exactly() {
     let (ok, _, err) = onedemo(&["rl", "--env", "pendulum", "--out", &straight]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
 }
-
-/// `--set` flags of a run that takes seconds.
-const TINY: [&str; 20] = [
-    "--set",
-    "eval_every=1",
-    "--set",
-    "checkpoint_every=1",
-    "--set",
-    "loop.trajectories_per_iteration=2",
-    "--set",
-    "loop.imitation_steps=2",
-    "--set",
-    "sac.batch_size=16",
-    "--set",
-    "sac.hidden=16",
-    "--set",
-    "encoder.hidden=16",
-    "--set",
-    "policy.hidden=16",
-    "--set",
-    "baselines.bc_steps=5",
-    "--set",
-    "encoder.latent=4",
-];
 
 #[test]
 fn train_writes_a_run_directory_resumes_and_evaluates() {

@@ -8,17 +8,8 @@ use std::io::BufRead as _;
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-fn onedemo(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_onedemo"))
-        .args(args)
-        .output()
-        .expect("run onedemo");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{TINY, onedemo};
 
 /// Refused, in one line, naming `want`.
 fn refused(args: &[&str], want: &str) -> String {
@@ -52,28 +43,6 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
     out.sort();
     out
 }
-
-/// The small One-Demo run of these tests (seconds).
-const TINY: &[&str] = &[
-    "--set",
-    "loop.trajectories_per_iteration=2",
-    "--set",
-    "loop.imitation_steps=3",
-    "--set",
-    "sac.batch_size=16",
-    "--set",
-    "sac.hidden=16",
-    "--set",
-    "sac.layers=2",
-    "--set",
-    "encoder.hidden=16",
-    "--set",
-    "encoder.latent=4",
-    "--set",
-    "policy.hidden=16",
-    "--set",
-    "baselines.bc_steps=5",
-];
 
 /// Case 3: seeds past what a config can hold, and an experiment directory
 /// that must not be overwritten with empty tables.

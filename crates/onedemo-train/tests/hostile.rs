@@ -3,7 +3,7 @@
 //! over the whole config tree. The CLI's cases are in
 //! `crates/onedemo-cli/tests/hostile.rs`.
 
-use onedemo_train::config::{TrainConfig, config_differences};
+use onedemo_train::config::{TrainConfig, config_differences, flat_keys};
 use onedemo_train::rl_run::{RlConfig, RlRun};
 use onedemo_train::run::{Run, RunError};
 use onedemo_train::run_dir::RunDir;
@@ -342,23 +342,6 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// serialised default config and each explorer's and learner's variant, so
 /// a new key is covered without editing this test.
 fn keys() -> Vec<String> {
-    fn flatten(prefix: &str, v: &toml::Value, out: &mut std::collections::BTreeSet<String>) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, v) in t {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    flatten(&key, v, out);
-                }
-            }
-            _ => {
-                out.insert(prefix.to_string());
-            }
-        }
-    }
     let mut out = std::collections::BTreeSet::new();
     for c in [
         TrainConfig::default(),
@@ -366,8 +349,7 @@ fn keys() -> Vec<String> {
             .with_overrides(&["demos=\"d\"".into(), "backend=\"rapier\"".into()])
             .expect("options set"),
     ] {
-        let t: toml::Table = toml::from_str(&c.to_toml()).expect("a table");
-        flatten("", &toml::Value::Table(t), &mut out);
+        out.extend(flat_keys(&c).into_keys());
     }
     out.into_iter().collect()
 }

@@ -451,9 +451,10 @@ impl TrainConfig {
     }
 }
 
-/// The dotted keys whose values differ between two configs (e.g.
-/// `["env", "sac.gamma"]`), from their TOML trees.
-pub fn config_differences(a: &TrainConfig, b: &TrainConfig) -> Vec<String> {
+/// Every value of a config under its dotted key (`sac.gamma` → `0.995`),
+/// from its TOML tree: the key list of the whole tree, derived from the
+/// config structs (an `Option` that is `None` has no key).
+pub fn flat_keys(c: &TrainConfig) -> std::collections::BTreeMap<String, String> {
     fn flatten(
         prefix: &str,
         v: &toml::Value,
@@ -475,15 +476,17 @@ pub fn config_differences(a: &TrainConfig, b: &TrainConfig) -> Vec<String> {
             }
         }
     }
-    let tree = |c: &TrainConfig| {
-        let mut out = std::collections::BTreeMap::new();
-        if let Ok(t) = toml::from_str::<toml::Table>(&c.to_toml()) {
-            flatten("", &toml::Value::Table(t), &mut out);
-        }
-        out
-    };
-    let (ta, tb) = (tree(a), tree(b));
-    // Each key once (a key of both trees would come twice from the chain).
+    let mut out = std::collections::BTreeMap::new();
+    if let Ok(t) = toml::from_str::<toml::Table>(&c.to_toml()) {
+        flatten("", &toml::Value::Table(t), &mut out);
+    }
+    out
+}
+
+/// The dotted keys whose values differ between two configs (e.g.
+/// `["env", "sac.gamma"]`), each once.
+pub fn config_differences(a: &TrainConfig, b: &TrainConfig) -> Vec<String> {
+    let (ta, tb) = (flat_keys(a), flat_keys(b));
     let keys: std::collections::BTreeSet<String> = ta
         .keys()
         .chain(tb.keys())
