@@ -1,7 +1,5 @@
 //! The `onedemo` binary end to end: output, files, and one-line errors.
 
-use std::process::Command;
-
 mod common;
 use common::{TINY, onedemo};
 
