@@ -589,9 +589,9 @@ fn explore(
     schedule: &OffPolicySchedule,
     env_steps: usize,
 ) -> Result<(), LoopError> {
-    for _ in 0..schedule.gradient_steps(env_steps) {
-        explorer.explore_step(buffer, &mut streams.replay, schedule.batch_size)?;
-    }
+    schedule.train(env_steps, |batch| {
+        explorer.explore_step(buffer, &mut streams.replay, batch)
+    })?;
     Ok(())
 }
 

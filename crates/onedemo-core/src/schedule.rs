@@ -2,8 +2,8 @@
 //! the RL baseline, GAIL's π): Table 1's random initial steps, minibatch
 //! size and gradient steps per environment step; the warm-up policy that
 //! takes the random steps, the one warm-up episode every loop collects with
-//! ([`warmup_rollout`]), and the one count of gradient steps due
-//! ([`OffPolicySchedule::gradient_steps`]).
+//! ([`warmup_rollout`]), and the one update loop that runs the gradient
+//! steps due ([`OffPolicySchedule::train`]).
 //!
 //! The values are declared once, in SAC's own config
 //! (`onedemo_sac::SacConfig::schedule`); the loops read them from there.
@@ -37,6 +37,24 @@ impl OffPolicySchedule {
     /// (Table 1: one per step).
     pub fn gradient_steps(&self, collected: usize) -> usize {
         collected * self.updates_per_step
+    }
+
+    /// The update half of every off-policy loop (Algorithm 1's explore
+    /// step, SAC on the true reward, GAIL's π): the gradient steps due for
+    /// `collected` new environment steps, each one call of `update` with
+    /// the minibatch size, which samples its minibatch from its own source
+    /// (B with relabelled rewards, a replay buffer, GAIL's rows) and
+    /// updates. Stops at the first error; returns how many ran.
+    pub fn train<E>(
+        &self,
+        collected: usize,
+        mut update: impl FnMut(usize) -> Result<(), E>,
+    ) -> Result<usize, E> {
+        let steps = self.gradient_steps(collected);
+        for _ in 0..steps {
+            update(self.batch_size)?;
+        }
+        Ok(steps)
     }
 }
 
@@ -127,6 +145,28 @@ mod tests {
         };
         assert_eq!(s.gradient_steps(0), 0);
         assert_eq!(s.gradient_steps(200), 600);
+    }
+
+    #[test]
+    fn train_runs_the_due_updates_with_the_minibatch_size_and_stops_at_an_error() {
+        let s = OffPolicySchedule {
+            random_steps: 0,
+            updates_per_step: 2,
+            batch_size: 8,
+        };
+        let mut sizes = vec![];
+        let ran = s.train(5, |b| {
+            sizes.push(b);
+            Ok::<(), ()>(())
+        });
+        assert_eq!((ran, sizes.len()), (Ok(10), 10));
+        assert!(sizes.iter().all(|b| *b == 8));
+        let mut calls = 0;
+        let failed = s.train(5, |_| {
+            calls += 1;
+            if calls == 3 { Err("third") } else { Ok(()) }
+        });
+        assert_eq!((failed, calls), (Err("third"), 3));
     }
 
     #[test]

@@ -194,12 +194,12 @@ impl RlTrainer {
         if self.env_steps >= schedule.random_steps
             && self.buffer.transitions() >= schedule.batch_size
         {
-            for _ in 0..schedule.gradient_steps(len) {
-                let batch = self
-                    .buffer
-                    .sample_transitions(schedule.batch_size, &mut self.batch_rng)?;
-                last_update = Some(self.sac.update(&batch));
-            }
+            let (buffer, rng, sac) = (&self.buffer, &mut self.batch_rng, &mut self.sac);
+            schedule.train(len, |size| {
+                let batch = buffer.sample_transitions(size, rng)?;
+                last_update = Some(sac.update(&batch));
+                Ok::<(), TrainError>(())
+            })?;
         }
         Ok(EpisodeReport {
             env_steps: self.env_steps,

@@ -406,8 +406,8 @@ impl GailLearner {
             updates_per_step: self.settings.updates_per_step,
             ..self.sac.config().schedule()
         };
-        let batch = schedule.batch_size;
-        for _ in 0..schedule.gradient_steps(steps) {
+        let (rng, sac) = (&mut self.rng, &mut self.sac);
+        let updated: Result<usize, std::convert::Infallible> = schedule.train(steps, |batch| {
             let mut b = TransitionBatch {
                 obs: Vec::with_capacity(batch * (od + d)),
                 actions: Vec::with_capacity(batch * ad),
@@ -416,7 +416,7 @@ impl GailLearner {
                 terminated: Vec::with_capacity(batch),
             };
             for _ in 0..batch {
-                let r = self.rng.random_range(0..rows);
+                let r = rng.random_range(0..rows);
                 b.obs
                     .extend_from_slice(&obs[r * (od + d)..(r + 1) * (od + d)]);
                 b.next_obs
@@ -425,8 +425,10 @@ impl GailLearner {
                 b.rewards.push(rewards[r]);
                 b.terminated.push(term[r]);
             }
-            self.sac.update(&b);
-        }
+            sac.update(&b);
+            Ok(())
+        });
+        let Ok(_) = updated;
         Ok(reward_mean)
     }
 
