@@ -166,6 +166,77 @@ fn eval_and_train_resume_on_an_rl_run_say_it_is_one() {
     );
 }
 
+/// Beyond the cases: counts far above any use are refused before any work
+/// (they exhausted memory or threads), and a refused config writes nothing.
+#[test]
+fn absurd_counts_are_refused_and_a_bad_config_writes_nothing() {
+    for (args, flag) in [
+        (
+            &[
+                "experiment",
+                "--seeds",
+                "1000000000000",
+                "--out",
+                "/tmp/onedemo-x",
+            ][..],
+            "--seeds",
+        ),
+        (
+            &[
+                "experiment",
+                "--seeds",
+                "3",
+                "--threads",
+                "100000",
+                "--out",
+                "/tmp/onedemo-x",
+            ][..],
+            "--threads",
+        ),
+        (
+            &["rollout", "--env", "pendulum", "--episodes", "100000000000"][..],
+            "--episodes",
+        ),
+        (
+            &[
+                "demo",
+                "--env",
+                "pendulum",
+                "--n",
+                "100000000000",
+                "--out",
+                "/tmp/onedemo-x",
+            ][..],
+            "--n",
+        ),
+    ] {
+        refused(args, flag);
+    }
+    let tmp = tempfile::tempdir().expect("tmp");
+    for (i, args) in [
+        &[
+            "rl",
+            "--env",
+            "pendulum",
+            "--steps",
+            "100",
+            "--eval-every",
+            "0",
+        ][..],
+        &["train", "--set", "eval.demos=0"][..],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = tmp.path().join(format!("o{i}"));
+        let mut a = args.to_vec();
+        a.extend(["--out", out.to_str().expect("utf-8")]);
+        let (ok, _, err) = onedemo(&a);
+        assert!(!ok, "{a:?}");
+        assert!(!out.exists(), "{a:?} created {}: {err}", out.display());
+    }
+}
+
 /// Case 16: a report of a directory that does not exist says so.
 #[test]
 fn report_of_a_missing_directory_says_it_is_missing() {

@@ -236,7 +236,8 @@ impl RlRun {
 impl Training for RlRun {
     type Config = RlConfig;
 
-    fn check_fresh(dir: &RunDir) -> Result<(), RunError> {
+    fn check_fresh(config: &RlConfig, dir: &RunDir) -> Result<(), RunError> {
+        config.validate()?;
         if dir.root.join(RUN_FILE).exists() {
             return Err(RunError::Mismatch {
                 path: dir.root.display().to_string(),
@@ -252,8 +253,7 @@ impl Training for RlRun {
 
     fn create(config: RlConfig, dir: &RunDir) -> Result<Self, RunError> {
         // Again under the lock: another process may have started since.
-        Self::check_fresh(dir)?;
-        config.validate()?;
+        Self::check_fresh(&config, dir)?;
         let spec = onedemo_envs::entry(&config.env)?.spec;
         let seeds = Seeds::new(config.seed);
         let sac = Sac::new(spec.obs_dim, spec.act_dim, config.sac.clone(), &seeds);

@@ -25,7 +25,8 @@ pub fn write_state(dir: &RunDir, run: &Run) -> Result<(), RunError> {
 impl Training for Run {
     type Config = TrainConfig;
 
-    fn check_fresh(dir: &RunDir) -> Result<(), RunError> {
+    fn check_fresh(config: &TrainConfig, dir: &RunDir) -> Result<(), RunError> {
+        config.validate()?;
         // `.checkpoint.old` counts: it is the last good state of a save
         // that stopped between its renames.
         if onedemo_core::checkpoint::last_complete(&dir.checkpoint()).is_some() {
@@ -39,7 +40,7 @@ impl Training for Run {
 
     fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
         // Again under the lock: another process may have started since.
-        Self::check_fresh(dir)?;
+        Self::check_fresh(&config, dir)?;
         std::fs::create_dir_all(&dir.root).map_err(|source| RunError::Output {
             path: dir.root.clone(),
             source,

@@ -57,10 +57,10 @@ pub trait Training: Sized {
     /// What a fresh run is made from.
     type Config;
 
-    /// Refuses a `dir` a fresh run must not write into (another run, or
-    /// the user's files); [`train`] asks before it takes the directory's
-    /// lock, so a refused directory is left exactly as it was.
-    fn check_fresh(dir: &RunDir) -> Result<(), RunError>;
+    /// Refuses an invalid config, or a `dir` a fresh run must not write
+    /// into (another run, or the user's files); [`train`] asks before it
+    /// takes the directory's lock, so a refused start writes nothing.
+    fn check_fresh(config: &Self::Config, dir: &RunDir) -> Result<(), RunError>;
     /// A fresh run into `dir` (which must not hold one); writes the config file.
     fn create(config: Self::Config, dir: &RunDir) -> Result<Self, RunError>;
     /// The run saved in `dir`'s checkpoint, with a new total if given
@@ -112,8 +112,8 @@ pub fn train<T: Training>(
     if let Some(signal) = stop::requested() {
         return Err(RunError::NotStarted { signal });
     }
-    if matches!(start, Start::Fresh(_)) {
-        T::check_fresh(dir)?;
+    if let Start::Fresh(config) = &start {
+        T::check_fresh(config, dir)?;
     }
     // One process per directory, for the whole run (released on return).
     let _lock = crate::lock::RunLock::acquire(&dir.root)?;

@@ -65,7 +65,7 @@ pub fn check_demo_files(dir: &std::path::Path) -> anyhow::Result<()> {
 /// Records `n` demonstrations. For envs with several tasks, demonstration
 /// i gets task i mod num_tasks, so every task is demonstrated.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(args.n > 0, "--n must be at least 1");
+    super::check_count("--n", args.n, 100_000)?;
     super::check_seed_range("--seed-base", args.seed_base, args.n)?;
     let entry = onedemo_envs::entry(&args.env)?;
     let mut env = onedemo_envs::make(&args.env, args.backend)?;

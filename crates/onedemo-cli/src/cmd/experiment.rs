@@ -35,7 +35,7 @@ pub struct Args {
     /// Env id; overrides the config's.
     #[arg(long, conflicts_with = "manifest")]
     pub env: Option<String>,
-    /// Number of seeds: 0, 1, …, N−1 (docs/evaluation.md: at least 5).
+    /// Number of seeds: first, first+1, …, first+N−1 (1 to 10 000; docs/evaluation.md: at least 5).
     #[arg(long, default_value_t = 5, conflicts_with = "manifest")]
     pub seeds: u64,
     /// First seed (seeds are first, first+1, …; the last at most 2^63 − 1: configs are TOML).
@@ -47,7 +47,7 @@ pub struct Args {
     /// Any config key, as key.path=value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Runs at a time. Default: one per core.
+    /// Runs at a time (1 to 1024). Default: one per core.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Experiment directory: seed-<s>/ per run, results.md, results.json, curves.png, curves.svg
@@ -59,8 +59,14 @@ pub struct Args {
 
 /// Runs the experiment and prints the table.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(args.seeds >= 1, "--seeds must be at least 1");
-    anyhow::ensure!(args.threads != Some(0), "--threads must be at least 1");
+    super::check_count(
+        "--seeds",
+        usize::try_from(args.seeds).unwrap_or(usize::MAX),
+        10_000,
+    )?;
+    if let Some(t) = args.threads {
+        super::check_count("--threads", t, 1024)?;
+    }
     if let Some(path) = &args.manifest {
         return run_manifest(path, &args);
     }

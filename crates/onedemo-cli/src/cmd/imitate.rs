@@ -52,6 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "--run: no checkpoint in {}",
         args.run.display()
     );
+    super::check_count("--episodes", args.episodes, 100_000)?;
     super::check_seed_range("--seed", args.seed, args.episodes)?;
     let run = Run::load(&ckpt)?;
     let demos = load_user_demos(&args.demo, run.spec())?;

@@ -39,6 +39,17 @@ pub fn toml_usize(s: &str) -> Result<usize, String> {
     toml_u64(s).and_then(|v| usize::try_from(v).map_err(|e| e.to_string()))
 }
 
+/// Checks a count flag: at least 1 and at most `max` (a documented cap far
+/// above any use: a larger number is a typo that would exhaust memory or
+/// threads before any work is done).
+pub fn check_count(flag: &str, n: usize, max: usize) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=max).contains(&n),
+        "{flag} {n} must be between 1 and {max}"
+    );
+    Ok(())
+}
+
 /// Checks that seeds `base`, `base + 1`, …, `base + n − 1` fit in a u64
 /// (they would wrap silently otherwise); `flag` names the base's flag.
 pub fn check_seed_range(flag: &str, base: u64, n: usize) -> anyhow::Result<()> {

@@ -36,7 +36,7 @@ pub struct Args {
 
 /// Runs the episodes and prints the metric's mean, spread and range.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    super::check_count("--episodes", args.episodes, 1_000_000)?;
     super::check_seed_range("--seed", args.seed, args.episodes)?;
     let mut env = onedemo_envs::make(&args.env, args.backend)?;
     let mut policy: Box<dyn Policy> = match args.policy {
