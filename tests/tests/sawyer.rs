@@ -154,6 +154,26 @@ fn reach_poses_the_drawn_task_from_any_start() {
     assert_eq!(pick.task(), Task::Empty);
 }
 
+/// Reacher's target is its task too (version 2, the same protocol fix as
+/// Sawyer Reach): the same `Task::Drawn` poses the same target from another
+/// reset seed, with another arm start; an unrelated task is refused.
+#[test]
+fn reacher_poses_the_drawn_target_from_any_start() {
+    let mut env = onedemo_envs::make("reacher", Some(Backend::Mujoco)).expect("env");
+    assert_eq!(env.spec().version, 2);
+    let a = env.reset(11, Some(Task::Drawn { seed: 5 })).expect("reset");
+    assert_eq!(env.task(), Task::Drawn { seed: 5 });
+    let b = env.reset(12, Some(Task::Drawn { seed: 5 })).expect("reset");
+    assert_eq!(a[4..6], b[4..6], "the same target");
+    assert_ne!(a[0..4], b[0..4], "another arm start");
+    let c = env.reset(5, None).expect("reset");
+    assert_eq!(env.task(), Task::Drawn { seed: 5 });
+    assert_eq!(a[4..6], c[4..6]);
+    let d = env.reset(6, None).expect("reset");
+    assert_ne!(a[4..6], d[4..6]);
+    assert!(env.reset(1, Some(Task::Goal { index: 0 })).is_err());
+}
+
 /// The covering explorer (issue 31 § 3) reaches the target it drew: the
 /// episode ends within 2 cm of it, and targets differ between episodes. On
 /// Pick it closes the gripper near the block.

@@ -20,7 +20,7 @@ const FRAME_SKIP: usize = 2;
 /// the joints' damping of 1 N·m·s/rad give at most 200 rad/s.
 const SPEED_BOUND: f32 = 250.0;
 
-/// **Reacher** (`reacher`, version 1, MuJoCo backend).
+/// **Reacher** (`reacher`, version 2, MuJoCo backend).
 ///
 /// | obs | meaning | | action | meaning |
 /// |---|---|---|---|---|
@@ -32,6 +32,11 @@ const SPEED_BOUND: f32 = 250.0;
 ///
 /// * Reset (Gymnasium): every qpos + U(±0.1); target uniform in the disc of
 ///   radius 0.2 (rejection from [-0.2, 0.2]²); arm qvel U(±0.005), target at rest.
+///   The target is the episode's task, [`Task::Drawn`] (version 2): drawn from
+///   the task's seed (by default the reset seed), the arm's noise from the
+///   reset seed, so evaluation poses a demo's target again from another start
+///   (version 1 drew both from the reset seed: every evaluation episode asked
+///   for another target than its demo showed; issue 31, docs/results.md §14).
 /// * Step: 2 × 0.01 s RK4 with the action held. Reward: −‖fingertip − target‖
 ///   (part `distance`) − Σ a² (part `control`), evaluated **after** the step
 ///   (Gymnasium evaluates the distance before it; after is what the final-step
@@ -46,7 +51,12 @@ pub struct Reacher {
     v: [usize; 4],
     fingertip: usize,
     target: usize,
+    /// The seed the target was drawn from ([`Task::Drawn`]).
+    task_seed: u64,
 }
+
+/// The target's own random stream, apart from the arm's noise.
+const TARGET_STREAM: u64 = 0x5EED_7A86_E700_0002;
 
 impl Reacher {
     /// The env's spec.
@@ -67,7 +77,7 @@ impl Reacher {
         obs_high.extend([0.41, 0.41, 0.0]);
         EnvSpec {
             id: "reacher".into(),
-            version: 1,
+            version: 2,
             backend: Backend::Mujoco,
             obs_dim: 11,
             act_dim: 2,
@@ -106,6 +116,7 @@ impl Reacher {
             v,
             fingertip: body("fingertip")?,
             target: body("target")?,
+            task_seed: 0,
             sim,
         })
     }
@@ -139,12 +150,26 @@ impl Env for Reacher {
     }
 
     fn reset(&mut self, seed: u64, task: Option<Task>) -> Result<Vec<f32>, EnvError> {
-        self.spec.require_empty_task(task)?;
+        let task_seed = match task {
+            Some(Task::Drawn { seed: t }) => t,
+            None | Some(Task::Empty) => seed,
+            Some(task) => {
+                return Err(EnvError::BadTask {
+                    env: self.spec.id.clone(),
+                    task,
+                });
+            }
+        };
         let mut rng = Rng::seed_from_u64(seed);
         self.sim.reset();
         let noise: Vec<f64> = (0..4).map(|_| uniform(&mut rng, -0.1, 0.1)).collect();
+        self.task_seed = task_seed;
+        let mut target_rng = Rng::seed_from_u64(task_seed ^ TARGET_STREAM);
         let goal = loop {
-            let g = [uniform(&mut rng, -0.2, 0.2), uniform(&mut rng, -0.2, 0.2)];
+            let g = [
+                uniform(&mut target_rng, -0.2, 0.2),
+                uniform(&mut target_rng, -0.2, 0.2),
+            ];
             if (g[0] * g[0] + g[1] * g[1]).sqrt() < 0.2 {
                 break g;
             }
@@ -167,7 +192,9 @@ impl Env for Reacher {
     }
 
     fn task(&self) -> Task {
-        Task::Empty
+        Task::Drawn {
+            seed: self.task_seed,
+        }
     }
 
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
