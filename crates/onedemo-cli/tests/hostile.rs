@@ -286,6 +286,44 @@ fn stopped(args: &[&str], signal: &str) -> (Option<i32>, String) {
     )
 }
 
+/// A second signal ends the process at once (the default action), so a
+/// stuck run can still be stopped.
+#[test]
+fn a_second_sigterm_ends_the_process_at_once() {
+    use std::os::unix::process::ExitStatusExt as _;
+    let tmp = tempfile::tempdir().expect("tmp");
+    let out = tmp.path().join("run");
+    let mut args: Vec<&str> = vec!["train", "--iterations", "200", "--out"];
+    args.push(out.to_str().expect("utf-8"));
+    args.extend(TINY);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_onedemo"))
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let stdout = child.stdout.take().expect("stdout");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    assert!(
+        lines
+            .by_ref()
+            .map_while(Result::ok)
+            .any(|l| l.starts_with("iteration")),
+        "no evaluation line"
+    );
+    // Both signals in one shell, microseconds apart: the second arrives
+    // while the first still waits for the unit to end.
+    let pid = child.id();
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill -TERM {pid}; kill -TERM {pid}")])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    for _ in lines {}
+    let status = child.wait().expect("wait");
+    assert_eq!(status.signal(), Some(15), "{status:?}");
+}
+
 /// The learned numbers of a metrics file (wall time dropped).
 fn learned(path: &Path) -> Vec<serde_json::Value> {
     fn strip(v: &mut serde_json::Value) {

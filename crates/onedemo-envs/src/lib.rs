@@ -59,6 +59,6 @@ pub mod view;
 
 pub use error::{BuildError, PhysicsError};
 pub use registry::{
-    EnvEntry, MakeError, demo_meta, entry, expert, list, make, mujoco_version, plane_axes,
-    plane_position,
+    EnvEntry, MakeError, PlaneTarget, demo_meta, entry, expert, list, make, mujoco_version,
+    plane_axes, plane_position, plane_targets,
 };

@@ -8,6 +8,7 @@ use crate::point_multi_goal::{MultiGoalExpert, PointMultiGoal};
 use onedemo_core::demo::DemoMeta;
 use onedemo_core::env::{Backend, Env, EnvSpec};
 use onedemo_core::policy::Policy;
+use onedemo_core::task::Task;
 
 /// Why an env could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -78,7 +79,13 @@ struct Constructors {
 struct Plane {
     position: fn(&[f32]) -> [f32; 2],
     axes: (&'static str, &'static str),
+    /// The goals or targets an observation shows, in the same plane, and
+    /// whether the episode's task poses each one.
+    targets: fn(&[f32], Task) -> Vec<PlaneTarget>,
 }
+
+/// A goal or target in a [`Plane`], and whether the episode's task poses it.
+pub type PlaneTarget = ([f32; 2], bool);
 
 /// Everything the registry knows about one task: the one place each id is
 /// listed.
@@ -104,9 +111,26 @@ macro_rules! on_mujoco {
 }
 
 /// The agent's (x, y): obs 0, 1 of every point task.
-const AGENT_XY: Plane = Plane {
+/// Point Chase: the agent, and the target it chases (obs 4, 5).
+const CHASE_XY: Plane = Plane {
     position: |o| [o[0], o[1]],
     axes: ("x (m)", "y (m)"),
+    targets: |o, _| vec![([o[4], o[5]], true)],
+};
+
+/// Point Multi-Goal: the agent, and the four goals (obs 4..12), the task's
+/// one posed.
+const MULTI_GOAL_XY: Plane = Plane {
+    position: |o| [o[0], o[1]],
+    axes: ("x (m)", "y (m)"),
+    targets: |o, task| {
+        (0..crate::point_multi_goal::NUM_GOALS)
+            .map(|k| {
+                let posed = task == Task::Goal { index: k };
+                ([o[4 + 2 * k], o[5 + 2 * k]], posed)
+            })
+            .collect()
+    },
 };
 
 /// Every task, in a stable order.
@@ -121,7 +145,7 @@ fn registrations() -> Vec<Registration> {
                 make: |b| Ok(Box::new(PointChase::with_backend(b)?)),
                 expert: || Ok(Box::new(ChaseExpert::default())),
             }),
-            plane: Some(AGENT_XY),
+            plane: Some(CHASE_XY),
         },
         Registration {
             id: "point-multi-goal",
@@ -137,7 +161,7 @@ fn registrations() -> Vec<Registration> {
                 },
                 expert: || Ok(Box::new(MultiGoalExpert::default())),
             }),
-            plane: Some(AGENT_XY),
+            plane: Some(MULTI_GOAL_XY),
         },
         Registration {
             id: "cylinder",
@@ -152,6 +176,7 @@ fn registrations() -> Vec<Registration> {
             plane: Some(Plane {
                 position: |o| [o[4], o[5]],
                 axes: ("cylinder x (m)", "cylinder y (m)"),
+                targets: |o, _| vec![([o[8], o[9]], true)],
             }),
         },
         Registration {
@@ -167,6 +192,8 @@ fn registrations() -> Vec<Registration> {
             plane: Some(Plane {
                 position: |o| [o[1], o[0]],
                 axes: ("sin θ", "cos θ"),
+                // Upright.
+                targets: |_, _| vec![([0.0, 1.0], true)],
             }),
         },
         Registration {
@@ -182,6 +209,7 @@ fn registrations() -> Vec<Registration> {
             plane: Some(Plane {
                 position: |o| [o[4] + o[8], o[5] + o[9]],
                 axes: ("fingertip x (m)", "fingertip y (m)"),
+                targets: |o, _| vec![([o[4], o[5]], true)],
             }),
         },
         Registration {
@@ -230,9 +258,12 @@ fn registrations() -> Vec<Registration> {
 }
 
 /// The Sawyer hand's (x, y) from above (obs 0, 1).
+/// Sawyer: the hand, and the goal (obs 15..17: Reach's goal, Pick's
+/// block).
 const SAWYER_HAND: Plane = Plane {
     position: |o| [o[0], o[1]],
     axes: ("hand x (m)", "hand y (m)"),
+    targets: |o, _| vec![([o[15], o[16]], true)],
 };
 
 fn registration(id: &str) -> Option<Registration> {
@@ -265,6 +296,21 @@ pub fn plane_position(id: &str, obs: &[f32]) -> Option<[f32; 2]> {
     let plane = registration(id)?.plane?;
     let spec = entry(id).ok()?.spec;
     (obs.len() == spec.obs_dim).then(|| (plane.position)(obs))
+}
+
+/// The goals or targets observation `obs` of env `id` shows, in
+/// [`plane_position`]'s plane, each with whether `task` poses it (empty
+/// where the env declares none, or `obs` is not one of its observations).
+pub fn plane_targets(id: &str, obs: &[f32], task: Task) -> Vec<PlaneTarget> {
+    let Some(plane) = registration(id).and_then(|r| r.plane) else {
+        return vec![];
+    };
+    let fits = entry(id).is_ok_and(|e| e.spec.obs_dim == obs.len());
+    if fits {
+        (plane.targets)(obs, task)
+    } else {
+        vec![]
+    }
 }
 
 /// The names of [`plane_position`]'s axes for env `id`.

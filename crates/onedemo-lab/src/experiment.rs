@@ -469,6 +469,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
             band: vec![],
             faint: true,
             colour: 0,
+            marker: None,
         });
     }
     let n_points = r.seeds.iter().map(|s| s.records.len()).min().unwrap_or(0);
@@ -503,6 +504,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
             },
             faint: false,
             colour,
+            marker: None,
         });
     }
     let row = |name: &str| {
@@ -521,6 +523,7 @@ pub fn curves(r: &ExperimentResult) -> Chart {
             ("BC (1 demo)".into(), row("BC (1 demo)")),
             ("random".into(), row("random")),
         ],
+        plane: false,
     }
 }
 

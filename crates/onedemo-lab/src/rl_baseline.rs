@@ -368,6 +368,7 @@ pub fn curves(env: &str, results: &[RlBaselineResult]) -> Chart {
                 band: vec![],
                 faint: true,
                 colour: 0,
+                marker: None,
             });
         }
     }
@@ -402,6 +403,7 @@ pub fn curves(env: &str, results: &[RlBaselineResult]) -> Chart {
             .collect(),
         faint: false,
         colour: 0,
+        marker: None,
     });
     let rows = aggregate(results);
     let row = |name: &str| {
@@ -421,5 +423,6 @@ pub fn curves(env: &str, results: &[RlBaselineResult]) -> Chart {
             ("expert".into(), row("expert")),
             ("random".into(), row("random")),
         ],
+        plane: false,
     }
 }

@@ -15,7 +15,7 @@
 //! ```
 
 use crate::config::MultiDemo;
-use crate::plot::{Chart, Series};
+use crate::plot::{Chart, Marker, Series};
 use crate::run::Run;
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
@@ -211,17 +211,66 @@ pub fn paths_chart(
             })
             .collect()
     };
+    let demo_paths: Vec<Vec<(f64, f64)>> = demos.iter().map(path).collect::<Option<_>>()?;
+    let paths: Vec<Vec<(f64, f64)>> = imitation.rollouts.iter().map(path).collect::<Option<_>>()?;
+    // How far each imitation ended from the demonstration's end (the thing
+    // to imitate), in the plane: the legend says the mean ("ends d off").
+    let demo_end = demo_paths.first().and_then(|p| p.last().copied());
+    let misses: Vec<f64> = paths
+        .iter()
+        .filter_map(|p| {
+            let (e, d) = (p.last()?, demo_end?);
+            Some(((e.0 - d.0).powi(2) + (e.1 - d.1).powi(2)).sqrt())
+        })
+        .collect();
+    let miss = misses.iter().sum::<f64>() / misses.len().max(1) as f64;
     let mut series = vec![];
-    for (i, d) in demos.iter().enumerate() {
-        let mut s = Series::line(if i == 0 { "demonstration" } else { "" }, path(d)?);
-        s.colour = 0;
-        series.push(s);
+    for (colour, name, group) in [
+        (0, "demonstration".to_string(), &demo_paths),
+        (1, format!("imitation (ends {miss:.3} off)"), &paths),
+    ] {
+        for (i, p) in group.iter().enumerate() {
+            let mut s = Series::line(if i == 0 { &name } else { "" }, p.clone());
+            s.colour = colour;
+            series.push(s);
+        }
+        let ends = |f: fn(&Vec<(f64, f64)>) -> Option<&(f64, f64)>| -> Vec<(f64, f64)> {
+            group.iter().filter_map(|p| f(p).copied()).collect()
+        };
+        series.push(Series::markers(
+            "",
+            ends(|p| p.first()),
+            Marker::Circle,
+            colour,
+        ));
+        series.push(Series::markers(
+            "",
+            ends(|p| p.last()),
+            Marker::Square,
+            colour,
+        ));
     }
-    for (i, r) in imitation.rollouts.iter().enumerate() {
-        let mut s = Series::line(if i == 0 { "imitation" } else { "" }, path(r)?);
-        s.colour = 1;
-        series.push(s);
+    // The goals or targets the demonstration's last observation shows.
+    if let Some(d) = demos.first() {
+        let t = &d.trajectory;
+        let targets = onedemo_envs::plane_targets(&spec.id, t.obs(t.len()), t.task());
+        let at = |posed: bool| -> Vec<(f64, f64)> {
+            targets
+                .iter()
+                .filter(|(_, p)| *p == posed)
+                .map(|([x, y], _)| (f64::from(*x), f64::from(*y)))
+                .collect()
+        };
+        let (posed, others) = (at(true), at(false));
+        if !posed.is_empty() {
+            series.push(Series::markers("the demo's goal", posed, Marker::Ring, 2));
+        }
+        if !others.is_empty() {
+            series.push(Series::markers("other goals", others, Marker::Cross, 7));
+        }
     }
+    series.push(Series::markers("start", vec![], Marker::Circle, 7));
+    series.push(Series::markers("end", vec![], Marker::Square, 7));
     let (x_label, y_label) = onedemo_envs::plane_axes(&spec.id)?;
     Some(Chart {
         title: format!(
@@ -235,5 +284,56 @@ pub fn paths_chart(
         y_label: y_label.into(),
         series,
         references: vec![],
+        plane: true,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 30, item 0: the picture holds every path point, the goals, and
+    /// start and end markers; the demo's goal is marked as posed.
+    #[test]
+    fn the_paths_picture_holds_every_point_and_marks_goals_starts_and_ends() {
+        let spec = onedemo_envs::entry("point-multi-goal").expect("env").spec;
+        let set = crate::builtin::demos("point-multi-goal", Some(&spec)).expect("demos");
+        // Demo 3 (goal 3, at (0.5, −0.5)), imitated by demos of other goals.
+        let demo = vec![set[3].clone()];
+        let imitation = Imitation {
+            metric: spec.metric,
+            task: set[3].trajectory.task(),
+            rollouts: vec![set[0].clone(), set[1].clone()],
+            mean: 0.0,
+        };
+        let chart = paths_chart(&spec, &demo, &imitation).expect("a plane");
+        let [x0, x1, y0, y1] = chart.ranges();
+        for s in &chart.series {
+            for (x, y) in &s.points {
+                assert!(
+                    (x0..=x1).contains(x) && (y0..=y1).contains(y),
+                    "{x}, {y} outside {x0}..{x1} × {y0}..{y1} ({})",
+                    s.name
+                );
+            }
+        }
+        let named = |n: &str| chart.series.iter().find(|s| s.name.starts_with(n));
+        let posed = named("the demo's goal").expect("the posed goal");
+        assert_eq!(posed.points.len(), 1);
+        assert_eq!(named("other goals").expect("the others").points.len(), 3);
+        // The demo ends at its goal, and the legend says how far the imitation ended.
+        let end = chart.series[0].points.last().copied().expect("a path");
+        let g = posed.points[0];
+        assert!(((end.0 - g.0).powi(2) + (end.1 - g.1).powi(2)).sqrt() < 0.05);
+        assert!(named("imitation (ends ").is_some());
+        let markers = chart
+            .series
+            .iter()
+            .filter(|s| s.marker == Some(Marker::Square))
+            .count();
+        assert!(markers >= 2, "end markers");
+        let svg = chart.to_svg().expect("svg");
+        assert!(svg.contains("the demo&apos;s goal") || svg.contains("the demo's goal"));
+        chart.to_png().expect("png");
+    }
 }

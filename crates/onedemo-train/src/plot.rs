@@ -21,6 +21,22 @@ pub struct Series {
     pub faint: bool,
     /// Palette index (series with the same index share a colour).
     pub colour: usize,
+    /// Drawn as these markers at its points instead of a line (paths'
+    /// starts and ends, goals).
+    pub marker: Option<Marker>,
+}
+
+/// A point marker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// ● (a path's start).
+    Circle,
+    /// ■ (a path's end).
+    Square,
+    /// × (a goal or target).
+    Cross,
+    /// A large ring (the goal the demonstration's task poses).
+    Ring,
 }
 
 impl Series {
@@ -32,6 +48,16 @@ impl Series {
             band: vec![],
             faint: false,
             colour: usize::MAX,
+            marker: None,
+        }
+    }
+
+    /// Markers at `points`, in palette colour `colour`.
+    pub fn markers(name: &str, points: Vec<(f64, f64)>, marker: Marker, colour: usize) -> Self {
+        Self {
+            marker: Some(marker),
+            colour,
+            ..Self::line(name, points)
         }
     }
 }
@@ -49,6 +75,9 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Dashed horizontal lines (name, y): the baselines.
     pub references: Vec<(String, f64)>,
+    /// A plane (paths in x–y): both axes padded to hold every point, x not
+    /// forced to start at 0 as a learning curve's.
+    pub plane: bool,
 }
 
 /// Why a chart could not be drawn.
@@ -150,6 +179,15 @@ impl Chart {
         let (x0, x1) = range(xs);
         let (y0, y1) = range(ys);
         let pad = 0.05 * (y1 - y0);
+        if self.plane {
+            let pad_x = 0.05 * (x1 - x0);
+            return Frame {
+                x0: x0 - pad_x,
+                x1: x1 + pad_x,
+                y0: y0 - pad,
+                y1: y1 + pad,
+            };
+        }
         Frame {
             x0: x0.min(0.0),
             x1,
@@ -158,13 +196,21 @@ impl Chart {
         }
     }
 
+    /// The plotted ranges `[x0, x1, y0, y1]`: every finite point lies in them.
+    pub fn ranges(&self) -> [f64; 4] {
+        let f = self.frame();
+        [f.x0, f.x1, f.y0, f.y1]
+    }
+
     /// Draws the chart on `root` (any plotters backend).
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         root.fill(&WHITE)?;
-        let (plot, legend) = root.split_horizontally(W - LEGEND);
+        // A plane's legend names markers and a distance: a wider column.
+        let legend_width = if self.plane { LEGEND + 60 } else { LEGEND };
+        let (plot, legend) = root.split_horizontally(W - legend_width);
         let f = self.frame();
         let mut chart = ChartBuilder::on(&plot)
             .caption(&self.title, (FONT, 16))
@@ -209,6 +255,45 @@ impl Chart {
             chart.draw_series(DashedLineSeries::new([(f.x0, *y), (f.x1, *y)], 6, 4, style))?;
         }
         for (i, s) in self.series.iter().enumerate() {
+            if let Some(m) = s.marker {
+                let c = self.colour(i);
+                let finite = s
+                    .points
+                    .iter()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite());
+                for &(x, y) in finite {
+                    match m {
+                        Marker::Circle => {
+                            chart.draw_series(std::iter::once(Circle::new(
+                                (x, y),
+                                4,
+                                c.filled(),
+                            )))?;
+                        }
+                        Marker::Square => {
+                            chart.draw_series(std::iter::once(
+                                EmptyElement::at((x, y))
+                                    + Rectangle::new([(-4, -4), (4, 4)], c.filled()),
+                            ))?;
+                        }
+                        Marker::Cross => {
+                            chart.draw_series(std::iter::once(Cross::new(
+                                (x, y),
+                                5,
+                                c.stroke_width(2),
+                            )))?;
+                        }
+                        Marker::Ring => {
+                            chart.draw_series(std::iter::once(Circle::new(
+                                (x, y),
+                                9,
+                                c.stroke_width(3),
+                            )))?;
+                        }
+                    }
+                }
+                continue;
+            }
             let style = if s.faint {
                 self.colour(i).mix(0.35).stroke_width(1)
             } else {
@@ -227,34 +312,45 @@ impl Chart {
         &self,
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let mut y = 50;
-        let mut entry = |style: ShapeStyle, dashed: bool, name: &str| {
-            let line: Vec<(i32, i32)> = if dashed {
-                vec![(4, y), (10, y), (14, y), (20, y), (24, y)]
-            } else {
-                vec![(4, y), (24, y)]
-            };
-            let r = if dashed {
-                line.chunks(2)
+        let line = |y: i32, style: ShapeStyle, dashed: bool| {
+            if dashed {
+                [(4, y), (10, y), (14, y), (20, y), (24, y)]
+                    .chunks(2)
                     .filter(|c| c.len() == 2)
                     .try_for_each(|c| area.draw(&PathElement::new(c.to_vec(), style)))
             } else {
-                area.draw(&PathElement::new(line, style))
-            };
-            y += 20;
-            r.and_then(|()| area.draw(&Text::new(name.to_string(), (30, y - 27), (FONT, 12))))
+                area.draw(&PathElement::new(vec![(4, y), (24, y)], style))
+            }
         };
+        let mut y = 50;
         for (i, s) in self
             .series
             .iter()
             .enumerate()
             .filter(|(_, s)| !s.name.is_empty())
         {
-            entry(self.colour(i).stroke_width(2), false, &s.name)?;
+            let c = self.colour(i);
+            match s.marker {
+                None => line(y, c.stroke_width(2), false)?,
+                Some(Marker::Circle) => area.draw(&Circle::new((14, y), 4, c.filled()))?,
+                Some(Marker::Square) => {
+                    area.draw(&Rectangle::new([(10, y - 4), (18, y + 4)], c.filled()))?
+                }
+                Some(Marker::Cross) => area.draw(&Cross::new((14, y), 5, c.stroke_width(2)))?,
+                Some(Marker::Ring) => area.draw(&Circle::new((14, y), 7, c.stroke_width(3)))?,
+            }
+            area.draw(&Text::new(s.name.clone(), (30, y - 7), (FONT, 12)))?;
+            y += 20;
         }
         for (k, (name, v)) in self.references.iter().enumerate() {
             let style = REF_PALETTE[k % REF_PALETTE.len()].stroke_width(1);
-            entry(style, true, &format!("{name} ({})", label(*v)))?;
+            line(y, style, true)?;
+            area.draw(&Text::new(
+                format!("{name} ({})", label(*v)),
+                (30, y - 7),
+                (FONT, 12),
+            ))?;
+            y += 20;
         }
         Ok(())
     }
@@ -314,6 +410,7 @@ mod tests {
                 band,
             ],
             references: vec![("expert".into(), 0.0), ("random".into(), -1.2)],
+            plane: false,
         }
     }
 
@@ -357,6 +454,7 @@ mod tests {
             y_label: String::new(),
             series: vec![],
             references: vec![],
+            plane: false,
         };
         assert!(c.to_svg().is_ok() && c.to_png().is_ok());
     }

@@ -198,6 +198,7 @@ impl RlRun {
                 Series::line("training episode", pts(|r| r.last_episode_return)),
             ],
             references: vec![],
+            plane: false,
         }
     }
 

@@ -405,6 +405,7 @@ pub fn learning_curve(config: &TrainConfig, refs: &References, records: &[EvalRe
             ("BC (1 demo)".into(), refs.bc.mean),
             ("random".into(), refs.random.mean),
         ],
+        plane: false,
     }
 }
 

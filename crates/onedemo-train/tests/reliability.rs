@@ -168,6 +168,11 @@ fn resume_refuses_a_changed_demo_set_and_fewer_iterations_than_done() {
     }
     let e = resume(&dir, 4).err().expect("changed demos");
     assert!(e.to_string().contains("demo set changed"), "{e}");
+    // Issue 29, case 12: the demo set is named as one, not as a checkpoint.
+    assert!(
+        matches!(e, RunError::DemoSetChanged { .. }) && e.to_string().starts_with("demo set "),
+        "{e}"
+    );
 }
 
 /// Item 3: sizes in a file are checked against the data before anything is
