@@ -234,21 +234,10 @@ pub fn paths_chart(
             s.colour = colour;
             series.push(s);
         }
-        let ends = |f: fn(&Vec<(f64, f64)>) -> Option<&(f64, f64)>| -> Vec<(f64, f64)> {
-            group.iter().filter_map(|p| f(p).copied()).collect()
-        };
-        series.push(Series::markers(
-            "",
-            ends(|p| p.first()),
-            Marker::Circle,
-            colour,
-        ));
-        series.push(Series::markers(
-            "",
-            ends(|p| p.last()),
-            Marker::Square,
-            colour,
-        ));
+        let starts = group.iter().filter_map(|p| p.first().copied()).collect();
+        let ends = group.iter().filter_map(|p| p.last().copied()).collect();
+        series.push(Series::markers("", starts, Marker::Circle, colour));
+        series.push(Series::markers("", ends, Marker::Square, colour));
     }
     // The goals or targets the demonstration's last observation shows.
     if let Some(d) = demos.first() {
