@@ -293,9 +293,17 @@ fn a_second_sigterm_ends_the_process_at_once() {
     use std::os::unix::process::ExitStatusExt as _;
     let tmp = tempfile::tempdir().expect("tmp");
     let out = tmp.path().join("run");
-    let mut args: Vec<&str> = vec!["train", "--iterations", "200", "--out"];
-    args.push(out.to_str().expect("utf-8"));
-    args.extend(TINY);
+    // The default sizes: an iteration takes long enough (about a second)
+    // for the second signal to arrive while the first waits for it.
+    let args = vec![
+        "train",
+        "--iterations",
+        "200",
+        "--set",
+        "eval_every=1",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ];
     let mut child = Command::new(env!("CARGO_BIN_EXE_onedemo"))
         .args(&args)
         .stdout(Stdio::piped())
@@ -311,11 +319,15 @@ fn a_second_sigterm_ends_the_process_at_once() {
             .any(|l| l.starts_with("iteration")),
         "no evaluation line"
     );
-    // Both signals in one shell, microseconds apart: the second arrives
-    // while the first still waits for the unit to end.
+    // The second 0.2 s after the first (a signal sent while the same one is
+    // still pending merges with it): it arrives while the first still
+    // waits for the unit to end.
     let pid = child.id();
     let status = Command::new("sh")
-        .args(["-c", &format!("kill -TERM {pid}; kill -TERM {pid}")])
+        .args([
+            "-c",
+            &format!("kill -TERM {pid}; sleep 0.2; kill -TERM {pid}"),
+        ])
         .status()
         .expect("kill");
     assert!(status.success());
