@@ -57,6 +57,23 @@ fn goal_spaces_name_distinct_bounded_observation_entries() {
                 "{id}: goal entry {k} is constant"
             );
         }
+        // A declared goal box (issue 25: hopper's behaviour features) has one
+        // non-empty interval per goal entry, inside the observation bounds.
+        assert_eq!(
+            spec.goal_low.len(),
+            spec.goal_high.len(),
+            "{id}: goal box corners"
+        );
+        if !spec.goal_low.is_empty() {
+            assert_eq!(spec.goal_low.len(), spec.goal_space.len(), "{id}: goal box");
+            for (k, &e) in spec.goal_space.iter().enumerate() {
+                let (lo, hi) = (spec.goal_low[k], spec.goal_high[k]);
+                assert!(
+                    spec.obs_low[e] <= lo && lo < hi && hi <= spec.obs_high[e],
+                    "{id}: goal box of entry {e}: [{lo}, {hi}]"
+                );
+            }
+        }
         // A moving reference (`goal.relative`) pairs one bounded, non-goal
         // entry with each goal entry, or is absent.
         let r = &spec.goal_reference;

@@ -90,12 +90,30 @@ pub struct EnvSpec {
     /// Per-dimension upper bound every observation respects.
     pub obs_high: Vec<f32>,
     /// The observation entries that say "where the agent ends up" (a
-    /// position, an arm configuration, an object's place): the space the
+    /// position, an arm configuration, an object's place) or, for an env
+    /// with no place to end up, what it does (Hopper's behaviour features:
+    /// forward velocity and torso height, issue 25): the space the
     /// goal-conditioned explorer draws its goals in and the coverage
     /// diagnostics plot. Empty when the env declares none. It carries no
     /// task information: it is a fixed selection of entries.
     #[serde(default)]
     pub goal_space: Vec<usize>,
+    /// The goal space's box where the observation bounds are too loose to
+    /// be one (Hopper's velocity bound ±10 m/s is a clip, not a range a
+    /// hopper reaches): one lower corner entry per goal-space entry, in the
+    /// observation's units. Empty: the box is the observation bounds of the
+    /// goal-space entries.
+    #[serde(default)]
+    pub goal_low: Vec<f32>,
+    /// The box's upper corner; empty exactly when `goal_low` is.
+    #[serde(default)]
+    pub goal_high: Vec<f32>,
+    /// The observation entry of the body's forward velocity (m/s), for a
+    /// locomotion task (Hopper: qvel x): the locomotion diagnostics (issue
+    /// 25) integrate it over dt into the forward distance each trajectory
+    /// covers. `None` for the tasks that go somewhere rather than move.
+    #[serde(default)]
+    pub forward_velocity: Option<usize>,
     /// The observation entries of a moving reference that the goal space
     /// can be taken relative to (`goal.relative = true`): entry by entry,
     /// φ(s) = s[goal_space] − s[goal_reference] — point-chase's target
@@ -133,9 +151,14 @@ impl EnvSpec {
         self.goal_space.iter().map(|&i| obs[i]).collect()
     }
 
-    /// The goal space's box, from the observation bounds: (low, high).
+    /// The goal space's box: the declared one ([`EnvSpec::goal_low`]), else
+    /// the observation bounds of its entries: (low, high).
     pub fn goal_bounds(&self) -> (Vec<f32>, Vec<f32>) {
-        (self.goal_of(&self.obs_low), self.goal_of(&self.obs_high))
+        if self.goal_low.is_empty() {
+            (self.goal_of(&self.obs_low), self.goal_of(&self.obs_high))
+        } else {
+            (self.goal_low.clone(), self.goal_high.clone())
+        }
     }
 
     /// The box of s[goal_space] − s[goal_reference], from the observation

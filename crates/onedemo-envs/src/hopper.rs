@@ -85,10 +85,19 @@ impl Hopper {
             obs_low,
             obs_high,
             // Where a hopper "ends up" is its x position, which the
-            // observation omits: no goal space.
-            goal_space: vec![],
+            // observation omits; what it *does* is its behaviour: forward
+            // velocity (qvel x, entry 5) and torso height (entry 0), the
+            // features issue 25 declares so that the goal explorer can ask
+            // for gaits (a goal = a target speed and height, held at every
+            // step). The box spans what a hopper does: from backing off at
+            // 1 m/s to running at 4 m/s (the expert's mean is ≈ 2.3 m/s),
+            // from crouching at the healthy limit 0.7 m to jumping at 1.7 m.
+            goal_space: vec![5, 0],
             goal_reference: vec![],
             task_entries: vec![],
+            goal_low: vec![-1.0, MIN_Z as f32],
+            goal_high: vec![4.0, 1.7],
+            forward_velocity: Some(5),
         }
     }
 

@@ -65,6 +65,9 @@ impl Pendulum {
             goal_space: vec![0, 1],
             goal_reference: vec![],
             task_entries: vec![],
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
         }
     }
 

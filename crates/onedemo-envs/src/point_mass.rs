@@ -98,6 +98,9 @@ pub(crate) fn point_spec(id: &str, layout: &[Dim], horizon: usize, num_tasks: us
         goal_space: vec![0, 1],
         goal_reference: vec![],
         task_entries: vec![],
+        goal_low: vec![],
+        goal_high: vec![],
+        forward_velocity: None,
     }
 }
 

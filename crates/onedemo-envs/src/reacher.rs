@@ -92,6 +92,9 @@ impl Reacher {
             goal_space: vec![0, 1, 2, 3],
             goal_reference: vec![],
             task_entries: vec![],
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
         }
     }
 

@@ -171,6 +171,9 @@ impl Sawyer {
             // The goal (15..18) and the hand's offset to it (21..24): the
             // task of the episode, not where the arm or block is.
             task_entries: vec![15, 16, 17, 21, 22, 23],
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
         }
     }
 

@@ -84,6 +84,20 @@ impl ObservationView {
             .copied()
             .zip(self.spec.obs_high.iter().copied())
             .collect();
+        // A declared goal box is in the observation's units: it scales with
+        // its entries.
+        let spec = &mut self.spec;
+        for (k, &entry) in spec.goal_space.iter().enumerate() {
+            let (lo, hi) = bounds[entry];
+            if let Some(x) = spec.goal_low.get_mut(k) {
+                *x = onedemo_core::env::to_unit(*x, lo, hi);
+            }
+            if let Some(x) = spec.goal_high.get_mut(k) {
+                *x = onedemo_core::env::to_unit(*x, lo, hi);
+            }
+        }
+        // Scaled, the entry is no longer in m/s: no forward distance from it.
+        self.spec.forward_velocity = None;
         self.spec.obs_low = vec![-1.0; bounds.len()];
         self.spec.obs_high = vec![1.0; bounds.len()];
         self.scale = Some(bounds);
@@ -109,7 +123,12 @@ impl ObservationView {
             .iter()
             .map(|e| at(*e))
             .collect::<Result<_, _>>()?;
+        // A dropped velocity entry leaves no forward velocity to integrate.
+        let forward_velocity = spec
+            .forward_velocity
+            .and_then(|e| keep.iter().position(|k| *k == e));
         let view = EnvSpec {
+            forward_velocity,
             obs_dim: keep.len(),
             obs_low: keep.iter().map(|i| spec.obs_low[*i]).collect(),
             obs_high: keep.iter().map(|i| spec.obs_high[*i]).collect(),
@@ -223,6 +242,9 @@ mod tests {
             goal_space: vec![0, 3],
             goal_reference: vec![],
             task_entries,
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
         }
     }
 

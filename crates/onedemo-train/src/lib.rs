@@ -44,6 +44,7 @@ pub mod imitate;
 pub mod imitator;
 pub mod learner;
 pub mod lock;
+pub mod locomotion;
 pub mod nan_json;
 pub mod observation;
 pub mod plot;

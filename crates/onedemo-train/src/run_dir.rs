@@ -43,6 +43,7 @@ pub const RUN_FILES: &[&str] = &[
     "curve.svg",
     "curve.png",
     "endings.svg",
+    "locomotion.svg",
     "summary.md",
     "checkpoint",
     ".checkpoint.old",
@@ -168,6 +169,11 @@ impl RunDir {
         self.root.join("endings.svg")
     }
 
+    /// `locomotion.svg`: B's forward positions over time (locomotion tasks).
+    pub fn locomotion(&self) -> PathBuf {
+        self.root.join("locomotion.svg")
+    }
+
     /// `metrics.csv`.
     pub fn metrics_csv(&self) -> PathBuf {
         self.root.join("metrics.csv")
@@ -241,6 +247,9 @@ pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
         );
         write(&dir.endings(), e.to_svg(&title).as_bytes())?;
     }
+    if let Some(chart) = run.positions_chart() {
+        write(&dir.locomotion(), chart.to_svg()?.as_bytes())?;
+    }
     Ok(())
 }
 
@@ -279,6 +288,10 @@ struct CsvRow {
     goal_own_miss: f64,
     goal_box_reached: f64,
     goal_box_miss: f64,
+    episode_length: f64,
+    forward_distance: f64,
+    buffer_max_distance: f64,
+    velocity_spread: f64,
     #[serde(serialize_with = "three_decimals")]
     t_collect: f64,
     #[serde(serialize_with = "three_decimals")]
@@ -324,6 +337,10 @@ impl From<&EvalRecord> for CsvRow {
             goal_own_miss: r.competence.own_miss,
             goal_box_reached: r.competence.box_reached,
             goal_box_miss: r.competence.box_miss,
+            episode_length: r.locomotion.episode_length,
+            forward_distance: r.locomotion.forward_distance,
+            buffer_max_distance: r.locomotion.buffer_max_distance,
+            velocity_spread: r.locomotion.velocity_spread,
             t_collect: t.collect,
             t_imitate: t.imitate,
             t_relabel: t.relabel,

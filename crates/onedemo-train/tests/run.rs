@@ -394,15 +394,61 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             .with_overrides(&["loop.reward_steps=-2".into()])
             .is_err()
     );
-    // An env without a goal space (hopper; its registry entry needs the
-    // `mujoco` feature, and the explorer's own check is unit-tested in
-    // onedemo-sac for builds without it).
-    if onedemo_envs::entry("hopper").is_ok() {
-        let e = TrainConfig::default()
+    // Hopper declares behaviour features as its goal space (issue 25:
+    // forward velocity and torso height, in a declared box), so the goal
+    // explorer accepts it; its registry entry needs the `mujoco` feature.
+    // Every env declares a goal space now: the refusal of an env without one
+    // is unit-tested in onedemo-sac.
+    if let Ok(entry) = onedemo_envs::entry("hopper") {
+        TrainConfig::default()
             .with_overrides(&["env=\"hopper\"".into(), "explorer=\"goal_sac\"".into()])
-            .expect_err("hopper declares no goal space");
-        assert!(e.to_string().contains("goal space"), "{e}");
+            .expect("hopper's behaviour features are a goal space");
+        assert_eq!(entry.spec.goal_bounds(), (vec![-1.0, 0.7], vec![4.0, 1.7]));
     }
+}
+
+/// Issue 25 § 2: the goal explorer's skills differ. Trained for 20 000
+/// steps on point-multi-goal (stochastic acting, the offset input), its
+/// evaluation episodes toward goals uniform in the box end within 10 % of
+/// the box's diagonal of their goal (median). A policy blind to its goal
+/// input ends every episode near one point p whatever the goal, and the
+/// median distance from any fixed p to a uniform goal is at least its value
+/// at the box's centre, ≈ 0.27 of the diagonal: zeroing the goal input
+/// fails this test. The same run's records carry the locomotion numbers
+/// (episode length; no forward velocity declared, so no distances).
+#[test]
+fn the_goal_explorers_skills_reach_distinct_goals() {
+    let config = TrainConfig::default()
+        .with_overrides(&[
+            "seed=3".into(),
+            "iterations=10".into(),
+            "eval_every=10".into(),
+            "checkpoint_every=10".into(),
+            "explorer=\"goal_sac\"".into(),
+            "goal.deterministic=false".into(),
+            "goal.offset_input=true".into(),
+            "goal.competence_episodes=20".into(),
+            "loop.imitation_steps=3".into(),
+            "baselines.bc_steps=5".into(),
+            "loop.normalisation=\"divide_by_mean\"".into(),
+        ])
+        .expect("config");
+    let tmp = tempfile::tempdir().expect("tmp");
+    let run = train_fresh(config, &tmp.path().join("run"));
+    let last = run.records().last().expect("record");
+    let c = last.competence;
+    assert!(
+        c.box_miss <= 0.1,
+        "median miss {:.3} of the diagonal: {c:?}",
+        c.box_miss
+    );
+    let l = last.locomotion;
+    assert_eq!(l.episode_length, 200.0, "{l:?}");
+    assert!(
+        l.forward_distance.is_nan() && l.velocity_spread.is_nan(),
+        "{l:?}"
+    );
+    assert!(!tmp.path().join("run/locomotion.svg").exists());
 }
 
 /// Issue 31's competence diagnostic: the goal explorer's records carry its

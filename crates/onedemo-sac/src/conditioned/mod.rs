@@ -491,6 +491,9 @@ mod tests {
             goal_space,
             goal_reference: vec![],
             task_entries: vec![],
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
         }
     }
 

@@ -10,6 +10,7 @@ use crate::agents::{
 use crate::coverage::Endings;
 use crate::diagnostics::{Diagnostics, diagnose};
 use crate::error::RunError;
+use crate::locomotion::Locomotion;
 use burn::prelude::*;
 use onedemo_core::demo::Demonstration;
 use onedemo_core::env::Env;
@@ -180,6 +181,17 @@ impl Run {
         Endings::collect(&self.spec, &self.buffer, &demos)
     }
 
+    /// B's forward positions against the demos' (`None` on an env that
+    /// declares no forward velocity).
+    pub fn positions_chart(&self) -> Option<crate::plot::Chart> {
+        let demos: Vec<_> = self.demos.iter().map(|d| &d.trajectory).collect();
+        let title = format!(
+            "{}: forward position of B's trajectories (iteration {})",
+            self.config.env, self.iteration
+        );
+        crate::locomotion::positions_chart(&self.spec, &self.buffer, &demos, &title)
+    }
+
     /// Runs the protocol and records a point of the learning curve.
     pub fn record_evaluation(&mut self) -> Result<&EvalRecord, RunError> {
         let Evaluations {
@@ -189,6 +201,8 @@ impl Run {
         } = self.evaluate_now(self.config.eval.demos)?;
         let diagnostics = self.diagnostics_now()?;
         let competence = self.competence_now()?;
+        let since = self.records.last().map_or(0, |r| r.episodes);
+        let locomotion = Locomotion::measure(&self.spec, &self.buffer, since);
         let losses = std::mem::take(&mut self.pending_losses);
         let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
         self.records.push(EvalRecord {
@@ -209,6 +223,7 @@ impl Run {
             diagnostics,
             episodes: self.streams.episodes(),
             competence,
+            locomotion,
             phase_times: self.phase_times,
         });
         Ok(self.records.last().expect("just pushed"))

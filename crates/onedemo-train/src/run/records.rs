@@ -94,6 +94,11 @@ pub struct EvalRecord {
     /// evaluation episodes toward goals uniform in the goal box.
     #[serde(default)]
     pub competence: crate::competence::Competence,
+    /// The explorer's survival and B's forward motion (issue 25 § 2; NaN in
+    /// records written before it, and the distances on envs that declare
+    /// no forward velocity).
+    #[serde(default)]
+    pub locomotion: crate::locomotion::Locomotion,
     /// Wall time per phase of Algorithm 1, summed over the run so far.
     pub phase_times: PhaseTimes,
 }
