@@ -17,7 +17,7 @@ use onedemo_core::trajectory::Trajectory;
 use serde::{Deserialize, Serialize};
 
 /// The locomotion numbers of a record (NaN where undefined).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Locomotion {
     /// Mean length (steps) of the episodes collected since the previous
     /// record: the explorer's survival on a terminating env.
@@ -43,6 +43,26 @@ impl Default for Locomotion {
             buffer_max_distance: f64::NAN,
             velocity_spread: f64::NAN,
         }
+    }
+}
+
+/// Equal when every number is equal or both are NaN: records are compared
+/// for identity (a resumed run against an uninterrupted one), and an env
+/// without a forward velocity has NaN in both.
+impl PartialEq for Locomotion {
+    fn eq(&self, other: &Self) -> bool {
+        let numbers = |l: &Self| {
+            [
+                l.episode_length,
+                l.forward_distance,
+                l.buffer_max_distance,
+                l.velocity_spread,
+            ]
+        };
+        numbers(self)
+            .iter()
+            .zip(numbers(other))
+            .all(|(a, b)| *a == b || (a.is_nan() && b.is_nan()))
     }
 }
 
@@ -240,6 +260,9 @@ mod tests {
         let l = Locomotion::measure(&spec(None), &b, 0);
         assert_eq!(l.episode_length, 4.0);
         assert!(l.forward_distance.is_nan() && l.velocity_spread.is_nan());
+        // Records compare equal across resumes, NaN included.
+        assert_eq!(l, Locomotion::measure(&spec(None), &b, 0));
+        assert_ne!(l, Locomotion::measure(&spec(None), &b, 1));
         assert!(positions_chart(&spec(None), &b, &[], "t").is_none());
     }
 

@@ -337,6 +337,10 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
         ),
         (&["explorer=\"latent_sac\""], "divide_by_mean"),
         (&["explorer=\"goal_sac\"", "goal.skew=2.0"], "goal.skew"),
+        (
+            &["explorer=\"goal_sac\"", "goal.reward_scale=0.0"],
+            "goal.reward_scale",
+        ),
         // point-multi-goal's goals are absolute: it declares no reference.
         (
             &["explorer=\"goal_sac\"", "goal.relative=true"],

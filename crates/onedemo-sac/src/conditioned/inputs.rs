@@ -250,7 +250,8 @@ impl GoalSpace {
             .sqrt()
     }
 
-    /// r = 1 − ‖φ(s') − g‖ / D − c·mean(a²) (or the other [`GoalReward`]s).
+    /// r = k·(1 − ‖φ(s') − g‖ / D − c·mean(a²)) (or the other [`GoalReward`]s),
+    /// k = `reward_scale`.
     pub fn reward(&self, next_obs: &[f32], goal: &[f32], action: &[f32]) -> f32 {
         let effort =
             action.iter().map(|a| f64::from(a * a)).sum::<f64>() / action.len().max(1) as f64;
@@ -266,7 +267,7 @@ impl GoalSpace {
                 }
             }
         };
-        (r - self.config.action_cost * effort) as f32
+        (self.config.reward_scale * (r - self.config.action_cost * effort)) as f32
     }
 
     /// A goal uniform in the declared box.

@@ -283,7 +283,7 @@ impl ConditionedSac {
                 let (a, p) = (tr.action(k), tr.action(k - 1));
                 let jerk = a.iter().zip(p).map(|(x, y)| (x - y) * (x - y)).sum::<f32>()
                     / a.len().max(1) as f32;
-                r -= goal.config.smoothness_cost as f32 * jerk;
+                r -= (goal.config.reward_scale * goal.config.smoothness_cost) as f32 * jerk;
             }
             b.rewards.push(r);
             b.terminated
@@ -790,6 +790,40 @@ mod tests {
                 ex.goal_of(*lid).expect("goal")
             );
         }
+    }
+
+    #[test]
+    fn the_reward_scale_multiplies_the_whole_goal_reward() {
+        let reward = |reward_scale: f64, reward: GoalReward| {
+            let config = GoalConfig {
+                reward_scale,
+                reward,
+                action_cost: 0.25,
+                ..GoalConfig::default()
+            };
+            let inputs =
+                ConditionedInputs::new(&spec(vec![0, 1]), false, Some(config)).expect("inputs");
+            let goal = inputs.goal.expect("a goal space");
+            goal.reward(&[0.3, 0.4, 0.0], &[0.0, 0.0], &[0.5])
+        };
+        for form in [
+            GoalReward::Shifted,
+            GoalReward::Distance,
+            GoalReward::Sparse,
+        ] {
+            let (one, three) = (reward(1.0, form), reward(3.0, form));
+            assert!(one != 0.0, "{form:?}");
+            assert!(
+                (three - 3.0 * one).abs() < 1e-5,
+                "{form:?}: {three} vs 3 × {one}"
+            );
+        }
+        let bad = GoalConfig {
+            reward_scale: 0.0,
+            ..GoalConfig::default()
+        };
+        let e = bad.validate().expect_err("a zero scale erases the reward");
+        assert!(e.0.contains("goal.reward_scale"), "{}", e.0);
     }
 
     #[test]

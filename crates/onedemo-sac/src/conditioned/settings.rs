@@ -32,6 +32,11 @@ pub struct GoalConfig {
     pub hide_task_entries: bool,
     /// The goal reward's form.
     pub reward: GoalReward,
+    /// k of the goal reward k·(r − costs): SAC's automatic temperature
+    /// trades the entropy −log π against the reward's scale, so the scale
+    /// decides how greedy ρ is (Haarnoja et al. 2018, §5.2: "the reward
+    /// scale is the only hyperparameter that requires tuning"). 1: as before.
+    pub reward_scale: f64,
     /// How s and g enter the explorer's input.
     pub input_scaling: InputScaling,
     /// Also give the explorer g − φ(s), the offset still to go (scaled as
@@ -60,6 +65,7 @@ impl Default for GoalConfig {
             box_fraction: 0.5,
             hide_task_entries: false,
             reward: GoalReward::Shifted,
+            reward_scale: 1.0,
             input_scaling: InputScaling::Raw,
             offset_input: false,
             competence_episodes: 10,
@@ -142,6 +148,13 @@ impl GoalConfig {
             return Err(format!(
                 "goal.box_fraction = {} must be in [0, 1]",
                 self.box_fraction
+            )
+            .into());
+        }
+        if !(self.reward_scale.is_finite() && self.reward_scale > 0.0) {
+            return Err(format!(
+                "goal.reward_scale = {} must be finite and > 0",
+                self.reward_scale
             )
             .into());
         }
