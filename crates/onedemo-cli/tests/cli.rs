@@ -374,3 +374,44 @@ fn experiment_aggregates_seeds_into_a_table() {
         assert!(tmp.path().join(f).exists(), "missing {f}");
     }
 }
+
+/// `experiment --plan` (issue 28: sizing a job array) lists the shard's runs with their
+/// plan index and runs nothing; without --plan, --out is required.
+#[test]
+fn experiment_plan_lists_a_shards_runs_and_runs_nothing() {
+    let manifest = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../experiments/examples/small.toml"
+    );
+    let (ok, out, err) = onedemo(&[
+        "experiment",
+        "--manifest",
+        manifest,
+        "--plan",
+        "--shard",
+        "1/3",
+    ]);
+    assert!(ok, "{err}");
+    let runs: Vec<&str> = out.lines().filter(|l| l.contains(" seed ")).collect();
+    assert_eq!(runs.len(), 2, "{out}");
+    assert!(
+        runs[0]
+            .trim_start()
+            .starts_with("1  shard   1/3  a/paper/point-multi-goal seed 1"),
+        "{out}"
+    );
+    assert!(
+        runs[1]
+            .trim_start()
+            .starts_with("4  shard   1/3  b/default/point-chase seed 7"),
+        "{out}"
+    );
+    assert!(
+        out.contains("2 of 6 runs (2 OneDemo) in shard 1/3"),
+        "{out}"
+    );
+    let (ok, out, _) = onedemo(&["experiment", "--manifest", manifest, "--plan"]);
+    assert!(ok && out.contains("6 of 6 runs (5 OneDemo, 1 Rl)"), "{out}");
+    let (ok, _, err) = onedemo(&["experiment", "--manifest", manifest]);
+    assert!(!ok && err.contains("--out"), "{err}");
+}

@@ -32,6 +32,11 @@ pub struct Args {
     /// each run of the plan works end to end (its scores mean nothing).
     #[arg(long, requires = "manifest")]
     pub smoke: bool,
+    /// With --manifest: print the plan (the runs after --only, --only-env and --shard, one per
+    /// line with its index k and shard k mod N), its size and its kinds, and exit without running.
+    /// Size a job array from it: N shards of R runs take `--array=0-(N-1)`, ⌈R/N⌉ runs each.
+    #[arg(long, requires = "manifest")]
+    pub plan: bool,
     /// Env id; overrides the config's.
     #[arg(long, conflicts_with = "manifest")]
     pub env: Option<String>,
@@ -53,8 +58,15 @@ pub struct Args {
     /// Experiment directory: seed-<s>/ per run, results.md, results.json, curves.png, curves.svg
     /// (with --manifest: <entry>/<setting>/<env>/seed-<s>/). Re-running the same command resumes
     /// unfinished seeds.
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(long, required_unless_present = "plan")]
+    pub out: Option<PathBuf>,
+}
+
+/// `--out`, which every mode but `--plan` requires (clap enforces it).
+fn out_dir(args: &Args) -> anyhow::Result<&PathBuf> {
+    args.out
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("--out is required (only --plan runs without one)"))
 }
 
 /// Runs the experiment and prints the table.
@@ -91,18 +103,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let seeds: Vec<u64> = (args.first_seed..=last.unwrap_or(args.first_seed)).collect();
     let threads = threads(&args);
-    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(out_dir(&args)?)?;
     println!(
         "{}: {} seeds, {} iterations each, {threads} at a time, into {}",
         config.env,
         seeds.len(),
         config.iterations,
-        args.out.display()
+        out_dir(&args)?.display()
     );
     let result = resumable(run_experiment(
         &config,
         &seeds,
-        &args.out,
+        out_dir(&args)?,
         threads,
         &|seed, run, evaluated| {
             if let Some(e) = run.records().last().filter(|_| evaluated) {
@@ -121,7 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("\n{}", results_markdown(&result));
     println!(
         "written: {}/results.md, results.json, curves.png, curves.svg",
-        args.out.display()
+        out_dir(&args)?.display()
     );
     Ok(())
 }
@@ -169,11 +181,16 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         }
         plan.retain(|r| args.only_env.contains(&r.env));
     }
-    let runs = match &args.shard {
-        Some(s) => s.parse::<Shard>()?.select(&plan),
+    let shard = args.shard.as_deref().map(str::parse::<Shard>).transpose()?;
+    let runs = match &shard {
+        Some(s) => s.select(&plan),
         None => plan.clone(),
     };
-    std::fs::create_dir_all(&args.out)?;
+    if args.plan {
+        print_plan(path, &plan, shard.as_ref());
+        return Ok(());
+    }
+    std::fs::create_dir_all(out_dir(args)?)?;
     // Runs identical to a finished one of any entry are copied, not retrained.
     let every: Vec<_> = manifest
         .entries
@@ -181,7 +198,7 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         .filter_map(|e| manifest.plan(std::slice::from_ref(&e.name), &extra).ok())
         .flatten()
         .collect();
-    for r in reuse_finished(&runs, &every, &args.out)? {
+    for r in reuse_finished(&runs, &every, out_dir(args)?)? {
         let from = r.from.display();
         let how = if r.rescored {
             format!("{from} but for eval.demos / eval.combine: copied, final evaluation re-scored")
@@ -202,11 +219,11 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
             .as_ref()
             .map_or(String::new(), |s| format!(" (shard {s})")),
         threads(args),
-        args.out.display()
+        out_dir(args)?.display()
     );
     resumable(run_planned(
         &runs,
-        &args.out,
+        out_dir(args)?,
         threads(args),
         &|r, update| match update {
             Update::OneDemo(run, true) => {
@@ -238,7 +255,46 @@ fn run_manifest(path: &std::path::Path, args: &Args) -> anyhow::Result<()> {
         "done: {} runs; `onedemo report --manifest {} {}` writes the tables",
         runs.len(),
         path.display(),
-        args.out.display()
+        out_dir(args)?.display()
     );
     Ok(())
+}
+
+/// `--plan`: the selected runs, numbered as the shards number them.
+fn print_plan(
+    path: &std::path::Path,
+    plan: &[onedemo_lab::manifest::PlannedRun],
+    shard: Option<&Shard>,
+) {
+    let n = shard.map_or(1, |s| s.count);
+    let mut kinds = std::collections::BTreeMap::<String, usize>::new();
+    let mut selected = 0;
+    for (k, r) in plan.iter().enumerate() {
+        if shard.is_some_and(|s| k % s.count != s.index) {
+            continue;
+        }
+        selected += 1;
+        *kinds.entry(format!("{:?}", r.kind)).or_default() += 1;
+        println!(
+            "{k:>5}  shard {:>3}/{n}  {}/{}/{} seed {}  ({:?}, {} iterations)",
+            k % n,
+            r.entry,
+            r.setting,
+            r.env,
+            r.seed,
+            r.kind,
+            r.config.iterations
+        );
+    }
+    let kinds: Vec<String> = kinds.iter().map(|(k, c)| format!("{c} {k}")).collect();
+    println!(
+        "{}: {selected} of {} runs ({}){}",
+        path.display(),
+        plan.len(),
+        kinds.join(", "),
+        shard.map_or(String::new(), |s| format!(
+            " in shard {}/{}",
+            s.index, s.count
+        ))
+    );
 }
