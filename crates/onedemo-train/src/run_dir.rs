@@ -44,6 +44,7 @@ pub const RUN_FILES: &[&str] = &[
     "curve.png",
     "endings.svg",
     "locomotion.svg",
+    "locomotion.png",
     "summary.md",
     "checkpoint",
     ".checkpoint.old",
@@ -169,9 +170,10 @@ impl RunDir {
         self.root.join("endings.svg")
     }
 
-    /// `locomotion.svg`: B's forward positions over time (locomotion tasks).
-    pub fn locomotion(&self) -> PathBuf {
-        self.root.join("locomotion.svg")
+    /// `locomotion.svg` (and `.png`): B's forward positions over time
+    /// (locomotion tasks).
+    pub fn locomotion(&self, ext: &str) -> PathBuf {
+        self.root.join(format!("locomotion.{ext}"))
     }
 
     /// `metrics.csv`.
@@ -248,7 +250,8 @@ pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
         write(&dir.endings(), e.to_svg(&title).as_bytes())?;
     }
     if let Some(chart) = run.positions_chart() {
-        write(&dir.locomotion(), chart.to_svg()?.as_bytes())?;
+        write(&dir.locomotion("svg"), chart.to_svg()?.as_bytes())?;
+        write(&dir.locomotion("png"), &chart.to_png()?)?;
     }
     Ok(())
 }
