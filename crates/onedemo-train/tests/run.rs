@@ -283,7 +283,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 25] = [
+    let cases: [(&[&str], &str); 26] = [
         (
             &[
                 "explorer=\"random_targets\"",
