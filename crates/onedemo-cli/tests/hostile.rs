@@ -257,9 +257,13 @@ fn set_errors_name_the_set() {
     refused(&["train", "--set", "sac.hidden=65536"], "sac.hidden");
 }
 
-/// `onedemo` with `args`, stopped by `signal` once its first evaluation
-/// line is printed; its exit status and stderr.
-fn stopped(args: &[&str], signal: &str) -> (Option<i32>, String) {
+/// `onedemo ARGS` running, and the lines of its stdout as they come.
+fn spawn(
+    args: &[&str],
+) -> (
+    std::process::Child,
+    std::io::Lines<std::io::BufReader<std::process::ChildStdout>>,
+) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_onedemo"))
         .args(args)
         .stdout(Stdio::piped())
@@ -267,7 +271,13 @@ fn stopped(args: &[&str], signal: &str) -> (Option<i32>, String) {
         .spawn()
         .expect("spawn");
     let stdout = child.stdout.take().expect("stdout");
-    let mut lines = std::io::BufReader::new(stdout).lines();
+    (child, std::io::BufReader::new(stdout).lines())
+}
+
+/// `onedemo` with `args`, stopped by `signal` once its first evaluation
+/// line is printed; its exit status and stderr.
+fn stopped(args: &[&str], signal: &str) -> (Option<i32>, String) {
+    let (child, mut lines) = spawn(args);
     // "run directory: …", then a line per evaluation.
     let first = lines.by_ref().map_while(Result::ok).find(|l| {
         l.starts_with("iteration") || l.contains(" steps: ") || l.contains(": iteration ")
@@ -304,14 +314,7 @@ fn a_second_sigterm_ends_the_process_at_once() {
         "--out",
         out.to_str().expect("utf-8"),
     ];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_onedemo"))
-        .args(&args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let stdout = child.stdout.take().expect("stdout");
-    let mut lines = std::io::BufReader::new(stdout).lines();
+    let (mut child, mut lines) = spawn(&args);
     assert!(
         lines
             .by_ref()

@@ -270,7 +270,7 @@ fn print_plan(
     let mut kinds = std::collections::BTreeMap::<String, usize>::new();
     let mut selected = 0;
     for (k, r) in plan.iter().enumerate() {
-        if shard.is_some_and(|s| k % s.count != s.index) {
+        if shard.is_some_and(|s| !s.owns(k)) {
             continue;
         }
         selected += 1;

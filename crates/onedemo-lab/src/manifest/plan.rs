@@ -70,11 +70,16 @@ impl std::str::FromStr for Shard {
 }
 
 impl Shard {
+    /// Whether run k of the plan belongs to this shard: k mod N = I.
+    pub fn owns(&self, k: usize) -> bool {
+        k % self.count == self.index
+    }
+
     /// Runs k with k mod N = I, in plan order.
     pub fn select(&self, runs: &[PlannedRun]) -> Vec<PlannedRun> {
         runs.iter()
             .enumerate()
-            .filter(|(k, _)| k % self.count == self.index)
+            .filter(|(k, _)| self.owns(*k))
             .map(|(_, r)| r.clone())
             .collect()
     }

@@ -157,12 +157,18 @@ impl Run {
         Ok(d)
     }
 
+    /// Episodes collected by the previous record (0 before the first): what
+    /// "since the last record" counts from.
+    fn episodes_at_last_record(&self) -> u64 {
+        self.records.last().map_or(0, |r| r.episodes)
+    }
+
     /// The goal explorer's competence now (issue 31 § 1): its own episodes
     /// since the previous record, and `goal.competence_episodes` evaluation
     /// episodes toward goals uniform in the box (seeded by the master seed
     /// and the iteration, so they change nothing the run does next).
     pub fn competence_now(&mut self) -> Result<crate::competence::Competence, RunError> {
-        let since = self.records.last().map_or(0, |r| r.episodes);
+        let since = self.episodes_at_last_record();
         self.explorer
             .competence(
                 self.env.as_mut(),
@@ -201,7 +207,7 @@ impl Run {
         } = self.evaluate_now(self.config.eval.demos)?;
         let diagnostics = self.diagnostics_now()?;
         let competence = self.competence_now()?;
-        let since = self.records.last().map_or(0, |r| r.episodes);
+        let since = self.episodes_at_last_record();
         let locomotion = Locomotion::measure(&self.spec, &self.buffer, since);
         let losses = std::mem::take(&mut self.pending_losses);
         let (reward_mean, reward_max) = self.last_report.unwrap_or((0.0, 0.0));
