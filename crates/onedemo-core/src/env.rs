@@ -1,6 +1,7 @@
 //! The environment contract (docs/environments.md, "The contract every
 //! environment keeps").
 
+use crate::render::{Frame, RenderError, RenderSpec};
 use crate::task::Task;
 
 /// How an env's episodes are scored (docs/evaluation.md).
@@ -288,6 +289,17 @@ pub trait Env: Send {
     /// non-finite entry or a wrong size is an error that leaves the env
     /// unchanged.
     fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError>;
+
+    /// A picture of the current state (issue 30; Gymnasium's `render_mode =
+    /// "rgb_array"`). Optional: an env without a renderer answers
+    /// [`RenderError::Unsupported`]. It must not change the state, and the
+    /// same state on the same build gives the same pixels.
+    fn render(&self, spec: &RenderSpec) -> Result<Frame, RenderError> {
+        let _ = spec;
+        Err(RenderError::Unsupported {
+            env: self.spec().id.clone(),
+        })
+    }
 }
 
 /// Checks an action against the contract: the size, and every entry finite.
@@ -361,5 +373,11 @@ impl EpisodeClock {
     /// Steps taken in this episode.
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// Whether an episode was ever started (there is a state to show, also
+    /// after the episode ended).
+    pub fn was_reset(&self) -> bool {
+        self.running || self.steps > 0
     }
 }

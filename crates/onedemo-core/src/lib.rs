@@ -52,6 +52,7 @@ pub mod knn;
 pub mod mlp_policy;
 pub mod policy;
 pub mod prefix;
+pub mod render;
 pub mod reward;
 pub mod rollout;
 pub mod schedule;

@@ -44,6 +44,43 @@ impl Policy for RandomPolicy {
     }
 }
 
+/// Plays a recorded action sequence back, one action per `act`, then zeros:
+/// with the recorded reset seed and task, it re-enacts a demonstration step
+/// for step (envs are bit-reproducible in their seed), so a demo file —
+/// which stores observations, not simulator states — can be rendered.
+#[derive(Debug, Clone)]
+pub struct ReplayPolicy {
+    actions: Vec<f32>,
+    act_dim: usize,
+    next: usize,
+}
+
+impl ReplayPolicy {
+    /// Replays `actions` (row-major, `act_dim` per step).
+    pub fn new(actions: Vec<f32>, act_dim: usize) -> Self {
+        Self {
+            actions,
+            act_dim,
+            next: 0,
+        }
+    }
+}
+
+impl Policy for ReplayPolicy {
+    fn reset(&mut self, _task: Task) {
+        self.next = 0;
+    }
+
+    fn act(&mut self, _obs: &[f32], action: &mut [f32]) {
+        let start = self.next * self.act_dim;
+        match self.actions.get(start..start + self.act_dim) {
+            Some(a) if a.len() == action.len() => action.copy_from_slice(a),
+            _ => action.fill(0.0),
+        }
+        self.next += 1;
+    }
+}
+
 impl<P: Policy + ?Sized> Policy for Box<P> {
     fn reset(&mut self, task: Task) {
         (**self).reset(task)

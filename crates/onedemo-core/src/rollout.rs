@@ -41,10 +41,25 @@ pub fn rollout(
     seed: u64,
     task: Option<Task>,
 ) -> Result<Episode, RolloutError> {
+    rollout_observed(env, policy, seed, task, &mut |_, _| {})
+}
+
+/// [`rollout`], calling `observe(env, k)` with the env in the state of step
+/// k: after the reset (k = 0) and after each step — how a video records an
+/// episode (issue 30) without a second loop that steps envs. `observe` sees
+/// the env read-only, so it cannot change the episode.
+pub fn rollout_observed(
+    env: &mut dyn Env,
+    policy: &mut dyn Policy,
+    seed: u64,
+    task: Option<Task>,
+    observe: &mut dyn FnMut(&dyn Env, usize),
+) -> Result<Episode, RolloutError> {
     let spec = env.spec().clone();
     let mut obs = env.reset(seed, task)?;
     let episode_task = env.task();
     policy.reset(episode_task);
+    observe(&*env, 0);
 
     let mut observations = Vec::with_capacity((spec.horizon + 1) * spec.obs_dim);
     let mut actions = Vec::with_capacity(spec.horizon * spec.act_dim);
@@ -58,6 +73,7 @@ pub fn rollout(
         // for demos and training data (docs/reference-code.md 5).
         actions.extend(action.iter().map(|a| a.clamp(-1.0, 1.0)));
         rewards.push(out.reward);
+        observe(&*env, rewards.len());
         observations.extend_from_slice(&out.obs);
         obs = out.obs;
         if rewards.len() > spec.horizon {

@@ -2,12 +2,14 @@
 //! could not solve).
 
 use crate::agent_physics::{agent_physics, physics_error};
+use crate::picture::{self, Trail};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
 use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
+use onedemo_core::render::{Frame, RenderError, RenderSpec};
 use onedemo_core::seed::Rng;
 use onedemo_core::task::Task;
 use rand::SeedableRng;
@@ -45,6 +47,8 @@ pub struct Cylinder {
     physics: Box<dyn AgentPhysics>,
     /// The goal, once reset.
     goal: Option<[f32; 2]>,
+    /// The pusher's and the cylinder's recent paths, for pictures only.
+    trail: Trail,
 }
 
 impl Cylinder {
@@ -107,6 +111,7 @@ impl Cylinder {
             clock: EpisodeClock::default(),
             physics: agent_physics(backend, Scene::Cylinder)?,
             goal: None,
+            trail: Trail::default(),
         })
     }
 }
@@ -132,6 +137,7 @@ impl Env for Cylinder {
             .reset(&[p, c])
             .map_err(physics_error(&self.spec, 0))?;
         self.goal = Some(goal);
+        self.trail.restart(&[p, c]);
         self.clock.start();
         Ok(self.observe(goal))
     }
@@ -151,7 +157,34 @@ impl Env for Cylinder {
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[4], obs[5]], goal);
         let truncated = self.clock.tick(&self.spec, false);
+        self.trail.push(&[[obs[0], obs[1]], [obs[4], obs[5]]]);
         Ok(distance_outcome(obs, distance, truncated))
+    }
+
+    /// The arena from above: the goal, the cylinder (drawn at its true
+    /// radius) and the pusher, each with its trail.
+    fn render(&self, spec: &RenderSpec) -> Result<Frame, RenderError> {
+        picture::check_planar(&self.spec.id, spec)?;
+        let goal = self.goal.ok_or_else(|| RenderError::NotReset {
+            env: self.spec.id.clone(),
+        })?;
+        Ok(picture::point_scene(
+            spec,
+            &[(goal, true)],
+            &self.trail,
+            &[
+                (
+                    self.physics.position(0),
+                    picture::AGENT_DRAWN_RADIUS,
+                    picture::colour::AGENT,
+                ),
+                (
+                    self.physics.position(1),
+                    crate::scene::CYLINDER_RADIUS,
+                    picture::colour::OBJECT,
+                ),
+            ],
+        ))
     }
 }
 

@@ -167,6 +167,16 @@ impl Hopper {
     }
 }
 
+/// Hopper's default camera (issue 30): the side view Gymnasium uses.
+const HOPPER_VIEW: crate::mujoco::Viewpoint = crate::mujoco::Viewpoint {
+    track: Some("torso"),
+    lookat: [0.0, 0.0, 1.15],
+    distance: 3.0,
+    azimuth: 90.0,
+    elevation: -15.0,
+    objects: &[],
+};
+
 impl Env for Hopper {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -235,6 +245,30 @@ impl Env for Hopper {
                 },
             ],
         })
+    }
+
+    /// MuJoCo's renderer, from the side, following the torso (Gymnasium's
+    /// Hopper camera: 3 m away, slightly from above).
+    fn render(
+        &self,
+        spec: &onedemo_core::render::RenderSpec,
+    ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
+        if !self.clock.was_reset() {
+            return Err(onedemo_core::render::RenderError::NotReset {
+                env: self.spec.id.clone(),
+            });
+        }
+        // Posts every metre along the track, so forward motion shows
+        // against the uniform floor.
+        let x = self.sim.qpos()[self.q[0]];
+        let posts: Vec<_> = ((x.floor() as i64 - 4)..=(x.floor() as i64 + 4))
+            .map(|k| crate::mujoco::Marker {
+                pos: [k as f64, 0.6, 0.0],
+                radius: 0.05,
+                rgba: [0.35, 0.35, 0.35, 1.0],
+            })
+            .collect();
+        crate::mujoco::render(&self.sim, &self.spec.id, spec, &HOPPER_VIEW, &posts)
     }
 }
 

@@ -43,6 +43,7 @@ pub mod hopper;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
 pub mod pendulum;
+mod picture;
 pub mod point_chase;
 pub mod point_mass;
 pub mod point_multi_goal;

@@ -1,10 +1,12 @@
 //! Pendulum: Gymnasium Pendulum-v1 semantics, analytic dynamics. A sanity
 //! task for SAC.
 
+use crate::picture::{self, Canvas, Trail, colour};
 use onedemo_core::env::{
     Backend, Env, EnvError, EnvSpec, EpisodeClock, Metric, RewardPart, StepOutcome,
 };
 use onedemo_core::policy::Policy;
+use onedemo_core::render::{Frame, RenderError, RenderSpec};
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
 use rand::SeedableRng;
@@ -42,6 +44,8 @@ pub fn angle_normalize(x: f64) -> f64 {
 pub struct Pendulum {
     spec: EnvSpec,
     clock: EpisodeClock,
+    /// The pole tip's recent path, for pictures only.
+    trail: Trail,
     theta: f64,
     theta_dot: f64,
 }
@@ -76,6 +80,7 @@ impl Pendulum {
         Self {
             spec: Self::spec_for(),
             clock: EpisodeClock::default(),
+            trail: Trail::default(),
             theta: 0.0,
             theta_dot: 0.0,
         }
@@ -107,6 +112,7 @@ impl Env for Pendulum {
         self.theta = uniform(&mut rng, -PI, PI);
         self.theta_dot = uniform(&mut rng, -1.0, 1.0);
         self.clock.start();
+        self.trail.restart(&[self.tip()]);
         Ok(self.observe())
     }
 
@@ -126,6 +132,7 @@ impl Env for Pendulum {
         self.theta = th + new_thdot * DT;
         self.theta_dot = new_thdot;
         let truncated = self.clock.tick(&self.spec, false);
+        self.trail.push(&[self.tip()]);
         let part = |name, v: f64| RewardPart {
             name,
             value: -v as f32,
@@ -141,6 +148,40 @@ impl Env for Pendulum {
                 part("control", control),
             ],
         })
+    }
+
+    /// The pendulum from the front, upright up: the pivot, the pole, the
+    /// tip's trail, and a faint mark at the upright goal.
+    fn render(&self, spec: &RenderSpec) -> Result<Frame, RenderError> {
+        picture::check_planar(&self.spec.id, spec)?;
+        if !self.clock.was_reset() {
+            return Err(RenderError::NotReset {
+                env: self.spec.id.clone(),
+            });
+        }
+        let mut c = Canvas::new(spec, 1.0);
+        c.fill_rect([-1.0, -1.0], [1.0, 1.0], colour::FLOOR);
+        c.ring([0.0, POLE_DRAWN], 0.06, 0.01, colour::POSED);
+        if let Some(t) = self.trail.of(0) {
+            c.trail(t, 0.015, colour::AGENT);
+        }
+        c.line([0.0, 0.0], self.tip(), 0.05, colour::AGENT, 1.0);
+        c.disc(self.tip(), 0.045, colour::AGENT, 1.0);
+        c.disc([0.0, 0.0], 0.035, colour::WALL, 1.0);
+        Ok(c.frame)
+    }
+}
+
+/// The pole's drawn length in a picture of side 2.
+const POLE_DRAWN: f32 = 0.8;
+
+impl Pendulum {
+    /// Where the pole's tip is drawn: (sin θ, cos θ)·length, θ = 0 upright.
+    fn tip(&self) -> [f32; 2] {
+        [
+            POLE_DRAWN * self.theta.sin() as f32,
+            POLE_DRAWN * self.theta.cos() as f32,
+        ]
     }
 }
 

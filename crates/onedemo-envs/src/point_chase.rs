@@ -1,6 +1,7 @@
 //! Point Chase: a point mass chases a moving target.
 
 use crate::agent_physics::{agent_physics, physics_error};
+use crate::picture::{self, Trail};
 use crate::point_mass::{
     ARENA_HALF, DT, Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec,
     uniform_point,
@@ -8,6 +9,7 @@ use crate::point_mass::{
 use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
+use onedemo_core::render::{Frame, RenderError, RenderSpec};
 use onedemo_core::seed::{Rng, standard_normal, uniform};
 use onedemo_core::task::Task;
 use rand::SeedableRng;
@@ -43,6 +45,8 @@ pub struct PointChase {
     clock: EpisodeClock,
     physics: Box<dyn AgentPhysics>,
     state: Option<State>,
+    /// The agent's and the target's recent paths, for pictures only.
+    trail: Trail,
 }
 
 struct State {
@@ -100,6 +104,7 @@ impl PointChase {
             clock: EpisodeClock::default(),
             physics: agent_physics(backend, Scene::Point)?,
             state: None,
+            trail: Trail::default(),
         })
     }
 }
@@ -130,6 +135,7 @@ impl Env for PointChase {
             rng,
         };
         let obs = state.observe(self.physics.as_ref());
+        self.trail.restart(&[start, target]);
         self.state = Some(state);
         self.clock.start();
         Ok(obs)
@@ -151,7 +157,31 @@ impl Env for PointChase {
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.target);
         let truncated = self.clock.tick(&self.spec, false);
+        self.trail.push(&[[obs[0], obs[1]], s.target]);
         Ok(distance_outcome(obs, distance, truncated))
+    }
+
+    /// The arena from above: the agent and the target it chases, each with
+    /// its trail.
+    fn render(&self, spec: &RenderSpec) -> Result<Frame, RenderError> {
+        picture::check_planar(&self.spec.id, spec)?;
+        let s = self.state.as_ref().ok_or_else(|| RenderError::NotReset {
+            env: self.spec.id.clone(),
+        })?;
+        let agent = self.physics.position(0);
+        Ok(picture::point_scene(
+            spec,
+            &[],
+            &self.trail,
+            &[
+                (agent, picture::AGENT_DRAWN_RADIUS, picture::colour::AGENT),
+                (
+                    s.target,
+                    picture::AGENT_DRAWN_RADIUS,
+                    picture::colour::TARGET,
+                ),
+            ],
+        ))
     }
 }
 

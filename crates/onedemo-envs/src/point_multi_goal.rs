@@ -1,12 +1,14 @@
 //! Point Multi-Goal: go to the goal the demonstration went to.
 
 use crate::agent_physics::{agent_physics, physics_error};
+use crate::picture::{self, Trail};
 use crate::point_mass::{
     Dim, check_finite, dist, distance_outcome, force, pd_action, point_spec, uniform_point,
 };
 use crate::scene::{AgentPhysics, Scene};
 use onedemo_core::env::{Backend, Env, EnvError, EnvSpec, EpisodeClock, StepOutcome};
 use onedemo_core::policy::Policy;
+use onedemo_core::render::{Frame, RenderError, RenderSpec};
 use onedemo_core::seed::{Rng, uniform};
 use onedemo_core::task::Task;
 use rand::{Rng as _, SeedableRng};
@@ -54,6 +56,8 @@ pub struct PointMultiGoal {
     task: Task,
     physics: Box<dyn AgentPhysics>,
     state: Option<State>,
+    /// The agent's recent path, for pictures only.
+    trail: Trail,
 }
 
 struct State {
@@ -89,6 +93,7 @@ impl PointMultiGoal {
             task: Task::Empty,
             physics: agent_physics(backend, Scene::Point)?,
             state: None,
+            trail: Trail::default(),
         })
     }
 
@@ -154,6 +159,7 @@ impl Env for PointMultiGoal {
         let state = State { goals, goal };
         let obs = Self::observe(self.physics.as_ref(), &state);
         self.state = Some(state);
+        self.trail.restart(&[start]);
         self.task = Task::Goal { index: goal };
         self.clock.start();
         Ok(obs)
@@ -174,7 +180,25 @@ impl Env for PointMultiGoal {
         check_finite(&self.spec, self.clock.steps(), &obs)?;
         let distance = dist([obs[0], obs[1]], s.goals[s.goal]);
         let truncated = self.clock.tick(&self.spec, false);
+        self.trail.push(&[[obs[0], obs[1]]]);
         Ok(distance_outcome(obs, distance, truncated))
+    }
+
+    /// The arena from above: the four goals (the posed one ringed), the
+    /// agent and its trail.
+    fn render(&self, spec: &RenderSpec) -> Result<Frame, RenderError> {
+        picture::check_planar(&self.spec.id, spec)?;
+        let s = self.state.as_ref().ok_or_else(|| RenderError::NotReset {
+            env: self.spec.id.clone(),
+        })?;
+        let goals: Vec<_> = (0..NUM_GOALS).map(|k| (s.goals[k], k == s.goal)).collect();
+        let agent = self.physics.position(0);
+        Ok(picture::point_scene(
+            spec,
+            &goals,
+            &self.trail,
+            &[(agent, picture::AGENT_DRAWN_RADIUS, picture::colour::AGENT)],
+        ))
     }
 }
 

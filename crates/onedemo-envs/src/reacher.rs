@@ -147,6 +147,16 @@ impl Reacher {
     }
 }
 
+/// Reacher's default camera (issue 30): the arena from straight above.
+const REACHER_VIEW: crate::mujoco::Viewpoint = crate::mujoco::Viewpoint {
+    track: None,
+    lookat: [0.0, 0.0, 0.0],
+    distance: 0.55,
+    azimuth: 90.0,
+    elevation: -90.0,
+    objects: &["target"],
+};
+
 impl Env for Reacher {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -234,6 +244,20 @@ impl Env for Reacher {
                 },
             ],
         })
+    }
+
+    /// MuJoCo's renderer, from straight above the arena; the target in
+    /// the object colour.
+    fn render(
+        &self,
+        spec: &onedemo_core::render::RenderSpec,
+    ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
+        if !self.clock.was_reset() {
+            return Err(onedemo_core::render::RenderError::NotReset {
+                env: self.spec.id.clone(),
+            });
+        }
+        crate::mujoco::render(&self.sim, &self.spec.id, spec, &REACHER_VIEW, &[])
     }
 }
 

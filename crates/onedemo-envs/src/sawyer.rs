@@ -281,6 +281,16 @@ fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
+/// Sawyer's default camera (issue 30): the table from the front, above.
+const SAWYER_VIEW: crate::mujoco::Viewpoint = crate::mujoco::Viewpoint {
+    track: None,
+    lookat: [0.0, 0.6, 0.3],
+    distance: 1.6,
+    azimuth: 240.0,
+    elevation: -30.0,
+    objects: &["block"],
+};
+
 impl Env for Sawyer {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -401,5 +411,31 @@ impl Env for Sawyer {
             truncated,
             parts,
         })
+    }
+
+    /// MuJoCo's renderer, the workspace from the front and above; Reach's
+    /// goal (which the model does not contain) as a translucent green
+    /// sphere, the block in the object colour.
+    fn render(
+        &self,
+        spec: &onedemo_core::render::RenderSpec,
+    ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
+        if !self.clock.was_reset() {
+            return Err(onedemo_core::render::RenderError::NotReset {
+                env: self.spec.id.clone(),
+            });
+        }
+        // Reach's goal lives only in the env; Pick's is the block's start,
+        // where the block itself is drawn.
+        let goal = crate::mujoco::Marker {
+            pos: self.goal,
+            radius: 0.03,
+            rgba: [0.0, 0.62, 0.45, 0.5],
+        };
+        let markers = match self.task {
+            SawyerTask::Reach => vec![goal],
+            SawyerTask::Pick => vec![],
+        };
+        crate::mujoco::render(&self.sim, &self.spec.id, spec, &SAWYER_VIEW, &markers)
     }
 }

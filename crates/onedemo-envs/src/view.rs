@@ -219,6 +219,14 @@ impl Env for Viewed {
         out.obs = self.view.project(&out.obs);
         Ok(out)
     }
+
+    /// The view changes what the agent observes, not the scene.
+    fn render(
+        &self,
+        spec: &onedemo_core::render::RenderSpec,
+    ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
+        self.inner.render(spec)
+    }
 }
 
 #[cfg(test)]

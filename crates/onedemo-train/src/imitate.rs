@@ -17,6 +17,7 @@
 use crate::config::MultiDemo;
 use crate::plot::{Chart, Marker, Series};
 use crate::run::Run;
+use crate::video::{self, Recording, VideoError};
 use onedemo_core::algorithm::ComponentError;
 use onedemo_core::demo::{DemoError, Demonstration, load_demo_dir};
 use onedemo_core::env::{EnvSpec, Metric};
@@ -192,6 +193,69 @@ pub fn imitate(
         rollouts,
         mean,
     })
+}
+
+/// The first demonstration replayed and the first imitation episode (seed
+/// `settings.seed`), rendered every `stride`-th step (issue 30): what
+/// `onedemo imitate --video/--strip` shows. The imitation episode is run
+/// again with rendering; π(s, z_demo) and the env are deterministic, so it is
+/// the episode [`imitate`] scored (checked: an error if its score differs).
+pub fn film(
+    run: &Run,
+    demos: &[Demonstration],
+    settings: &ImitateSettings,
+    imitation: &Imitation,
+    size: &onedemo_core::render::RenderSpec,
+    stride: usize,
+) -> Result<(Recording, Recording), FilmError> {
+    let task = check_one_task(demos)?;
+    let mut env = onedemo_envs::make(&run.config().env, run.config().backend)?;
+    let demo = demos.first().ok_or(ImitateError::NoDemos)?;
+    let shown = video::record_demo(env.as_mut(), demo, size, stride)?;
+    let mut agent = run.one_demo_agent();
+    agent.combine = settings.combine;
+    let given: Vec<&Demonstration> = demos.iter().collect();
+    let mut policy = agent.policy(&given, 0).map_err(ImitateError::Agent)?;
+    let (episode, imitated) = video::record_policy(
+        env.as_mut(),
+        &mut policy,
+        settings.seed,
+        Some(task),
+        size,
+        stride,
+        "imitation",
+    )?;
+    if let Some(first) = imitation.rollouts.first()
+        && first.trajectory != episode.trajectory
+    {
+        return Err(FilmError::NotReproduced {
+            seed: settings.seed,
+        });
+    }
+    Ok((shown, imitated))
+}
+
+/// Why [`film`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FilmError {
+    /// The imitation itself could not run.
+    #[error(transparent)]
+    Imitate(#[from] ImitateError),
+    /// Rendering, replay or encoding failed.
+    #[error(transparent)]
+    Video(#[from] VideoError),
+    /// The rendered episode is not the one scored (a nondeterminism bug).
+    #[error("the filmed imitation episode (seed {seed}) differs from the one scored")]
+    NotReproduced {
+        /// The episode's seed.
+        seed: u64,
+    },
+}
+
+impl From<onedemo_envs::MakeError> for FilmError {
+    fn from(e: onedemo_envs::MakeError) -> Self {
+        FilmError::Imitate(e.into())
+    }
 }
 
 /// The demos' and the imitations' paths in the plane, for envs whose

@@ -54,3 +54,4 @@ pub mod run_dir;
 pub mod run_training;
 pub mod table;
 pub mod training;
+pub mod video;

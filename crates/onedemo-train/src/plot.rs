@@ -94,7 +94,7 @@ const W: u32 = 860;
 const H: u32 = 520;
 /// Width of the legend column right of the plot.
 const LEGEND: u32 = 180;
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -116,7 +116,7 @@ const REF_PALETTE: [RGBColor; 4] = [
 
 /// DejaVu Sans for the bitmap backend (and text extents in SVG), registered
 /// once per process.
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     static DEJAVU: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
     ONCE.call_once(|| {

@@ -39,13 +39,26 @@ pub struct Args {
     /// paths.*); without it a non-empty --out is refused. Never writes over --demo.
     #[arg(long, requires = "out")]
     pub force: bool,
+    /// Videos and film strips of the first demo replayed beside the first imitation
+    /// episode (NAME = demo_vs_imitation).
+    #[command(flatten)]
+    pub pictures: super::video::VideoArgs,
 }
+
+/// The stem of the video and strip files.
+const PICTURES: &str = "demo_vs_imitation";
 
 /// Loads the run and the demo, imitates, prints the scores, writes the outputs.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         check_out(out, &args.demo, args.force)?;
     }
+    let here = PathBuf::from(".");
+    let pictures = args.pictures.plan(
+        args.out.as_ref().unwrap_or(&here),
+        PICTURES,
+        args.out.is_some(),
+    )?;
     let ckpt = args.run.join("checkpoint");
     anyhow::ensure!(
         onedemo_core::checkpoint::last_complete(&ckpt).is_some(),
@@ -109,6 +122,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         println!("written to {}: {written}", out.display());
     }
+    if let Some(plan) = &pictures {
+        let spec = run.spec().clone();
+        let stride = onedemo_train::video::stride_for(spec.dt);
+        let (demo, imitated) =
+            onedemo_train::imitate::film(&run, &demos, &settings, &imitation, &plan.size, stride)?;
+        for p in plan.write(&[&demo, &imitated], spec.dt, stride)? {
+            println!("written {}", p.display());
+        }
+    }
     Ok(())
 }
 
@@ -123,7 +145,11 @@ fn check_out(out: &std::path::Path, demo: &std::path::Path, force: bool) -> anyh
         out.display()
     );
     onedemo_train::run_dir::check_out_dir(out, "an imitation's output", &|n| {
-        super::demo::is_demo_file(n) || matches!(n, "paths.svg" | "paths.png")
+        super::demo::is_demo_file(n)
+            || matches!(n, "paths.svg" | "paths.png")
+            || super::video::VideoArgs::file_names(PICTURES)
+                .iter()
+                .any(|p| p == n)
     })?;
     super::demo::check_demo_files(out)?;
     let inside = |p: &std::path::Path| {

@@ -9,6 +9,7 @@ pub mod report;
 pub mod rl;
 pub mod rollout;
 pub mod train;
+pub mod video;
 
 use onedemo_core::env::Backend;
 use onedemo_train::run_dir::RunDir;

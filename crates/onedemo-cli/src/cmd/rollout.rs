@@ -32,12 +32,25 @@ pub struct Args {
     /// Simulator backend (default: the env's first backend).
     #[arg(long, value_parser = super::parse_backend)]
     backend: Option<Backend>,
+    /// A video and/or film strip of the first episode (NAME = rollout_ENV_POLICY), in the
+    /// current directory unless --video names a path.
+    #[command(flatten)]
+    pictures: super::video::VideoArgs,
 }
 
 /// Runs the episodes and prints the metric's mean, spread and range.
 pub fn run(args: Args) -> anyhow::Result<()> {
     super::check_count("--episodes", args.episodes, 1_000_000)?;
     super::check_seed_range("--seed", args.seed, args.episodes)?;
+    let name = match args.policy {
+        PolicyKind::Random => "random",
+        PolicyKind::Expert => "expert",
+    };
+    let pictures = args.pictures.plan(
+        std::path::Path::new("."),
+        &format!("rollout_{}_{name}", args.env),
+        false,
+    )?;
     let mut env = onedemo_envs::make(&args.env, args.backend)?;
     let mut policy: Box<dyn Policy> = match args.policy {
         PolicyKind::Random => Box::new(RandomPolicy::new(
@@ -47,8 +60,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let metric = env.spec().metric;
     let mut scores = vec![];
+    let stride = onedemo_train::video::stride_for(env.spec().dt);
     for i in 0..args.episodes {
-        let ep = rollout(env.as_mut(), &mut policy, args.seed + i as u64, None)?;
+        let seed = args.seed + i as u64;
+        let ep = match &pictures {
+            Some(plan) if i == 0 => {
+                let (ep, rec) = onedemo_train::video::record_policy(
+                    env.as_mut(),
+                    &mut policy,
+                    seed,
+                    None,
+                    &plan.size,
+                    stride,
+                    name,
+                )?;
+                for p in plan.write(&[&rec], env.spec().dt, stride)? {
+                    println!("written {}", p.display());
+                }
+                ep
+            }
+            _ => rollout(env.as_mut(), &mut policy, seed, None)?,
+        };
         scores.push(ep.trajectory.score(metric));
     }
     let n = scores.len() as f64;
@@ -56,10 +88,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let std = (scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
     let min = scores.iter().cloned().fold(f64::INFINITY, f64::min);
     let max = scores.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let name = match args.policy {
-        PolicyKind::Random => "random",
-        PolicyKind::Expert => "expert",
-    };
     println!(
         "{} {name}: {} over {} episodes (seeds {}..{}): mean {mean:.4} ± {std:.4} (std), min {min:.4}, max {max:.4}",
         args.env,

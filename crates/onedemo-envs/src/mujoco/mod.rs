@@ -12,7 +12,10 @@
 #![allow(unsafe_code)]
 
 pub mod point;
+mod render;
 mod sim;
+
+pub(crate) use render::{Marker, Viewpoint, render};
 
 pub use sim::{MjError, ObjKind, Sim, check_version, version};
 

@@ -69,6 +69,8 @@ pub enum ObjKind {
     Site,
     /// An actuator.
     Actuator,
+    /// A camera.
+    Camera,
 }
 
 impl ObjKind {
@@ -79,6 +81,7 @@ impl ObjKind {
             ObjKind::Geom => sys::mjtObj__mjOBJ_GEOM,
             ObjKind::Site => sys::mjtObj__mjOBJ_SITE,
             ObjKind::Actuator => sys::mjtObj__mjOBJ_ACTUATOR,
+            ObjKind::Camera => sys::mjtObj__mjOBJ_CAMERA,
         }) as i32
     }
 }
@@ -132,6 +135,8 @@ pub struct Sim {
     model: NonNull<sys::mjModel>,
     data: NonNull<sys::mjData>,
     steps: u64,
+    /// The offscreen renderer, made on the first picture (issue 30).
+    renderer: super::render::RenderSlot,
 }
 
 // SAFETY: Sim owns its model and data exclusively; MuJoCo keeps no
@@ -205,6 +210,7 @@ impl Sim {
                 model,
                 data,
                 steps: 0,
+                renderer: Default::default(),
             }),
             None => {
                 // SAFETY: we own the model and nothing else refers to it.
@@ -387,6 +393,30 @@ impl Sim {
         (self.model.as_ptr(), self.data.as_ptr())
     }
 
+    /// The model and data, read-only, for the renderer's copies.
+    pub(crate) fn raw_parts(&self) -> (*const sys::mjModel, *const sys::mjData) {
+        (self.model.as_ptr(), self.data.as_ptr())
+    }
+
+    /// Where the renderer lives.
+    pub(crate) fn render_slot(&self) -> &super::render::RenderSlot {
+        &self.renderer
+    }
+
+    /// The model's named cameras.
+    pub(crate) fn camera_names(&self) -> Vec<String> {
+        let m = self.m();
+        (0..m.ncam.max(0) as usize)
+            .filter_map(|k| {
+                // SAFETY: name_camadr holds ncam offsets into the names
+                // buffer of NUL-terminated strings.
+                let name = unsafe { CStr::from_ptr(m.names.add(*m.name_camadr.add(k) as usize)) };
+                let name = name.to_string_lossy();
+                (!name.is_empty()).then(|| name.into_owned())
+            })
+            .collect()
+    }
+
     /// Resets to the model's initial state.
     pub fn reset(&mut self) {
         // SAFETY: valid model and data, exclusive access.
@@ -434,6 +464,8 @@ impl Sim {
 
 impl Drop for Sim {
     fn drop(&mut self) {
+        // The renderer's copies are its own; drop it first all the same.
+        drop(std::mem::take(&mut self.renderer));
         // SAFETY: we own both; the data is freed before its model.
         unsafe {
             sys::mj_deleteData(self.data.as_ptr());
