@@ -228,6 +228,7 @@ fn train_writes_a_run_directory_resumes_and_evaluates() {
     let (ok, _, err) = onedemo(&["eval", "--run", d, "--demo-dir", "/nonexistent/demos"]);
     assert!(!ok && err.trim().lines().count() == 1, "{err}");
     imitate_a_committed_and_a_recorded_demo(d, tmp.path());
+    film_an_imitation(d, tmp.path());
     // The same directory again is refused.
     let (ok, _, err) = onedemo(&args);
     assert!(!ok && err.contains("already holds a run"), "{err}");
@@ -325,6 +326,139 @@ fn imitate_a_committed_and_a_recorded_demo(run: &str, tmp: &std::path::Path) {
     );
     let (ok, _, err) = onedemo(&["imitate", "--run", run, "--demo", all]);
     assert!(!ok && err.contains("different tasks"), "{err}");
+}
+
+/// `onedemo imitate --video --strip` (issue 30): the GIF decodes to one
+/// frame per 4 steps of the demo (200 steps → 51 frames), its first frame is
+/// `render` at the demo's reset, the strip is written beside it; an MP4 (when
+/// ffmpeg is installed) has the same frame count; a bad path fails in one line
+/// before anything runs and leaves the run directory untouched.
+fn film_an_imitation(run: &str, tmp: &std::path::Path) {
+    use onedemo_core::render::{Frame, RenderSpec};
+    use onedemo_train::video::{mean_abs_diff, read_gif};
+    let committed = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/point-multi-goal/demo_002.json"
+    );
+    let listing = |dir: &str| -> Vec<(std::path::PathBuf, std::time::SystemTime)> {
+        let mut out: Vec<_> = walk(std::path::Path::new(dir))
+            .into_iter()
+            .map(|p| {
+                let m = std::fs::metadata(&p)
+                    .and_then(|m| m.modified())
+                    .expect("mtime");
+                (p, m)
+            })
+            .collect();
+        out.sort();
+        out
+    };
+    let before = listing(run);
+    let gif = tmp.join("film.gif");
+    let g = gif.to_str().expect("utf-8");
+    let (ok, stdout, err) = onedemo(&[
+        "imitate",
+        "--run",
+        run,
+        "--demo",
+        committed,
+        "--episodes",
+        "1",
+        "--video",
+        g,
+        "--strip",
+        "4",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("film.gif") && stdout.contains("film_strip.png"),
+        "{stdout}"
+    );
+    let (frames, delays) = read_gif(&gif).expect("a decodable GIF");
+    assert_eq!(frames.len(), 200 / 4 + 1, "one frame per stride of 4 steps");
+    assert!(
+        delays.iter().all(|d| (d - 0.04).abs() < 1e-9),
+        "25 fps: {delays:?}"
+    );
+    // The first frame's left panel is the demo's reset (below the label).
+    let demo = onedemo_core::demo::Demonstration::load(std::path::Path::new(committed), None)
+        .expect("demo");
+    let mut env = onedemo_envs::make("point-multi-goal", None).expect("env");
+    env.reset(demo.meta.seed, Some(demo.trajectory.task()))
+        .expect("reset");
+    let at_reset = env.render(&RenderSpec::new(320, 240)).expect("render");
+    let first = &frames[0];
+    assert_eq!((first.width, first.height), (2 * 320 + Frame::GUTTER, 240));
+    let mut left = Frame::filled(320, 240, [0, 0, 0]);
+    for y in 0..240 {
+        for x in 0..320 {
+            left.put(x, y, first.pixel(x, y));
+        }
+    }
+    let err = mean_abs_diff(&left, &at_reset, 60..240).expect("same size");
+    assert!(
+        err < 2.0,
+        "first frame vs render at reset: mean error {err}"
+    );
+    let strip = tmp.join("film_strip.png");
+    assert!(strip.is_file(), "the strip beside the video");
+    // MP4 through ffmpeg where it is installed (CI installs it).
+    if onedemo_train::video::ffmpeg_available() {
+        let mp4 = tmp.join("film.mp4");
+        let (ok, _, err) = onedemo(&[
+            "imitate",
+            "--run",
+            run,
+            "--demo",
+            committed,
+            "--episodes",
+            "1",
+            "--video",
+            mp4.to_str().expect("utf-8"),
+        ]);
+        assert!(ok, "{err}");
+        let probe = std::process::Command::new("ffprobe")
+            .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+            .args([
+                "-show_entries",
+                "stream=nb_read_frames,width,height",
+                "-of",
+                "csv=p=0",
+            ])
+            .arg(&mp4)
+            .output()
+            .expect("ffprobe");
+        let text = String::from_utf8_lossy(&probe.stdout);
+        assert_eq!(text.trim(), "644,240,51", "ffprobe: {text}");
+    }
+    // Unwritable or unusable paths: one line, nothing run, nothing written.
+    for bad in ["/nonexistent/dir/v.gif", "/proc/version/v.gif"] {
+        let (ok, _, err) = onedemo(&["imitate", "--run", run, "--demo", committed, "--video", bad]);
+        assert!(!ok && err.trim().lines().count() == 1, "{bad}: {err}");
+        assert!(err.contains("cannot write"), "{err}");
+    }
+    let (ok, _, err) = onedemo(&[
+        "imitate", "--run", run, "--demo", committed, "--video", "x.avi",
+    ]);
+    assert!(!ok && err.contains(".avi"), "{err}");
+    assert!(!std::path::Path::new("x.avi").exists());
+    let (ok, _, err) = onedemo(&["imitate", "--run", run, "--demo", committed, "--strip", "0"]);
+    assert!(!ok && err.contains("--strip 0"), "{err}");
+    assert_eq!(listing(run), before, "the run directory is untouched");
+}
+
+/// Every file under `dir`.
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = vec![];
+    for e in std::fs::read_dir(dir).expect("read_dir").flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
 }
 
 #[test]

@@ -307,6 +307,60 @@ mod tests {
         ));
     }
 
+    /// An env that does not implement `render` answers the typed error.
+    #[test]
+    fn an_env_without_a_renderer_says_so() {
+        use crate::env::{Backend, Env, EnvError, EnvSpec, Metric, StepOutcome};
+        use crate::task::Task;
+        struct Blind(EnvSpec);
+        impl Env for Blind {
+            fn spec(&self) -> &EnvSpec {
+                &self.0
+            }
+            fn reset(&mut self, _: u64, _: Option<Task>) -> Result<Vec<f32>, EnvError> {
+                Ok(vec![0.0])
+            }
+            fn task(&self) -> Task {
+                Task::Empty
+            }
+            fn step(&mut self, _: &[f32]) -> Result<StepOutcome, EnvError> {
+                Err(self.0.not_reset())
+            }
+        }
+        let env = Blind(EnvSpec {
+            id: "blind".into(),
+            version: 1,
+            backend: Backend::Analytic,
+            obs_dim: 1,
+            act_dim: 1,
+            horizon: 1,
+            dt: 0.1,
+            metric: Metric::FinalReward,
+            num_tasks: 1,
+            obs_low: vec![0.0],
+            obs_high: vec![1.0],
+            goal_space: vec![],
+            goal_low: vec![],
+            goal_high: vec![],
+            forward_velocity: None,
+            goal_reference: vec![],
+            task_entries: vec![],
+        });
+        assert_eq!(
+            env.render(&RenderSpec::default()),
+            Err(RenderError::Unsupported {
+                env: "blind".into()
+            })
+        );
+        assert_eq!(
+            RenderError::Unsupported {
+                env: "blind".into()
+            }
+            .to_string(),
+            "env `blind` cannot render"
+        );
+    }
+
     #[test]
     fn blending_mixes_and_clips() {
         let mut f = Frame::filled(2, 2, [0, 0, 0]);

@@ -516,6 +516,63 @@ fn write_mp4(path: &Path, frames: &[Frame], fps: f64) -> Result<(), VideoError> 
     Ok(())
 }
 
+/// Reads a GIF written by [`write_video`] back into frames (RGB), and each
+/// frame's delay in seconds: for checking a video, and for tools that want
+/// the pixels without a decoder of their own.
+pub fn read_gif(path: &Path) -> Result<(Vec<Frame>, Vec<f64>), VideoError> {
+    let encode = |what: String| VideoError::Encode {
+        path: path.to_path_buf(),
+        what,
+    };
+    let file = std::fs::File::open(path).map_err(|source| VideoError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = opts
+        .read_info(std::io::BufReader::new(file))
+        .map_err(|e| encode(e.to_string()))?;
+    let (w, h) = (u32::from(d.width()), u32::from(d.height()));
+    let mut frames = vec![];
+    let mut delays = vec![];
+    while let Some(f) = d.read_next_frame().map_err(|e| encode(e.to_string()))? {
+        // write_video writes whole frames at the origin.
+        if (u32::from(f.width), u32::from(f.height), f.left, f.top) != (w, h, 0, 0) {
+            return Err(encode("a partial frame (not written by onedemo)".into()));
+        }
+        let rgb = f
+            .buffer
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        frames.push(Frame {
+            width: w,
+            height: h,
+            rgb,
+        });
+        delays.push(f64::from(f.delay) / 100.0);
+    }
+    Ok((frames, delays))
+}
+
+/// The mean absolute difference per channel between two frames of one
+/// size (0–255), over the rows `rows` (a video's lossy encoding is compared
+/// to its frames with a tolerance); `None` for mismatched sizes or rows.
+pub fn mean_abs_diff(a: &Frame, b: &Frame, rows: std::ops::Range<u32>) -> Option<f64> {
+    if (a.width, a.height) != (b.width, b.height) || rows.end > a.height || rows.is_empty() {
+        return None;
+    }
+    let row = a.width as usize * 3;
+    let (lo, hi) = (rows.start as usize * row, rows.end as usize * row);
+    let sum: f64 = a.rgb[lo..hi]
+        .iter()
+        .zip(&b.rgb[lo..hi])
+        .map(|(x, y)| (f64::from(*x) - f64::from(*y)).abs())
+        .sum();
+    Some(sum / (hi - lo) as f64)
+}
+
 /// A frame as PNG bytes (RGB, 8 bits).
 pub fn png_bytes(frame: &Frame) -> Result<Vec<u8>, VideoError> {
     let err = |e: png::EncodingError| VideoError::Encode {
@@ -624,27 +681,13 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("onedemo-video-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = write_video(&dir.join("v"), &rec.frames, 25.0, VideoFormat::Gif).unwrap();
-        let mut opts = gif::DecodeOptions::new();
-        opts.set_color_output(gif::ColorOutput::RGBA);
-        let mut d = opts.read_info(std::fs::File::open(&path).unwrap()).unwrap();
-        let mut n = 0;
-        while let Some(f) = d.read_next_frame().unwrap() {
-            let want = &rec.frames[n];
-            let err: f64 = f
-                .buffer
-                .chunks_exact(4)
-                .zip(want.rgb.chunks_exact(3))
-                .map(|(a, b)| {
-                    (0..3)
-                        .map(|k| (f64::from(a[k]) - f64::from(b[k])).abs())
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-                / (want.rgb.len() as f64);
+        let (frames, delays) = read_gif(&path).unwrap();
+        assert_eq!(frames.len(), rec.frames.len());
+        for (n, (f, want)) in frames.iter().zip(&rec.frames).enumerate() {
+            let err = mean_abs_diff(f, want, 0..want.height).unwrap();
             assert!(err < 3.0, "frame {n}: mean error {err}");
-            n += 1;
+            assert!((delays[n] - 0.04).abs() < 1e-9);
         }
-        assert_eq!(n, rec.frames.len());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
