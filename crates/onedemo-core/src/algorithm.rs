@@ -338,6 +338,13 @@ impl LoopStreams {
         self.episodes
     }
 
+    /// The reset seed of collected episode `k` (0-based), as `collect` drew
+    /// it: with the trajectory's actions it replays the episode (pictures of
+    /// what B holds, issue 30).
+    pub fn episode_seed(&self, k: u64) -> u64 {
+        self.episode_seeds.seed(&k.to_string())
+    }
+
     /// Environment steps collected so far.
     pub fn env_steps(&self) -> u64 {
         self.env_steps

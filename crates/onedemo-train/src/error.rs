@@ -121,6 +121,9 @@ pub enum RunError {
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// A picture of the run (`eval.video`) could not be made.
+    #[error(transparent)]
+    Video(#[from] crate::video::VideoError),
     /// A directory of runs could not be listed (`onedemo report`).
     #[error("reading {}: {source}", path.display())]
     Input {

@@ -45,6 +45,7 @@ pub const RUN_FILES: &[&str] = &[
     "endings.svg",
     "locomotion.svg",
     "locomotion.png",
+    "explorer",
     "summary.md",
     "checkpoint",
     ".checkpoint.old",
@@ -176,6 +177,14 @@ impl RunDir {
         self.root.join(format!("locomotion.{ext}"))
     }
 
+    /// `explorer/iteration_NNNNNN.png`: the strip of B's latest
+    /// trajectories at an evaluation (`eval.video`).
+    pub fn explorer_strip(&self, iteration: usize) -> PathBuf {
+        self.root
+            .join("explorer")
+            .join(format!("iteration_{iteration:06}.png"))
+    }
+
     /// `metrics.csv`.
     pub fn metrics_csv(&self) -> PathBuf {
         self.root.join("metrics.csv")
@@ -252,6 +261,16 @@ pub fn write_outputs(dir: &RunDir, run: &Run) -> Result<(), RunError> {
     if let Some(chart) = run.positions_chart() {
         write(&dir.locomotion("svg"), chart.to_svg()?.as_bytes())?;
         write(&dir.locomotion("png"), &chart.to_png()?)?;
+    }
+    if let Some((iteration, strip)) = run.explorer_strip() {
+        let path = dir.explorer_strip(iteration);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|source| RunError::Output {
+                path: parent.to_path_buf(),
+                source,
+            })?;
+        }
+        write(&path, &crate::video::png_bytes(strip)?)?;
     }
     Ok(())
 }

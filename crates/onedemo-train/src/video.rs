@@ -51,7 +51,7 @@ pub enum VideoError {
     Rollout(#[from] RolloutError),
     /// A demonstration does not replay on this build.
     #[error(
-        "the demonstration (seed {seed}) does not replay on this build: at step {step} its observation differs from the replay's by {deviation:.3e}; it was recorded by `{created_by}` — re-record it with `onedemo demo`"
+        "the recorded episode (seed {seed}) does not replay on this build: at step {step} its observation differs from the replay's by {deviation:.3e}; it was recorded by `{created_by}` (a demo: re-record it with `onedemo demo`)"
     )]
     ReplayMismatch {
         /// The demo's reset seed.
@@ -181,37 +181,51 @@ pub fn record_demo(
     size: &RenderSpec,
     stride: usize,
 ) -> Result<Recording, VideoError> {
-    let t = &demo.trajectory;
-    let mut replay = ReplayPolicy::new(t.actions().to_vec(), t.act_dim());
-    let (episode, mut recording) = record_policy(
+    let mut recording = record_replay(
         env,
-        &mut replay,
+        &demo.trajectory,
         demo.meta.seed,
-        Some(t.task()),
         size,
         stride,
         "demo",
+        &demo.meta.created_by,
     )?;
+    recording.score = demo.meta.score;
+    Ok(recording)
+}
+
+/// Replays a recorded trajectory in `env` (reset with `seed` and its task,
+/// its actions played back) and renders it, checking each replayed
+/// observation against the recorded one; `origin` names who recorded it,
+/// for the mismatch error.
+pub fn record_replay(
+    env: &mut dyn Env,
+    t: &onedemo_core::trajectory::Trajectory,
+    seed: u64,
+    size: &RenderSpec,
+    stride: usize,
+    label: &str,
+    origin: &str,
+) -> Result<Recording, VideoError> {
+    let mut replay = ReplayPolicy::new(t.actions().to_vec(), t.act_dim());
+    let (episode, recording) =
+        record_policy(env, &mut replay, seed, Some(t.task()), size, stride, label)?;
     let mismatch = |step, deviation| VideoError::ReplayMismatch {
-        seed: demo.meta.seed,
+        seed,
         step,
         deviation,
-        created_by: demo.meta.created_by.clone(),
+        created_by: origin.to_string(),
     };
     let replayed = &episode.trajectory;
-    for k in 0..=t.len() {
-        if k > replayed.len() {
-            return Err(mismatch(k, f32::INFINITY));
-        }
+    for k in 0..=t.len().min(replayed.len()) {
         let d = t
             .obs(k)
             .iter()
             .zip(replayed.obs(k))
             .map(|(a, b)| (a - b).abs())
             .fold(0.0f32, f32::max);
-        // Demo files store f32 observations through JSON (exact); a
-        // replay on the recording build matches bit for bit, 1e-4 leaves
-        // room for nothing but rounding.
+        // A replay on the recording build matches bit for bit (envs are
+        // deterministic in their seed); 1e-4 leaves room for rounding only.
         if !(d <= 1e-4) {
             return Err(mismatch(k, d));
         }
@@ -219,7 +233,6 @@ pub fn record_demo(
     if replayed.len() != t.len() {
         return Err(mismatch(t.len().min(replayed.len()), f32::INFINITY));
     }
-    recording.score = demo.meta.score;
     Ok(recording)
 }
 

@@ -705,3 +705,35 @@ fn a_run_checkpoint_that_names_no_engine_resumes_on_burn() {
     run.set_iterations(3).expect("extend");
     run.iterate().expect("continues on burn");
 }
+
+/// Issue 30: `eval.video = true` writes a strip of B's latest trajectories
+/// at each evaluation (replayed from their seeds, checked against B) and
+/// changes nothing the run learns: records equal to a run without it, and a
+/// resumed run equal too.
+#[test]
+fn explorer_strips_are_written_and_change_nothing_the_run_learns() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let plain = train_fresh(tiny(5), &tmp.path().join("plain"));
+    let mut config = tiny(5);
+    config.eval.video = true;
+    let dir = tmp.path().join("video");
+    let filmed = train_fresh(config.clone(), &dir);
+    let a: Vec<_> = plain.records().iter().map(learned).collect();
+    let b: Vec<_> = filmed.records().iter().map(learned).collect();
+    assert_eq!(a, b, "filming B changed the run");
+    for it in [2, 4] {
+        let png = dir.join(format!("explorer/iteration_{it:06}.png"));
+        let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert!(bytes.starts_with(b"\x89PNG"), "{}", png.display());
+    }
+    let (it, strip) = filmed.explorer_strip().expect("a strip");
+    assert_eq!(it, 4);
+    // Three trajectories of 8 frames of 160×120, 4-pixel gutters.
+    assert_eq!(
+        (strip.width, strip.height),
+        (8 * 160 + 7 * 4, 3 * 120 + 2 * 4)
+    );
+    let resumed = stopped_at_2_resumed_to_4(config, &tmp.path().join("resumed"));
+    let c: Vec<_> = resumed.records().iter().map(learned).collect();
+    assert_eq!(a, c, "filming B changed the resumed run");
+}

@@ -105,9 +105,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &format!("onedemo train --resume {}", dir.root.display()),
     )?;
     println!("\n{}", onedemo_train::run_dir::summary_table(&run));
-    println!(
-        "results: {} (metrics.jsonl, metrics.csv, curve.png, curve.svg, summary.md, checkpoint/)",
-        dir.root.display()
-    );
+    // What this run wrote, as listed in RUN_FILES (the optional pictures —
+    // endings.svg, locomotion.*, explorer/ — only where the run has them).
+    let written: Vec<String> = onedemo_train::run_dir::RUN_FILES
+        .iter()
+        .filter(|n| !n.starts_with('.'))
+        .filter_map(|n| {
+            let p = dir.root.join(n);
+            p.exists().then(|| {
+                if p.is_dir() {
+                    format!("{n}/")
+                } else {
+                    n.to_string()
+                }
+            })
+        })
+        .collect();
+    println!("results: {} ({})", dir.root.display(), written.join(", "));
     Ok(())
 }

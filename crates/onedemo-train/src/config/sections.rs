@@ -250,6 +250,11 @@ pub struct EvaluationConfig {
     pub demos: usize,
     /// How several demos combine.
     pub combine: MultiDemo,
+    /// At each evaluation, a film strip of the explorer's latest
+    /// trajectories in B (replayed from their reset seeds and actions) as
+    /// `explorer/iteration_NNNNNN.png` (issue 30): what the buffer is filled
+    /// with. Off by default (it renders 3 episodes per evaluation).
+    pub video: bool,
 }
 
 impl Default for EvaluationConfig {
@@ -259,6 +264,7 @@ impl Default for EvaluationConfig {
             seed_offset: core.seed_offset,
             demos: core.demos,
             combine: MultiDemo::Context,
+            video: false,
         }
     }
 }

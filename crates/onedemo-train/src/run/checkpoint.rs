@@ -173,6 +173,7 @@ impl Run {
             last_report: state.last_report,
             demo_fingerprint: fingerprint,
             full,
+            explorer_strip: None,
         })
     }
 }

@@ -232,6 +232,9 @@ impl Run {
             locomotion,
             phase_times: self.phase_times,
         });
+        if self.config.eval.video {
+            self.explorer_strip = self.film_explorer()?.map(|f| (self.iteration, f));
+        }
         Ok(self.records.last().expect("just pushed"))
     }
 }

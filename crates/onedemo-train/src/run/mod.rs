@@ -5,6 +5,7 @@
 
 mod checkpoint;
 mod evaluation;
+mod film;
 mod records;
 
 pub use checkpoint::demo_fingerprint;
@@ -51,6 +52,9 @@ pub struct Run {
     /// The references' env and demos when the agents see a view
     /// (`observation = "without_task"`); `None`: `env` and `demos` are theirs.
     full: Option<crate::observation::FullObservation>,
+    /// The latest evaluation's strip of B (`eval.video`), with its
+    /// iteration: written with the outputs, never checkpointed.
+    explorer_strip: Option<(usize, onedemo_core::render::Frame)>,
 }
 
 impl Run {
@@ -98,6 +102,7 @@ impl Run {
             last_report: None,
             demo_fingerprint: fingerprint,
             full,
+            explorer_strip: None,
         };
         run.references = run.evaluate_references(&seeds)?;
         Ok(run)
