@@ -253,11 +253,6 @@ impl Env for Hopper {
         &self,
         spec: &onedemo_core::render::RenderSpec,
     ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
-        if !self.clock.was_reset() {
-            return Err(onedemo_core::render::RenderError::NotReset {
-                env: self.spec.id.clone(),
-            });
-        }
         // Posts every metre along the track, so forward motion shows
         // against the uniform floor.
         let x = self.sim.qpos()[self.q[0]];
@@ -268,7 +263,14 @@ impl Env for Hopper {
                 rgba: [0.35, 0.35, 0.35, 1.0],
             })
             .collect();
-        crate::mujoco::render(&self.sim, &self.spec.id, spec, &HOPPER_VIEW, &posts)
+        crate::mujoco::render(
+            &self.sim,
+            &self.spec.id,
+            self.clock.was_reset(),
+            spec,
+            &HOPPER_VIEW,
+            &posts,
+        )
     }
 }
 

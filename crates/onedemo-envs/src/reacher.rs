@@ -252,12 +252,14 @@ impl Env for Reacher {
         &self,
         spec: &onedemo_core::render::RenderSpec,
     ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
-        if !self.clock.was_reset() {
-            return Err(onedemo_core::render::RenderError::NotReset {
-                env: self.spec.id.clone(),
-            });
-        }
-        crate::mujoco::render(&self.sim, &self.spec.id, spec, &REACHER_VIEW, &[])
+        crate::mujoco::render(
+            &self.sim,
+            &self.spec.id,
+            self.clock.was_reset(),
+            spec,
+            &REACHER_VIEW,
+            &[],
+        )
     }
 }
 

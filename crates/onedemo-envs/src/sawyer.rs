@@ -420,11 +420,6 @@ impl Env for Sawyer {
         &self,
         spec: &onedemo_core::render::RenderSpec,
     ) -> Result<onedemo_core::render::Frame, onedemo_core::render::RenderError> {
-        if !self.clock.was_reset() {
-            return Err(onedemo_core::render::RenderError::NotReset {
-                env: self.spec.id.clone(),
-            });
-        }
         // Reach's goal lives only in the env; Pick's is the block's start,
         // where the block itself is drawn.
         let goal = crate::mujoco::Marker {
@@ -436,6 +431,13 @@ impl Env for Sawyer {
             SawyerTask::Reach => vec![goal],
             SawyerTask::Pick => vec![],
         };
-        crate::mujoco::render(&self.sim, &self.spec.id, spec, &SAWYER_VIEW, &markers)
+        crate::mujoco::render(
+            &self.sim,
+            &self.spec.id,
+            self.clock.was_reset(),
+            spec,
+            &SAWYER_VIEW,
+            &markers,
+        )
     }
 }

@@ -226,7 +226,7 @@ pub fn record_replay(
             .fold(0.0f32, f32::max);
         // A replay on the recording build matches bit for bit (envs are
         // deterministic in their seed); 1e-4 leaves room for rounding only.
-        if !(d <= 1e-4) {
+        if d.is_nan() || d > 1e-4 {
             return Err(mismatch(k, d));
         }
     }

@@ -511,14 +511,21 @@ impl std::fmt::Debug for RenderSlot {
 }
 
 /// Renders `sim` as env `env` sees it: `spec`'s camera (the default is
-/// `view`), with `markers` added to the scene.
+/// `view`), with `markers` added to the scene; `NotReset` unless the env
+/// was `reset` (its `EpisodeClock::was_reset`).
 pub(crate) fn render(
     sim: &Sim,
     env: &str,
+    reset: bool,
     spec: &RenderSpec,
     view: &Viewpoint,
     markers: &[Marker],
 ) -> Result<Frame, RenderError> {
+    if !reset {
+        return Err(RenderError::NotReset {
+            env: env.to_string(),
+        });
+    }
     spec.check()?;
     let backend = |what: String| RenderError::Backend {
         env: env.to_string(),
