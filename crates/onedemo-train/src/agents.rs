@@ -103,6 +103,51 @@ pub struct OneDemoAgent {
     pub last_k: Option<usize>,
 }
 
+impl OneDemoAgent {
+    /// E(τ)'s posterior over z for one trajectory (the product of per-step
+    /// Gaussians, Eq. 4; the last k steps only with `encoder.last_k`): its
+    /// mean and variance, `latent` entries each.
+    pub fn encode(
+        &self,
+        trajectory: &onedemo_core::trajectory::Trajectory,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let post = self
+            .encoder
+            .encode_trajectories(&[trajectory], self.last_k, &device());
+        (values(post.mean), values(post.var))
+    }
+
+    /// The size of z.
+    pub fn latent(&self) -> usize {
+        self.encoder.latent()
+    }
+
+    /// π(s, z)'s deterministic action for one observation and context z
+    /// (`latent` entries), written into `action` (act_dim entries): what
+    /// One-Demo does at test time, one step.
+    pub fn act(&self, obs: &[f32], z: &[f32], action: &mut [f32]) -> Result<(), ComponentError> {
+        if z.len() != self.latent() {
+            return Err(format!(
+                "z has {} entries, the encoder's latent size is {}",
+                z.len(),
+                self.latent()
+            )
+            .into());
+        }
+        if let Some(i) = obs.iter().chain(z).position(|v| !v.is_finite()) {
+            return Err(format!("input entry {i} (observation, then z) is not finite").into());
+        }
+        let mut actor = ContextActor {
+            policy: self.policy.as_ref(),
+            z: tensor2(z, 1, z.len(), &device()),
+            rows: 1,
+            obs_dim: obs.len(),
+        };
+        actor.act(obs, action);
+        Ok(())
+    }
+}
+
 impl DemoAgent for OneDemoAgent {
     fn name(&self) -> &str {
         "one-demo"
