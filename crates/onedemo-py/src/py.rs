@@ -550,6 +550,7 @@ impl RawRun {
     }
 
     /// E(τ)'s posterior over z: (mean, variance).
+    #[allow(clippy::type_complexity)]
     fn encode<'py>(
         &self,
         py: Python<'py>,
@@ -632,6 +633,39 @@ impl RawRun {
     }
 }
 
+/// Seconds per env step of `steps` steps taken in a Rust loop (resetting at
+/// each episode's end, actions cycling through a fixed pattern in [-1, 1]):
+/// the baseline the benchmarks compare Python's per-step cost with.
+#[pyfunction]
+#[pyo3(signature = (env_id, steps, backend=None))]
+fn rust_step_seconds(
+    py: Python<'_>,
+    env_id: &str,
+    steps: usize,
+    backend: Option<&str>,
+) -> PyResult<f64> {
+    let mut env = make(env_id, backend)?;
+    let d = env.spec().act_dim;
+    py.detach(|| {
+        let mut seed = 0;
+        env.reset(seed, None)?;
+        let mut a = vec![0.0f32; d];
+        let start = std::time::Instant::now();
+        for t in 0..steps {
+            for (k, x) in a.iter_mut().enumerate() {
+                *x = (((t * 7 + k * 13) % 21) as f32 - 10.0) / 10.0;
+            }
+            let out = env.step(&a)?;
+            if out.terminated || out.truncated {
+                seed += 1;
+                env.reset(seed, None)?;
+            }
+        }
+        Ok(start.elapsed().as_secs_f64() / steps.max(1) as f64)
+    })
+    .map_err(env_error)
+}
+
 #[pymodule]
 fn _onedemo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RawEnv>()?;
@@ -641,6 +675,7 @@ fn _onedemo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(save_demo, m)?)?;
     m.add_function(wrap_pyfunction!(env_ids, m)?)?;
     m.add_function(wrap_pyfunction!(episode_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(rust_step_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -345,8 +345,9 @@ def to_minari(demo_dir: Union[str, os.PathLike], dataset_id: str, **metadata):
                 rewards=d["rewards"],
                 terminations=term,
                 truncations=trunc,
-                infos={"demo_meta": np.array([json.dumps(d["meta"])] * (T + 1)),
-                       "task": np.array([json.dumps(d["task"])] * (T + 1))},
+                # JSON as bytes: HDF5 (Minari's storage) holds no numpy unicode.
+                infos={"demo_meta": np.array([json.dumps(d["meta"]).encode()] * (T + 1)),
+                       "task": np.array([json.dumps(d["task"]).encode()] * (T + 1))},
             )
         )
     return minari.create_dataset_from_buffers(
@@ -369,8 +370,9 @@ def from_minari(dataset_id: str) -> List[Dict[str, Any]]:
     ds = minari.load_dataset(dataset_id)
     out = []
     for ep in ds.iterate_episodes():
-        meta = json.loads(str(ep.infos["demo_meta"][0]))
-        task = json.loads(str(ep.infos["task"][0]))
+        text = lambda v: v.decode() if isinstance(v, bytes) else str(v)  # noqa: E731
+        meta = json.loads(text(ep.infos["demo_meta"][0]))
+        task = json.loads(text(ep.infos["task"][0]))
         out.append({
             "meta": meta,
             "observations": np.asarray(ep.observations, dtype=np.float32),
