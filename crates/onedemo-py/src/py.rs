@@ -607,7 +607,7 @@ impl RawRun {
     #[pyo3(signature = (demo, episodes=10, seed=0))]
     fn imitate(&self, demo: PathBuf, episodes: usize, seed: u64) -> PyResult<Vec<f64>> {
         let demos =
-            onedemo_train::imitate::load_user_demos(&demo, self.run.spec()).map_err(value_error)?;
+            onedemo_train::imitate::load_user_demos(&demo, self.run.env_spec()).map_err(value_error)?;
         let settings = onedemo_train::imitate::ImitateSettings {
             episodes,
             seed,

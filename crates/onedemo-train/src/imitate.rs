@@ -8,7 +8,7 @@
 //! use std::path::Path;
 //!
 //! let run = Run::load(Path::new("runs/point-multi-goal-seed0/checkpoint"))?;
-//! let demos = load_user_demos(Path::new("my_demo.json"), run.spec())?;
+//! let demos = load_user_demos(Path::new("my_demo.json"), run.env_spec())?;
 //! let imitation = imitate(&run, &demos, &ImitateSettings::default())?;
 //! println!("mean {} {:.3}", imitation.metric.name(), imitation.mean);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -108,9 +108,10 @@ pub struct Imitation {
     pub mean: f64,
 }
 
-/// Reads the user's demonstration(s) for an env with `spec`: one file, or
-/// a directory of `demo_*.json`. Each is validated against the spec (sizes,
-/// ranges, env id and version) by the demo loader.
+/// Reads the user's demonstration(s) for an env with `spec` (a run's
+/// [`Run::env_spec`]: the files hold the env's own observations): one file,
+/// or a directory of `demo_*.json`. Each is validated against the spec
+/// (sizes, ranges, env id and version) by the demo loader.
 pub fn load_user_demos(path: &Path, spec: &EnvSpec) -> Result<Vec<Demonstration>, ImitateError> {
     let demos = if path.is_dir() {
         load_demo_dir(path, Some(spec))?
@@ -162,11 +163,12 @@ pub fn imitate(
     let spec = env.spec().clone();
     let mut agent = run.one_demo_agent();
     agent.combine = settings.combine;
-    let given: Vec<&Demonstration> = demos.iter().collect();
+    let seen = seen_demos(run, demos)?;
+    let given: Vec<&Demonstration> = seen.iter().collect();
     let mut rollouts = vec![];
     for i in 0..settings.episodes as u64 {
         let seed = settings.seed + i; // in range: checked above
-        let mut policy = agent.policy(&given, 0).map_err(ImitateError::Agent)?;
+        let mut policy = viewed(run, agent.policy(&given, 0).map_err(ImitateError::Agent)?);
         let episode = rollout(env.as_mut(), &mut policy, seed, Some(task))
             .map_err(|source| ImitateError::Rollout { seed, source })?;
         let score = episode.trajectory.score(spec.metric);
@@ -214,8 +216,9 @@ pub fn film(
     let shown = video::record_demo(env.as_mut(), demo, size, stride)?;
     let mut agent = run.one_demo_agent();
     agent.combine = settings.combine;
-    let given: Vec<&Demonstration> = demos.iter().collect();
-    let mut policy = agent.policy(&given, 0).map_err(ImitateError::Agent)?;
+    let seen = seen_demos(run, demos)?;
+    let given: Vec<&Demonstration> = seen.iter().collect();
+    let mut policy = viewed(run, agent.policy(&given, 0).map_err(ImitateError::Agent)?);
     let (episode, imitated) = video::record_policy(
         env.as_mut(),
         &mut policy,
@@ -233,6 +236,30 @@ pub fn film(
         });
     }
     Ok((shown, imitated))
+}
+
+/// The demos as the run's agents see them (its observation view, if any):
+/// what the encoder reads. Demo files hold the env's own observations.
+fn seen_demos(run: &Run, demos: &[Demonstration]) -> Result<Vec<Demonstration>, ImitateError> {
+    match run.observation_view() {
+        None => Ok(demos.to_vec()),
+        Some(view) => crate::observation::view_demos(view, demos, "the demonstration")
+            .map_err(|e| ImitateError::Agent(e.to_string().into())),
+    }
+}
+
+/// π acting in the env itself, seeing it through the run's view.
+fn viewed<'a>(
+    run: &'a Run,
+    policy: Box<dyn onedemo_core::policy::Policy + 'a>,
+) -> Box<dyn onedemo_core::policy::Policy + 'a> {
+    match run.observation_view() {
+        None => policy,
+        Some(view) => Box::new(crate::observation::ViewedPolicy {
+            inner: policy,
+            view,
+        }),
+    }
 }
 
 /// Why [`film`] failed.

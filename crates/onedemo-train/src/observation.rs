@@ -130,3 +130,21 @@ pub(crate) fn view_demos(
         })
         .collect()
 }
+
+/// A policy that sees observations through a view: the agents of a run with
+/// a view act in the env itself (`onedemo imitate`), so its rollouts are
+/// demonstrations of the env, and π still sees what it was trained on.
+pub(crate) struct ViewedPolicy<'a> {
+    pub(crate) inner: Box<dyn onedemo_core::policy::Policy + 'a>,
+    pub(crate) view: &'a onedemo_envs::view::ObservationView,
+}
+
+impl onedemo_core::policy::Policy for ViewedPolicy<'_> {
+    fn reset(&mut self, task: onedemo_core::task::Task) {
+        self.inner.reset(task);
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        self.inner.act(&self.view.project(obs), action);
+    }
+}

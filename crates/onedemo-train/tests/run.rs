@@ -737,3 +737,34 @@ fn explorer_strips_are_written_and_change_nothing_the_run_learns() {
     let c: Vec<_> = resumed.records().iter().map(learned).collect();
     assert_eq!(a, c, "filming B changed the resumed run");
 }
+
+/// `onedemo imitate` on a run whose agents see a view of the env
+/// (`observation_scaling = "bounds"`; Sawyer's default hides task entries):
+/// the user's demo file holds the env's own observations, π acts in the env
+/// seeing the view, and an imitation episode from the protocol's seed scores
+/// exactly what the evaluation protocol gave that demo. Before the fix,
+/// imitate refused the file ("observation size") or fed π unscaled input.
+#[test]
+fn imitating_with_a_viewed_run_scores_as_the_protocol_does() {
+    use onedemo_train::imitate::{ImitateSettings, imitate, load_user_demos};
+    let tmp = tempfile::tempdir().expect("tmp");
+    let mut config = tiny(6);
+    config.observation_scaling = onedemo_train::observation::ObservationScaling::Bounds;
+    let mut run = train_fresh(config, &tmp.path().join("run"));
+    assert!(run.observation_view().is_some());
+    let e = run.evaluate_now(1).expect("evaluate");
+    let demo_dir = default_demo_dir(&run.config().env);
+    for ep in e.one_demo.episodes.iter().take(3) {
+        let file = demo_dir.join(onedemo_core::demo::demo_file_name(ep.demo));
+        let demos = load_user_demos(&file, run.env_spec()).expect("the env's own demo file");
+        let settings = ImitateSettings {
+            episodes: 1,
+            seed: ep.seed,
+            ..Default::default()
+        };
+        let im = imitate(&run, &demos, &settings).expect("imitate");
+        assert_eq!(im.rollouts[0].meta.score, ep.score, "demo {}", ep.demo);
+        // The rollouts are the env's own observations: they load as demos.
+        im.rollouts[0].check(Some(run.env_spec())).expect("a demo of the env");
+    }
+}

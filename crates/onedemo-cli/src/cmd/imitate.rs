@@ -68,7 +68,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     super::check_count("--episodes", args.episodes, 100_000)?;
     super::check_seed_range("--seed", args.seed, args.episodes)?;
     let run = Run::load(&ckpt)?;
-    let demos = load_user_demos(&args.demo, run.spec())?;
+    let demos = load_user_demos(&args.demo, run.env_spec())?;
     let settings = ImitateSettings {
         episodes: args.episodes,
         seed: args.seed,
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.save(&out.join(demo_file_name(i)))?;
         }
         let mut written = format!("{} rollouts", imitation.rollouts.len());
-        if let Some(chart) = paths_chart(run.spec(), &demos, &imitation) {
+        if let Some(chart) = paths_chart(run.env_spec(), &demos, &imitation) {
             let svg = out.join("paths.svg");
             onedemo_core::io::write_atomic(&svg, chart.to_svg()?.as_bytes())
                 .with_context(|| format!("writing {}", svg.display()))?;
@@ -123,7 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("written to {}: {written}", out.display());
     }
     if let Some(plan) = &pictures {
-        let spec = run.spec().clone();
+        let spec = run.env_spec().clone();
         let stride = onedemo_train::video::stride_for(spec.dt);
         let (demo, imitated) =
             onedemo_train::imitate::film(&run, &demos, &settings, &imitation, &plan.size, stride)?;

@@ -93,6 +93,18 @@ impl Run {
         Ok(())
     }
 
+    /// The spec of the env itself (what demonstration files hold), which
+    /// differs from [`Run::spec`] when the agents see a view of it
+    /// (`observation = "without_task"` or scaled observations).
+    pub fn env_spec(&self) -> &onedemo_core::env::EnvSpec {
+        self.full.as_ref().map_or(&self.spec, |f| f.env.spec())
+    }
+
+    /// The view the agents see the env through, if any.
+    pub fn observation_view(&self) -> Option<&onedemo_envs::view::ObservationView> {
+        self.full.as_ref().map(|f| &f.view)
+    }
+
     /// One-Demo's evaluation agent on the current networks (n demos per
     /// episode as configured).
     pub fn one_demo_agent(&self) -> OneDemoAgent {
