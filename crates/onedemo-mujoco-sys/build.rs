@@ -6,10 +6,19 @@
 
 use std::path::PathBuf;
 
+#[cfg(feature = "link")]
 const HELP: &str = "MuJoCo headers not found: install Debian's packages with \
 `apt-get install libmujoco-dev libclang-dev` (MuJoCo 2.2.2 and the libclang bindgen needs), \
 or set MUJOCO_INCLUDE_DIR (the directory containing mujoco/mujoco.h) and MUJOCO_LIB_DIR";
 
+/// Without the feature `link`: no bindings, no link (an empty crate).
+#[cfg(not(feature = "link"))]
+fn main() {
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    std::fs::write(out.join("bindings.rs"), "").expect("write bindings.rs");
+}
+
+#[cfg(feature = "link")]
 fn main() {
     println!("cargo:rerun-if-env-changed=MUJOCO_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");

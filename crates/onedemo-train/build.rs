@@ -1,7 +1,9 @@
 //! Embeds the repository's default demo sets (`assets/demos/<env>/` and
 //! `assets/demos/mujoco/<env>/`, not the validation and held-out sets) and
 //! configs (`configs/**.toml`) into the library, so an installed `onedemo`
-//! works from any directory (src/builtin.rs).
+//! works from any directory (src/builtin.rs). It reads them through
+//! `builtin/demos` and `builtin/configs`, links inside the crate, so the
+//! packaged crate (which holds the files themselves) builds the same.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,9 +44,17 @@ fn table(name: &str, entries: &[(String, PathBuf)]) -> String {
 
 fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default());
-    let repo = manifest.join("../..");
-    let demos_root = repo.join("assets/demos");
-    let configs_root = repo.join("configs");
+    // builtin/demos and builtin/configs: links to the repository's
+    // assets/demos and configs, packaged as files (Cargo.toml's comment).
+    let demos_root = manifest.join("builtin/demos");
+    let configs_root = manifest.join("builtin/configs");
+    if !demos_root.is_dir() || !configs_root.is_dir() {
+        panic!(
+            "{} and {} are missing: they link to the repository's assets/demos and configs",
+            demos_root.display(),
+            configs_root.display()
+        );
+    }
     println!("cargo:rerun-if-changed={}", demos_root.display());
     println!("cargo:rerun-if-changed={}", configs_root.display());
     let mut demos = vec![];

@@ -5,10 +5,16 @@
 //! function, type and constant. Use the safe wrapper in `onedemo-envs`
 //! (feature `mujoco`) instead of this crate.
 //!
+//! The bindings exist with the feature `link` (which `onedemo-envs`'
+//! `mujoco` feature turns on); without it the crate is empty, so the
+//! workspace builds and packages on a machine without MuJoCo.
+//!
 //! ```no_run
+//! # #[cfg(feature = "link")] {
 //! // The library's version must match the header's (`onedemo-envs` checks it).
 //! let v = unsafe { onedemo_mujoco_sys::mj_version() };
 //! assert_eq!(v as u32, onedemo_mujoco_sys::mjVERSION_HEADER);
+//! # }
 //! ```
 
 #![allow(

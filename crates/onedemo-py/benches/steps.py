@@ -3,7 +3,7 @@
     python crates/onedemo-py/benches/steps.py [--steps N] [--repeats R]
 
 Rows: the Rust loop (`_onedemo.rust_step_seconds`, the baseline), one env from
-Python (`env.step` in a Python loop, random actions drawn beforehand), the
+Python (`env.step` in a Python loop, the same actions as the Rust loop), the
 difference per step = Python's overhead; `make_vec(id, 16)` against Gymnasium's
 `SyncVectorEnv` of 16 of our envs; Gymnasium's own Hopper-v4 (PyPI `mujoco`)
 beside ours when both are installed. Median of R repeats, one process, one thread.
@@ -20,8 +20,16 @@ import onedemo
 from onedemo import _onedemo
 
 
+def pattern(steps, act_dim):
+    """The actions `rust_step_seconds` takes: the same episodes, the same
+    number of resets, in both loops."""
+    t = np.arange(steps)[:, None]
+    k = np.arange(act_dim)[None, :]
+    return ((((t * 7 + k * 13) % 21) - 10) / 10.0).astype(np.float32)
+
+
 def python_loop(env, steps, rng):
-    actions = rng.uniform(-1, 1, size=(steps, *env.action_space.shape)).astype(np.float32)
+    actions = pattern(steps, env.action_space.shape[0])
     env.reset(seed=0)
     start = time.perf_counter()
     for a in actions:
@@ -53,12 +61,19 @@ def main():
     rows = []
     ids = [i for i in ("point-multi-goal", "hopper") if i in onedemo.env_ids()]
     for env_id in ids:
-        rust = median(lambda: _onedemo.rust_step_seconds(env_id, args.steps), args.repeats)
         env = onedemo.make(env_id)
-        py = median(lambda: python_loop(env, args.steps, rng), args.repeats)
+        # Interleaved, so drift in the machine's speed hits both alike; the
+        # overhead is the median of the paired differences.
+        pairs = [
+            (_onedemo.rust_step_seconds(env_id, args.steps), python_loop(env, args.steps, rng))
+            for _ in range(args.repeats)
+        ]
+        rust = statistics.median(r for r, _ in pairs)
+        py = statistics.median(p for _, p in pairs)
+        diffs = sorted(p - r for r, p in pairs)
         rows.append((f"{env_id}: Rust loop", rust))
         rows.append((f"{env_id}: onedemo.make, Python loop", py))
-        rows.append((f"{env_id}: Python's overhead per step", py - rust))
+        rows.append((f"{env_id}: Python's overhead per step (paired median; range {diffs[0] * 1e6:.2f} to {diffs[-1] * 1e6:.2f} µs)", statistics.median(diffs)))
     n = 16
     vec = onedemo.make_vec("point-multi-goal", n)
     sync = gymnasium.vector.SyncVectorEnv([lambda: onedemo.make("point-multi-goal") for _ in range(n)])

@@ -152,7 +152,7 @@ impl RawEnv {
         Ok((PyArray1::from_vec(py, obs), task_json(task), s))
     }
 
-    /// One step: (obs, reward, terminated, truncated, reward parts).
+    /// One step: (obs, reward, terminated, truncated, reward parts as a dict).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &self,
@@ -163,18 +163,19 @@ impl RawEnv {
         f32,
         bool,
         bool,
-        Vec<(String, f32)>,
+        Bound<'py, pyo3::types::PyDict>,
     )> {
+        use pyo3::types::PyDictMethods as _;
         let a = action.as_slice().map_err(value_error)?.to_vec();
         let env = &self.env;
         let out = py
             .detach(|| env.lock().unwrap_or_else(|p| p.into_inner()).step(&a))
             .map_err(env_error)?;
-        let parts = out
-            .parts
-            .iter()
-            .map(|p| (p.name.to_string(), p.value))
-            .collect();
+        // The reward parts as a dict, built here: one Python call less.
+        let parts = pyo3::types::PyDict::new(py);
+        for p in &out.parts {
+            parts.set_item(p.name, p.value)?;
+        }
         Ok((
             PyArray1::from_vec(py, out.obs),
             out.reward,
@@ -606,8 +607,8 @@ impl RawRun {
     /// from seeds `seed`, `seed + 1`, …; the metric of each.
     #[pyo3(signature = (demo, episodes=10, seed=0))]
     fn imitate(&self, demo: PathBuf, episodes: usize, seed: u64) -> PyResult<Vec<f64>> {
-        let demos =
-            onedemo_train::imitate::load_user_demos(&demo, self.run.env_spec()).map_err(value_error)?;
+        let demos = onedemo_train::imitate::load_user_demos(&demo, self.run.env_spec())
+            .map_err(value_error)?;
         let settings = onedemo_train::imitate::ImitateSettings {
             episodes,
             seed,

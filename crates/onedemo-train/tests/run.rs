@@ -765,6 +765,8 @@ fn imitating_with_a_viewed_run_scores_as_the_protocol_does() {
         let im = imitate(&run, &demos, &settings).expect("imitate");
         assert_eq!(im.rollouts[0].meta.score, ep.score, "demo {}", ep.demo);
         // The rollouts are the env's own observations: they load as demos.
-        im.rollouts[0].check(Some(run.env_spec())).expect("a demo of the env");
+        im.rollouts[0]
+            .check(Some(run.env_spec()))
+            .expect("a demo of the env");
     }
 }
