@@ -169,3 +169,21 @@ def test_a_run_from_python_scores_as_onedemo_eval(tmp_path):
         run.act(d["observations"][0], np.zeros(mu.shape[0] + 1))
     with pytest.raises(OSError):
         onedemo.Run.load(tmp_path / "nowhere")
+
+
+@pytest.mark.skipif(BIN is None, reason="ONEDEMO_BIN names the CLI binary")
+def test_python_frames_are_the_clis_frames(tmp_path):
+    # Issue 30, item 4: render_mode="rgb_array" returns the frames `onedemo rollout
+    # --strip 1` draws (the same Env::render); the strip's label band aside, equal pixels.
+    Image = pytest.importorskip("PIL.Image")
+    subprocess.run([BIN, "rollout", "--env", "point-multi-goal", "--episodes", "1", "--seed", "3",
+                    "--strip", "1", "--video", str(tmp_path / "v.gif")], check=True, capture_output=True)
+    cell = np.asarray(Image.open(tmp_path / "v_strip.png").convert("RGB"))
+    env = onedemo.make("point-multi-goal", render_mode="rgb_array")
+    env.reset(seed=3)
+    frame = env.render()
+    assert cell.shape == frame.shape == (240, 320, 3)
+    assert np.array_equal(cell[40:], frame[40:])
+    vec = onedemo.make_vec("point-multi-goal", 2, render_mode="rgb_array")
+    vec.reset(seed=3)
+    assert np.array_equal(vec.render()[0], frame)
