@@ -15,7 +15,8 @@
 //! a.put(3, 4, [255, 0, 0]);
 //! let b = Frame::filled(64, 48, [0, 0, 0]);
 //! let both = Frame::side_by_side(&[a, b], [128, 128, 128])?;
-//! assert_eq!((both.width, both.height), (128, 48));
+//! // Side by side with a 4-pixel gutter between them.
+//! assert_eq!((both.width, both.height), (64 + Frame::GUTTER + 64, 48));
 //! assert_eq!(both.pixel(3, 4), [255, 0, 0]);
 //! # Ok::<(), onedemo_core::render::RenderError>(())
 //! ```
