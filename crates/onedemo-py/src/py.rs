@@ -20,8 +20,11 @@ use onedemo_core::task::Task;
 use onedemo_core::trajectory::{Trajectory, TrajectoryParts};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -89,6 +92,28 @@ fn render_spec(width: u32, height: u32, camera: Option<String>) -> RenderSpec {
     }
 }
 
+/// The reset seed to use and its episode count: `seed` itself (episode 0),
+/// or, without one, the next episode after the last seeded reset `base`
+/// (`episode_seed(base, episodes + 1)`, as `onedemo rollout --episodes`).
+fn plan_seed(seed: Option<u64>, base: Option<u64>, episodes: u64) -> PyResult<(u64, u64)> {
+    match (seed, base) {
+        (Some(s), _) => Ok((s, 0)),
+        (None, Some(b)) => Ok((b, episodes + 1)),
+        (None, None) => Err(PyValueError::new_err(
+            "the first reset needs a seed (the Python wrapper draws one)",
+        )),
+    }
+}
+
+/// The task as a Python dict (through `json`, once per reset: every step's
+/// info gets a copy of it).
+fn task_dict<'py>(py: Python<'py>, task: Task) -> PyResult<Bound<'py, PyDict>> {
+    Ok(py
+        .import("json")?
+        .call_method1("loads", (task_json(task),))?
+        .cast_into::<PyDict>()?)
+}
+
 /// One env, stepped in Rust.
 #[pyclass(module = "onedemo._onedemo")]
 struct RawEnv {
@@ -97,6 +122,26 @@ struct RawEnv {
     /// The seed of the last seeded reset, and episodes since.
     base: Option<u64>,
     episodes: u64,
+    /// The episode's task as a dict (`None` before the first reset).
+    task: Option<Py<PyDict>>,
+    /// Nanoseconds spent inside the Rust env's `step` and `reset`: what the
+    /// binding and Python add is the rest of a loop's time
+    /// (docs/benchmarks.md).
+    env_ns: AtomicU64,
+}
+
+impl RawEnv {
+    /// `f` on the env with the GIL released, its time counted in `env_ns`.
+    fn timed<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut dyn Env) -> T + Send) -> T {
+        py.detach(|| {
+            let mut env = self.env.lock().unwrap_or_else(|p| p.into_inner());
+            let start = Instant::now();
+            let out = f(env.as_mut());
+            self.env_ns
+                .fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            out
+        })
+    }
 }
 
 #[pymethods]
@@ -111,6 +156,8 @@ impl RawEnv {
             spec,
             base: None,
             episodes: 0,
+            task: None,
+            env_ns: AtomicU64::new(0),
         })
     }
 
@@ -120,39 +167,41 @@ impl RawEnv {
     }
 
     /// Resets with `seed` (or, without one, the next episode's seed after
-    /// the last seeded reset: `episode_seed`); returns (obs, task JSON, the
-    /// seed used).
+    /// the last seeded reset: `episode_seed`); returns (obs, info) with
+    /// info = {"task": the episode's task, "seed": the reset seed used}.
     #[pyo3(signature = (seed=None, task=None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         seed: Option<u64>,
         task: Option<&str>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, String, u64)> {
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
         let task = parse_task(task)?;
-        let (base, k) = match (seed, self.base) {
-            (Some(s), _) => (s, 0),
-            (None, Some(b)) => (b, self.episodes + 1),
-            (None, None) => {
-                return Err(PyValueError::new_err(
-                    "the first reset needs a seed (the Python wrapper draws one)",
-                ));
-            }
-        };
+        let (base, k) = plan_seed(seed, self.base, self.episodes)?;
         let s = crate::episode_seed(base, k);
-        let env = &self.env;
-        let (obs, task) = py
-            .detach(|| {
-                let mut env = env.lock().unwrap_or_else(|p| p.into_inner());
-                env.reset(s, task).map(|obs| (obs, env.task()))
-            })
+        let (obs, task) = self
+            .timed(py, |env| env.reset(s, task).map(|obs| (obs, env.task())))
             .map_err(env_error)?;
         self.base = Some(base);
         self.episodes = k;
-        Ok((PyArray1::from_vec(py, obs), task_json(task), s))
+        let task = task_dict(py, task)?;
+        let info = PyDict::new(py);
+        info.set_item("task", task.copy()?)?;
+        info.set_item("seed", s)?;
+        self.task = Some(task.unbind());
+        Ok((PyArray1::from_vec(py, obs), info))
     }
 
-    /// One step: (obs, reward, terminated, truncated, reward parts as a dict).
+    /// Seconds spent inside the Rust env's `step` and `reset` since the env
+    /// was made (the GIL released, the binding and Python excluded).
+    fn env_seconds(&self) -> f64 {
+        self.env_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+
+    /// One step: (obs, reward, terminated, truncated, info) with info =
+    /// {"reward_parts": {name: value}, "task": the episode's task}, every
+    /// dict fresh (Gymnasium forbids infos sharing objects). Built here, not
+    /// in Python: Python's per-step cost is docs/benchmarks.md's.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &self,
@@ -163,25 +212,26 @@ impl RawEnv {
         f32,
         bool,
         bool,
-        Bound<'py, pyo3::types::PyDict>,
+        Bound<'py, PyDict>,
     )> {
-        use pyo3::types::PyDictMethods as _;
         let a = action.as_slice().map_err(value_error)?.to_vec();
-        let env = &self.env;
-        let out = py
-            .detach(|| env.lock().unwrap_or_else(|p| p.into_inner()).step(&a))
-            .map_err(env_error)?;
-        // The reward parts as a dict, built here: one Python call less.
-        let parts = pyo3::types::PyDict::new(py);
+        let out = self.timed(py, |env| env.step(&a)).map_err(env_error)?;
+        let parts = PyDict::new(py);
         for p in &out.parts {
             parts.set_item(p.name, p.value)?;
+        }
+        let info = PyDict::new(py);
+        info.set_item("reward_parts", parts)?;
+        match &self.task {
+            Some(t) => info.set_item("task", t.bind(py).copy()?)?,
+            None => info.set_item("task", PyDict::new(py))?,
         }
         Ok((
             PyArray1::from_vec(py, out.obs),
             out.reward,
             out.terminated,
             out.truncated,
-            parts,
+            info,
         ))
     }
 
@@ -263,15 +313,8 @@ impl RawVecEnv {
         let n = self.bases.len();
         let mut plan = Vec::with_capacity(n);
         for i in 0..n {
-            plan.push(match (seed, self.bases[i]) {
-                (Some(s), _) => (s.wrapping_add(i as u64), 0),
-                (None, Some(b)) => (b, self.episodes[i] + 1),
-                (None, None) => {
-                    return Err(PyValueError::new_err(
-                        "the first reset needs a seed (the Python wrapper draws one)",
-                    ));
-                }
-            });
+            let seed_i = seed.map(|s| s.wrapping_add(i as u64));
+            plan.push(plan_seed(seed_i, self.bases[i], self.episodes[i])?);
         }
         let envs = &self.envs;
         let (obs, tasks) = py

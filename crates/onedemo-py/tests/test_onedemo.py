@@ -8,6 +8,7 @@ import os
 import pathlib
 import re
 import subprocess
+import time
 
 import gymnasium
 import numpy as np
@@ -52,6 +53,27 @@ def test_a_cli_recorded_demo_replays_bit_for_bit(env_id):
         seen.append(obs)
     assert np.array_equal(np.stack(seen), demo["observations"]), "same seed and actions, same observations"
     assert terminated == demo["terminated"] and truncated == demo["truncated"]
+
+
+def test_infos_are_fresh_dicts_and_the_env_clock_counts_only_the_env():
+    env = onedemo.make("point-multi-goal")
+    _, info0 = env.reset(seed=3, options={"task": 2})
+    _, _, _, _, info1 = env.step(env.action_space.sample())
+    _, _, _, _, info2 = env.step(env.action_space.sample())
+    assert info0["task"] == info1["task"] == info2["task"] == {"kind": "goal", "index": 2}
+    # Gymnasium forbids infos sharing objects: changing one changes no other.
+    info1["task"]["index"] = 0
+    info1["reward_parts"]["distance"] = 1e9
+    assert info2["task"]["index"] == 2 and info0["task"]["index"] == 2
+    assert info2["reward_parts"]["distance"] != 1e9
+    raw = env.unwrapped._raw
+    before = raw.env_seconds()
+    start = time.thread_time()
+    for _ in range(150):
+        env.step(env.action_space.sample())
+    spent = time.thread_time() - start
+    inside = raw.env_seconds() - before
+    assert 0.0 < inside <= spent + 1e-3, (inside, spent)
 
 
 def test_seeded_resets_repeat_and_unseeded_ones_continue():

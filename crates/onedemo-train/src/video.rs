@@ -139,27 +139,29 @@ pub fn record_policy(
     let mut frames = vec![];
     let mut steps = vec![];
     let mut failed: Option<RenderError> = None;
-    let mut last: Option<(usize, Frame)> = None;
+    let mut last_step = 0;
+    // Only every `stride`-th step is drawn; the last step is drawn after the
+    // rollout (the env stays in its final state), so an episode that ends off
+    // the stride still shows its ending.
     let episode = rollout_observed(env, policy, seed, task, &mut |env, k| {
-        if failed.is_some() {
+        last_step = k;
+        if failed.is_some() || k % stride != 0 {
             return;
         }
         match env.render(size) {
-            Ok(f) if k % stride == 0 => {
+            Ok(f) => {
                 frames.push(f);
                 steps.push(k);
-                last = None;
             }
-            Ok(f) => last = Some((k, f)),
             Err(e) => failed = Some(e),
         }
     })?;
     if let Some(e) = failed {
         return Err(e.into());
     }
-    if let Some((k, f)) = last {
-        frames.push(f);
-        steps.push(k);
+    if last_step % stride != 0 {
+        frames.push(env.render(size)?);
+        steps.push(last_step);
     }
     let metric = env.spec().metric;
     let recording = Recording {
@@ -683,6 +685,22 @@ mod tests {
             record_demo(env.as_mut(), &other, &size, 50),
             Err(VideoError::ReplayMismatch { step: 0, .. })
         ));
+    }
+
+    #[test]
+    fn an_ending_off_the_stride_is_drawn_once_and_as_the_env_ends() {
+        let mut env = onedemo_envs::make("point-multi-goal", None).unwrap();
+        let mut random = RandomPolicy::new(Seeds::new(2).rng("r"));
+        let size = RenderSpec::new(40, 30);
+        let (_, rec) = record_policy(env.as_mut(), &mut random, 1, None, &size, 60, "r").unwrap();
+        // 200 steps, every 60th drawn, then the ending.
+        assert_eq!(rec.steps, vec![0, 60, 120, 180, 200]);
+        assert_eq!(rec.frames.len(), rec.steps.len());
+        assert_eq!(rec.frames.last().unwrap(), &env.render(&size).unwrap());
+        assert_ne!(
+            rec.frames[3], rec.frames[4],
+            "the last frame is the ending, not step 180"
+        );
     }
 
     #[test]

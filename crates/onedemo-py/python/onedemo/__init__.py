@@ -118,27 +118,23 @@ class OnedemoEnv(gymnasium.Env):
         stride = max(1, int(np.ceil(1.0 / (30.0 * s["dt"]))))
         self.metadata = dict(self.metadata, render_fps=max(1, round(1.0 / (s["dt"] * stride))))
         self._seeded = False
-        self._task = None
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         task = _task_json((options or {}).get("task"))
         if seed is None and not self._seeded:
             seed = _seed_from(self.np_random)
-        obs, task_out, used = self._raw.reset(seed, task)
+        obs, info = self._raw.reset(seed, task)
         self._seeded = True
-        # The task holds for the episode: parsed once, shared by its steps' infos.
-        self._task = json.loads(task_out)
-        return obs, {"task": dict(self._task), "seed": used}
+        return obs, info
 
     def step(self, action):
         # The common case (a float32 vector, e.g. action_space.sample()) goes
         # to Rust as it is: Python's per-step cost is docs/benchmarks.md's.
         if not (type(action) is np.ndarray and action.dtype == np.float32 and action.ndim == 1):
             action = np.ascontiguousarray(action, dtype=np.float32).reshape(-1)
-        obs, reward, terminated, truncated, parts = self._raw.step(action)
-        # A fresh task dict per call: Gymnasium forbids infos sharing objects.
-        return obs, reward, terminated, truncated, {"reward_parts": parts, "task": dict(self._task)}
+        # (obs, reward, terminated, truncated, info), the info dicts built in Rust.
+        return self._raw.step(action)
 
     def render(self):
         if self.render_mode != "rgb_array":

@@ -14,6 +14,14 @@
     <geom conaffinity="1" condim="1" contype="1" margin="0.001" solimp=".8 .8 .01" solref=".02 1"/>
   </default>
   <option integrator="RK4" timestep="0.002"/>
+  <!-- Capacity only, not physics: MuJoCo 2.2's defaults (njmax 500, nconmax
+       100) make a 3.2 MB mjData plus a 10 MB stack, and mj_resetData clears
+       all of it, ~150 us per reset inside a run, where the explorer's falls
+       end episodes every 10-50 steps. The hopper never needs more than 6
+       contacts and 22 constraint rows (200 random episodes of 4 000 steps,
+       lying on the floor included); 4x that fits, and overflowing would be
+       MuJoCo's CNSTRFULL warning, which Sim::check turns into an error. -->
+  <size njmax="100" nconmax="25"/>
   <worldbody>
     <geom name="floor" type="plane" conaffinity="1" condim="3" pos="0 0 0" size="20 20 .125"/>
     <body name="torso" pos="0 0 1.25">
