@@ -5,10 +5,38 @@
 use super::adam::{AdamStep, Moments};
 
 /// dst (m × n, row-major) = [dst +] lhs · rhs, lhs m × k and rhs k × n given
-/// by their (row stride, column stride) in `lhs`/`rhs`.
+/// by their (row stride, column stride) in `lhs`/`rhs`. A product that
+/// overwrites dst with row-major operands and n = 32 or 64 goes to
+/// [`super::simd::narrow_product`] where the CPU has AVX-512F (the same
+/// bits, ~2× faster: docs/benchmarks.md), anything else to `gemm`.
+pub fn matmul(
+    dst: &mut [f32],
+    (m, n, k): (usize, usize, usize),
+    lhs: &[f32],
+    (lhs_rs, lhs_cs): (usize, usize),
+    rhs: &[f32],
+    (rhs_rs, rhs_cs): (usize, usize),
+    accumulate: bool,
+) {
+    let row_major = lhs_rs == k && lhs_cs == 1 && rhs_rs == n && rhs_cs == 1;
+    if !accumulate && row_major && super::simd::narrow_product(dst, (m, n, k), lhs, rhs) {
+        return;
+    }
+    gemm_product(
+        dst,
+        (m, n, k),
+        lhs,
+        (lhs_rs, lhs_cs),
+        rhs,
+        (rhs_rs, rhs_cs),
+        accumulate,
+    )
+}
+
+/// [`matmul`] always through `gemm`.
 // The one unsafe call of the engine: `gemm` takes raw pointers and strides.
 #[allow(unsafe_code)]
-pub fn matmul(
+pub fn gemm_product(
     dst: &mut [f32],
     (m, n, k): (usize, usize, usize),
     lhs: &[f32],
@@ -132,12 +160,7 @@ impl Dense {
             (self.output, 1),
             false,
         );
-        for row in y.chunks_exact_mut(self.output) {
-            for (v, b) in row.iter_mut().zip(&self.b) {
-                let s = *v + b;
-                *v = if relu { s.max(0.0) } else { s };
-            }
-        }
+        super::simd::add_bias(y, &self.b, relu);
     }
 
     /// Back-propagates `dy` (rows × output) at input `x`: accumulates ∂W,
@@ -150,16 +173,47 @@ impl Dense {
         params: bool,
         dx: Option<&mut Vec<f32>>,
     ) {
-        let (i, o) = (self.input, self.output);
         if params {
             self.ensure_grads();
+            super::simd::add_row_sums(&mut self.grad_b, dy);
+        }
+        self.products_backward(x, dy, rows, params, dx);
+    }
+
+    /// [`Dense::backward`] for a layer followed by a ReLU whose output is
+    /// `y`: `dy` (∂L/∂y) is masked in place to ∂L/∂(x W + b) — in the same
+    /// pass as the bias gradient's sums, one sweep over dy less.
+    pub fn backward_through_relu(
+        &mut self,
+        x: &[f32],
+        y: &[f32],
+        dy: &mut [f32],
+        rows: usize,
+        params: bool,
+        dx: Option<&mut Vec<f32>>,
+    ) {
+        if params {
+            self.ensure_grads();
+            super::simd::relu_mask_and_row_sums(dy, y, &mut self.grad_b);
+        } else {
+            super::simd::relu_mask(dy, y);
+        }
+        self.products_backward(x, dy, rows, params, dx);
+    }
+
+    /// ∂W += xᵀ dy when `params`; ∂x = dy Wᵀ when `dx` is given.
+    fn products_backward(
+        &mut self,
+        x: &[f32],
+        dy: &[f32],
+        rows: usize,
+        params: bool,
+        dx: Option<&mut Vec<f32>>,
+    ) {
+        let (i, o) = (self.input, self.output);
+        if params {
             // ∂W = xᵀ dy: xᵀ is x read with strides (1, input).
             matmul(&mut self.grad_w, (i, o, rows), x, (1, i), dy, (o, 1), true);
-            for row in dy.chunks_exact(o) {
-                for (g, d) in self.grad_b.iter_mut().zip(row) {
-                    *g += d;
-                }
-            }
         }
         if let Some(dx) = dx {
             // Overwritten by the product: reuse a buffer of the right size.
@@ -167,8 +221,15 @@ impl Dense {
                 dx.clear();
                 dx.resize(rows * i, 0.0);
             }
-            // ∂x = dy Wᵀ: Wᵀ is W read with strides (1, output).
-            matmul(dx, (rows, i, o), dy, (o, 1), &self.w, (1, o), false);
+            // ∂x = dy Wᵀ, Wᵀ copied row-major (i · o values, against the
+            // product's rows · i · o) so the narrow kernel can take it.
+            let mut wt = vec![0.0f32; i * o];
+            for (r, row) in self.w.chunks_exact(o).enumerate() {
+                for (c, &v) in row.iter().enumerate() {
+                    wt[c * i + r] = v;
+                }
+            }
+            matmul(dx, (rows, i, o), dy, (o, 1), &wt, (i, 1), false);
         }
     }
 

@@ -23,7 +23,7 @@ use crate::mlp::Activation;
 /// dp_j = p_j / σ²_j · softplus′(r_j) · [1e-6 ≤ softplus(r_j) ≤ 1e6], with
 /// σ²_j = clamp(softplus(r_j), 1e-6, 1e6) (`crate::encoder::GaussianEncoder::factors`).
 /// Branch-free and free of library calls, so it vectorises.
-#[inline]
+#[inline(always)]
 fn factor_precisions(raw: &[f32], m: f32, p: &mut [f32], dp: &mut [f32]) {
     for ((r, p), dp) in raw.iter().zip(p.iter_mut()).zip(dp.iter_mut()) {
         let (sp, dsp) = super::math::softplus(*r);
@@ -35,6 +35,77 @@ fn factor_precisions(raw: &[f32], m: f32, p: &mut [f32], dp: &mut [f32]) {
         };
         *p = m / var;
         *dp = *p / var * gate;
+    }
+}
+
+super::simd::multiversion! {
+    /// The forward's per-step pass (`out` is f_φ's `[batch·T, 2d]` output):
+    /// P += p_k and W += p_k μ_k per trajectory, keeping p_k and ∂p_k/∂r_k
+    /// per step in `kept` when given.
+    fn accumulate_factors(
+        out: &[f32],
+        mask: &[f32],
+        shape: (usize, usize),
+        kept: Option<(&mut [f32], &mut [f32])>,
+        total: &mut [f32],
+        weighted: &mut [f32],
+    ) {
+        let (t, d) = shape;
+        let mut kept = kept;
+        let mut p = vec![0.0f32; d];
+        let mut dp = vec![0.0f32; d];
+        for (i, (tot, wsum)) in total.chunks_exact_mut(d).zip(weighted.chunks_exact_mut(d)).enumerate() {
+            for k in 0..t {
+                let row = i * t + k;
+                let o = &out[row * 2 * d..(row + 1) * 2 * d];
+                let (mu, raw) = o.split_at(d);
+                factor_precisions(raw, mask[row], &mut p, &mut dp);
+                for j in 0..d {
+                    tot[j] += p[j];
+                    wsum[j] += mu[j] * p[j];
+                }
+                if let Some((precision, dprecision)) = kept.as_mut() {
+                    precision[row * d..(row + 1) * d].copy_from_slice(&p);
+                    dprecision[row * d..(row + 1) * d].copy_from_slice(&dp);
+                }
+            }
+        }
+    }
+}
+
+super::simd::multiversion! {
+    /// The backward's per-step pass: ∂L/∂μ_k and ∂L/∂r_k into `dout`
+    /// (`[batch·T, 2d]`) from ∂L/∂μ_τ, ∂L/∂σ²_τ (the module docs' formulas).
+    fn factor_grads(
+        out: &[f32],
+        pass: &EncoderPass,
+        grads: (&[f32], &[f32]),
+        shape: (usize, usize),
+        dout: &mut [f32],
+    ) {
+        let ((d_mean, d_var), (t, d)) = (grads, shape);
+        let (mut gw, mut gp) = (vec![0.0f32; d], vec![0.0f32; d]);
+        for i in 0..pass.batch {
+            for j in 0..d {
+                let n = i * d + j;
+                let v = pass.posterior.var[n];
+                gw[j] = d_mean[n] * v;
+                gp[j] = -(d_var[n] + d_mean[n] * pass.weighted[n]) * v * v;
+            }
+            for k in 0..t {
+                let row = i * t + k;
+                let mu = &out[row * 2 * d..row * 2 * d + d];
+                let (p, dp) = (
+                    &pass.precision[row * d..(row + 1) * d],
+                    &pass.dprecision[row * d..(row + 1) * d],
+                );
+                let (dmu, draw) = dout[row * 2 * d..(row + 1) * 2 * d].split_at_mut(d);
+                for j in 0..d {
+                    dmu[j] = gw[j] * p[j];
+                    draw[j] = -(gp[j] + gw[j] * mu[j]) * dp[j];
+                }
+            }
+        }
     }
 }
 
@@ -225,28 +296,8 @@ impl FusedEncoder {
         let weighted = &mut pass.weighted;
         weighted.clear();
         weighted.resize(batch * d, 0.0);
-        let mut p = vec![0.0f32; d];
-        let mut dp = vec![0.0f32; d];
-        for i in 0..batch {
-            let (tot, wsum) = (
-                &mut total[i * d..(i + 1) * d],
-                &mut weighted[i * d..(i + 1) * d],
-            );
-            for k in 0..t {
-                let row = i * t + k;
-                let o = &out[row * 2 * d..(row + 1) * 2 * d];
-                let (mu, raw) = o.split_at(d);
-                factor_precisions(raw, mask[row], &mut p, &mut dp);
-                for j in 0..d {
-                    tot[j] += p[j];
-                    wsum[j] += mu[j] * p[j];
-                }
-                if keep {
-                    pass.precision[row * d..(row + 1) * d].copy_from_slice(&p);
-                    pass.dprecision[row * d..(row + 1) * d].copy_from_slice(&dp);
-                }
-            }
-        }
+        let kept = keep.then_some((&mut pass.precision[..], &mut pass.dprecision[..]));
+        accumulate_factors(out, mask, (t, d), kept, total, weighted);
         // σ²_τ = 1/P in place, then μ_τ = W σ²_τ.
         for v in total.iter_mut() {
             *v = v.recip();
@@ -291,28 +342,7 @@ impl FusedEncoder {
         let mut dout = std::mem::take(&mut self.dout);
         // Every entry is written below.
         dout.resize(batch * t * 2 * d, 0.0);
-        let (mut gw, mut gp) = (vec![0.0f32; d], vec![0.0f32; d]);
-        for i in 0..batch {
-            for j in 0..d {
-                let n = i * d + j;
-                let v = pass.posterior.var[n];
-                gw[j] = d_mean[n] * v;
-                gp[j] = -(d_var[n] + d_mean[n] * pass.weighted[n]) * v * v;
-            }
-            for k in 0..t {
-                let row = i * t + k;
-                let mu = &out[row * 2 * d..row * 2 * d + d];
-                let (p, dp) = (
-                    &pass.precision[row * d..(row + 1) * d],
-                    &pass.dprecision[row * d..(row + 1) * d],
-                );
-                let (dmu, draw) = dout[row * 2 * d..(row + 1) * 2 * d].split_at_mut(d);
-                for j in 0..d {
-                    dmu[j] = gw[j] * p[j];
-                    draw[j] = -(gp[j] + gw[j] * mu[j]) * dp[j];
-                }
-            }
-        }
+        factor_grads(out, pass, (d_mean, d_var), (t, d), &mut dout);
         self.net
             .backward_into(&pass.tape, &mut dout, true, false, &mut self.scratch);
         self.dout = dout;

@@ -15,7 +15,7 @@ const ROUND: f32 = 12_582_912.0;
 /// eˣ for x ≤ 0, clamped below at e⁻⁸⁷ (still a normal f32). Range
 /// reduction x = n ln 2 + r, |r| ≤ ln 2 / 2, then Cephes' degree-7 `expf`
 /// polynomial for eʳ, then the exponent n put into the bits.
-#[inline]
+#[inline(always)]
 pub fn exp_nonpositive(x: f32) -> f32 {
     let x = x.clamp(-87.0, 0.0);
     let n = (x * LOG2_E + ROUND) - ROUND;
@@ -33,7 +33,7 @@ pub fn exp_nonpositive(x: f32) -> f32 {
 /// softplus(x) = ln(1 + eˣ) and its derivative, the logistic σ(x), as
 /// max(x, 0) + ln(1 + t) with t = e^−|x| ∈ (0, 1]; ln(1 + t) = 2 atanh(s),
 /// s = t / (2 + t) ≤ 1/3, by its series to s¹³. NaN propagates.
-#[inline]
+#[inline(always)]
 pub fn softplus(x: f32) -> (f32, f32) {
     let t = exp_nonpositive(-x.abs());
     let s = t / (2.0 + t);

@@ -11,6 +11,7 @@
 //! | [`encoder`] | the Gaussian-factor encoder (Eqs. 3–5), forward and backward |
 //! | [`imitation`] | one joint step of E and π(s, z) with the BC loss and both Adams (Alg. 1 lines 5–10) |
 //! | [`math`] | branch-free exp and softplus that vectorise |
+//! | [`simd`] | the elementwise loops compiled for AVX-512F / AVX2 / baseline, chosen at run time, the same bits on each |
 //! | [`shadow`] | the lockstep diagnostic: a fused copy of E and π following the burn learner (issue 24) |
 
 pub mod adam;
@@ -19,4 +20,5 @@ pub mod encoder;
 pub mod imitation;
 pub mod math;
 pub mod shadow;
+pub mod simd;
 pub mod stack;

@@ -89,16 +89,22 @@ impl Stack {
         let rows = tape.rows;
         let dx = scratch;
         for l in (0..self.layers.len()).rev() {
+            let want_dx = l > 0 || input_grad;
+            let dx_out = want_dx.then_some(&mut *dx);
             if self.relu_after(l) {
                 // ReLU passes the gradient where its output is positive
                 // (burn's rule: none at exactly 0).
-                // (A select, not a branch: it vectorises.)
-                for (gi, &y) in g.iter_mut().zip(&tape.acts[l + 1]) {
-                    *gi = if y > 0.0 { *gi } else { 0.0 };
-                }
+                self.layers[l].backward_through_relu(
+                    &tape.acts[l],
+                    &tape.acts[l + 1],
+                    g,
+                    rows,
+                    params,
+                    dx_out,
+                );
+            } else {
+                self.layers[l].backward(&tape.acts[l], g, rows, params, dx_out);
             }
-            let want_dx = l > 0 || input_grad;
-            self.layers[l].backward(&tape.acts[l], g, rows, params, want_dx.then_some(&mut *dx));
             if want_dx {
                 std::mem::swap(g, dx);
             }
