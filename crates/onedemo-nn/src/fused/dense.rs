@@ -221,15 +221,20 @@ impl Dense {
                 dx.clear();
                 dx.resize(rows * i, 0.0);
             }
-            // ∂x = dy Wᵀ, Wᵀ copied row-major (i · o values, against the
-            // product's rows · i · o) so the narrow kernel can take it.
-            let mut wt = vec![0.0f32; i * o];
-            for (r, row) in self.w.chunks_exact(o).enumerate() {
-                for (c, &v) in row.iter().enumerate() {
-                    wt[c * i + r] = v;
+            if super::simd::narrow_applies(i, o) {
+                // ∂x = dy Wᵀ, Wᵀ copied row-major (i · o values, against the
+                // product's rows · i · o) so the narrow kernel can take it.
+                let mut wt = vec![0.0f32; i * o];
+                for (r, row) in self.w.chunks_exact(o).enumerate() {
+                    for (c, &v) in row.iter().enumerate() {
+                        wt[c * i + r] = v;
+                    }
                 }
+                matmul(dx, (rows, i, o), dy, (o, 1), &wt, (i, 1), false);
+            } else {
+                // ∂x = dy Wᵀ: Wᵀ is W read with strides (1, output).
+                gemm_product(dx, (rows, i, o), dy, (o, 1), &self.w, (1, o), false);
             }
-            matmul(dx, (rows, i, o), dy, (o, 1), &wt, (i, 1), false);
         }
     }
 

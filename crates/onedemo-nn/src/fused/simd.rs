@@ -154,6 +154,22 @@ mod tests {
     }
 }
 
+/// Whether [`narrow_product`] takes products with `n` outputs and `k`
+/// terms on this CPU (so a caller knows before preparing operands for it).
+pub fn narrow_applies(n: usize, k: usize) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        (n == 32 || n == 64)
+            && (3..=128).contains(&k)
+            && std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (n, k);
+        false
+    }
+}
+
 /// dst (rows × N) = lhs (rows × k, row-major) · rhs (k × N, row-major), for
 /// the narrow layers (N = 32 or 64) on CPUs with AVX-512F: each output a
 /// fused multiply-add chain over k from 0, as `gemm`'s FMA kernels compute
@@ -170,24 +186,19 @@ pub fn narrow_product(
     lhs: &[f32],
     rhs: &[f32],
 ) -> bool {
-    if dst.len() < rows * n || lhs.len() < rows * k || rhs.len() < k * n || !(3..=128).contains(&k)
-    {
+    if !narrow_applies(n, k) || dst.len() < rows * n || lhs.len() < rows * k || rhs.len() < k * n {
         return false;
     }
+    // Only x86-64 gets here: narrow_applies is false elsewhere.
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            match n {
-                // SAFETY: the CPU has just said it has AVX-512F.
-                32 => unsafe { narrow_avx512::<32>(dst, rows, k, lhs, rhs) },
-                64 => unsafe { narrow_avx512::<64>(dst, rows, k, lhs, rhs) },
-                _ => return false,
-            }
-            return true;
-        }
+    match n {
+        // SAFETY: narrow_applies has just checked that the CPU has AVX-512F.
+        32 => unsafe { narrow_avx512::<32>(dst, rows, k, lhs, rhs) },
+        _ => unsafe { narrow_avx512::<64>(dst, rows, k, lhs, rhs) },
     }
-    let _ = (rows, n, k, lhs, rhs);
-    false
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (dst, rows, lhs, rhs);
+    true
 }
 
 #[cfg(target_arch = "x86_64")]
