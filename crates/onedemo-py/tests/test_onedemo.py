@@ -101,6 +101,37 @@ def test_a_nan_action_is_a_value_error_and_changes_nothing():
         env.reset(seed=0, options={"task": 9})
 
 
+def test_any_array_like_action_steps_as_its_float32_vector():
+    envs = [onedemo.make("point-multi-goal") for _ in range(5)]
+    for e in envs:
+        e.reset(seed=4, options={"task": 1})
+    a = np.array([0.3, -0.7], dtype=np.float32)
+    given = [a, [0.3, -0.7], a.astype(np.float64), a.reshape(1, 2), np.stack([a, a], axis=1)[:, 0]]
+    # The last one is a strided view (not contiguous): it takes numpy's path.
+    outs = [e.step(x) for e, x in zip(envs, given)]
+    for o in outs[1:]:
+        assert np.array_equal(o[0], outs[0][0]) and o[1:4] == outs[0][1:4]
+    with pytest.raises((ValueError, TypeError)):
+        envs[0].step("left")
+    with pytest.raises(ValueError, match="expects 2"):
+        envs[0].step([[0.1, 0.2], [0.3, 0.4]])
+
+
+def test_a_step_is_the_native_method_unless_a_subclass_overrides_it():
+    env = onedemo.make("point-multi-goal")
+    assert env.step == env.unwrapped._raw.step
+
+    class Doubled(onedemo.OnedemoEnv):
+        def step(self, action):
+            return super().step(np.asarray(action, dtype=np.float32) * 2)
+
+    sub, plain = Doubled("point-multi-goal"), onedemo.make("point-multi-goal")
+    sub.reset(seed=2)
+    plain.reset(seed=2)
+    assert sub.step.__func__ is Doubled.step
+    assert np.array_equal(sub.step([0.1, 0.2])[0], plain.step([0.2, 0.4])[0])
+
+
 def _random_actions(n, act_dim, steps, seed=0):
     rng = np.random.default_rng(seed)
     return rng.uniform(-1, 1, size=(steps, n, act_dim)).astype(np.float32)

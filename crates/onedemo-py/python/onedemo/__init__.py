@@ -118,6 +118,8 @@ class OnedemoEnv(gymnasium.Env):
         stride = max(1, int(np.ceil(1.0 / (30.0 * s["dt"]))))
         self.metadata = dict(self.metadata, render_fps=max(1, round(1.0 / (s["dt"] * stride))))
         self._seeded = False
+        if type(self).step is OnedemoEnv.step:
+            self.step = self._raw.step
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -129,11 +131,12 @@ class OnedemoEnv(gymnasium.Env):
         return obs, info
 
     def step(self, action):
-        # The common case (a float32 vector, e.g. action_space.sample()) goes
-        # to Rust as it is: Python's per-step cost is docs/benchmarks.md's.
-        if not (type(action) is np.ndarray and action.dtype == np.float32 and action.ndim == 1):
-            action = np.ascontiguousarray(action, dtype=np.float32).reshape(-1)
-        # (obs, reward, terminated, truncated, info), the info dicts built in Rust.
+        """(obs, reward, terminated, truncated, info); ``action`` is any
+        array-like of ``act_dim`` numbers. The dicts are built in Rust, fresh
+        every step. An instance of this class (not of a subclass overriding
+        ``step``) is given the native method itself as ``step`` (``__init__``),
+        so a step costs one native call and no Python frame
+        (docs/benchmarks.md); this method is what it does."""
         return self._raw.step(action)
 
     def render(self):
