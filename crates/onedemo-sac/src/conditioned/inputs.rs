@@ -64,6 +64,30 @@ pub struct GoalSpace {
     pub config: GoalConfig,
 }
 
+/// Positions in `spec`'s goal space that `goal.dims` keeps (all when empty):
+/// distinct, each one the env declares.
+fn goal_dims(dims: &[usize], spec: &EnvSpec) -> Result<Vec<usize>, InvalidSetting> {
+    let n = spec.goal_space.len();
+    if dims.is_empty() {
+        return Ok((0..n).collect());
+    }
+    let mut seen = vec![false; n];
+    for &d in dims {
+        if d >= n {
+            return Err(format!(
+                "goal.dims = {dims:?}: env `{}` declares {n} goal entries (positions 0–{})",
+                spec.id,
+                n - 1
+            )
+            .into());
+        }
+        if std::mem::replace(&mut seen[d], true) {
+            return Err(format!("goal.dims = {dims:?}: position {d} is given twice").into());
+        }
+    }
+    Ok(dims.to_vec())
+}
+
 impl ConditionedInputs {
     /// The inputs for `spec`; `goal` asks for goal conditioning, which needs
     /// a declared goal space (else a one-line error naming the key).
@@ -114,6 +138,18 @@ impl ConditionedInputs {
                 } else {
                     spec.goal_bounds()
                 };
+                let keep = goal_dims(&config.dims, spec)?;
+                let pick = |v: &[usize]| -> Vec<usize> {
+                    if v.is_empty() {
+                        Vec::new()
+                    } else {
+                        keep.iter().map(|&k| v[k]).collect()
+                    }
+                };
+                let entries = pick(&spec.goal_space);
+                let reference = pick(&reference);
+                let low: Vec<f32> = keep.iter().map(|&k| low[k]).collect();
+                let high: Vec<f32> = keep.iter().map(|&k| high[k]).collect();
                 let diameter = low
                     .iter()
                     .zip(&high)
@@ -121,7 +157,7 @@ impl ConditionedInputs {
                     .sum::<f64>()
                     .sqrt();
                 Some(GoalSpace {
-                    entries: spec.goal_space.clone(),
+                    entries,
                     reference,
                     diameter,
                     low,

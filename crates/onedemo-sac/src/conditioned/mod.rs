@@ -497,6 +497,40 @@ mod tests {
         }
     }
 
+    #[test]
+    fn goal_dims_keep_the_chosen_entries_of_the_goal_space() {
+        let with = |dims: Vec<usize>| {
+            ConditionedInputs::new(
+                &spec(vec![0, 1]),
+                false,
+                Some(GoalConfig {
+                    dims,
+                    ..GoalConfig::default()
+                }),
+            )
+        };
+        let all = with(vec![]).expect("all");
+        let one = with(vec![1]).expect("one");
+        let (ga, g1) = (all.goal.as_ref().unwrap(), one.goal.as_ref().unwrap());
+        assert_eq!(ga.entries, vec![0, 1]);
+        assert_eq!(g1.entries, vec![1]);
+        assert_eq!(
+            (g1.low.clone(), g1.high.clone()),
+            (vec![ga.low[1]], vec![ga.high[1]])
+        );
+        assert!((g1.diameter - f64::from(ga.high[1] - ga.low[1])).abs() < 1e-9);
+        assert_eq!(one.input_dim(), all.input_dim() - 1);
+        assert_eq!(g1.phi(&[0.9, -0.2, 3.0]), vec![-0.2]);
+        assert_eq!(with(vec![1, 0]).unwrap().goal.unwrap().entries, vec![1, 0]);
+        let e = with(vec![2]).expect_err("out of range").to_string();
+        assert!(
+            e.starts_with("goal.dims") && e.contains("declares 2"),
+            "{e}"
+        );
+        let e = with(vec![1, 1]).expect_err("twice").to_string();
+        assert!(e.starts_with("goal.dims") && e.contains("twice"), "{e}");
+    }
+
     /// A 4-step trajectory whose obs k is (0.1k + x0, −0.1k, 9k).
     fn trajectory(x0: f32) -> Trajectory {
         let observations = (0..=4)

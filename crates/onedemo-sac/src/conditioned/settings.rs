@@ -50,6 +50,11 @@ pub struct GoalConfig {
     /// offset from the target, so reaching a goal is pursuit). An env that
     /// declares no reference makes this a config error.
     pub relative: bool,
+    /// The goal is these of the env's declared goal entries, by position in
+    /// its goal space (hopper's `[0]`: forward velocity without torso height;
+    /// issue 25); empty: all of them. A position the env does not declare is
+    /// a config error.
+    pub dims: Vec<usize>,
 }
 
 impl Default for GoalConfig {
@@ -70,6 +75,7 @@ impl Default for GoalConfig {
             offset_input: false,
             competence_episodes: 10,
             relative: false,
+            dims: Vec::new(),
         }
     }
 }
