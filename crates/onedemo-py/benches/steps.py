@@ -8,7 +8,7 @@ Python's overhead per step two ways: the paired difference of the two loops,
 and the Python loop's time outside the Rust env's step and reset
 (`RawEnv.env_seconds`, a clock inside the binding; it leaves out the env's own
 run-to-run variation); `make_vec(id, 16)` against Gymnasium's `SyncVectorEnv` of 16 of
-our envs; Gymnasium's own Hopper-v4 (PyPI `mujoco`) beside ours when both are
+our envs (and for hopper, `make_vec` on one thread and in parallel, on the wall clock); Gymnasium's own Hopper-v4 (PyPI `mujoco`) beside ours when both are
 installed. Times are this thread's CPU time (`time.thread_time`: the VM's
 steal time is not in it); medians and interquartile ranges of R interleaved
 repeats, one process, one thread.
@@ -67,6 +67,15 @@ def vector_loop(vec, steps, rng):
     return (time.thread_time() - start) / (steps * vec.num_envs)
 
 
+def vector_wall(vec, steps, rng):
+    actions = rng.uniform(-1, 1, size=(steps, *vec.action_space.shape)).astype(np.float32)
+    vec.reset(seed=0)
+    start = time.perf_counter()
+    for a in actions:
+        vec.step(a)
+    return (time.perf_counter() - start) / (steps * vec.num_envs)
+
+
 def repeat(f, repeats):
     return [f() for _ in range(repeats)]
 
@@ -105,6 +114,13 @@ def main():
     sync = gymnasium.vector.SyncVectorEnv([lambda: onedemo.make("point-multi-goal") for _ in range(n)])
     rows.append((f"point-multi-goal: make_vec({n}), per env step", repeat(lambda: vector_loop(vec, args.steps // n, rng), args.repeats)))
     rows.append((f"point-multi-goal: SyncVectorEnv({n}), per env step", repeat(lambda: vector_loop(sync, args.steps // n, rng), args.repeats)))
+    if "hopper" in ids:
+        # Wall time here, not thread time: the parallel copies run on other threads.
+        for label, parallel in (("on one thread", False), ("parallel=None (auto)", None)):
+            v = onedemo.make_vec("hopper", n, parallel=parallel)
+            rows.append((f"hopper: make_vec({n}) {label}, per env step, wall", repeat(lambda: vector_wall(v, args.steps // n, rng), args.repeats)))
+        hs = gymnasium.vector.SyncVectorEnv([lambda: onedemo.make("hopper") for _ in range(n)])
+        rows.append((f"hopper: SyncVectorEnv({n}), per env step, wall", repeat(lambda: vector_wall(hs, args.steps // n, rng), args.repeats)))
     try:
         theirs = gymnasium.make("Hopper-v4")
         rows.append(("Gymnasium Hopper-v4 (PyPI mujoco), Python loop", repeat(lambda: python_loop(theirs, args.steps, rng), args.repeats)))

@@ -158,6 +158,33 @@ def test_make_vec_equals_n_independent_envs_with_next_step_autoreset():
     assert ended == 2, "each copy truncated at T, twice"
 
 
+@pytest.mark.parametrize("env_id", [i for i in ("point-multi-goal", "hopper") if i in onedemo.env_ids()])
+def test_make_vec_in_parallel_equals_it_on_one_thread(env_id):
+    n = 6
+    par = onedemo.make_vec(env_id, n, parallel=True)
+    seq = onedemo.make_vec(env_id, n, parallel=False)
+    auto = onedemo.make_vec(env_id, n)
+    assert par.parallel and not seq.parallel
+    for v in (par, seq, auto):
+        v.reset(seed=3)
+    d = par.single_action_space.shape[0]
+    ended = 0
+    for t, actions in enumerate(_random_actions(n, d, 300, seed=1)):
+        rp, rs, ra = par.step(actions), seq.step(actions), auto.step(actions)
+        for x, y, z in zip(rp[:4], rs[:4], ra[:4]):
+            assert np.array_equal(x, y) and np.array_equal(x, z), f"step {t}"
+        ended += int(rp[2].sum() + rp[3].sum())
+    assert ended > 0 or env_id == "point-multi-goal"
+    # Bad input steps no copy, whichever schedule.
+    bad = _random_actions(n, d, 1, seed=2)[0]
+    bad[n - 1, 0] = np.nan
+    for v in (par, seq):
+        with pytest.raises(ValueError, match="copy 5.*no copy was stepped"):
+            v.step(bad)
+    good = _random_actions(n, d, 1, seed=3)[0]
+    assert np.array_equal(par.step(good)[0], seq.step(good)[0])
+
+
 def test_demo_round_trip_is_exact_and_malformed_files_are_refused(tmp_path):
     demo = onedemo.load_demo(DEMOS / "point-multi-goal" / "demo_002.json")
     onedemo.save_demo(demo, tmp_path / "again.json")

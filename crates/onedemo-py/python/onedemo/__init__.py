@@ -154,12 +154,26 @@ class OnedemoVecEnv(VectorEnv):
     1.x's next-step autoreset: the step after a copy's episode ends resets it (its
     action ignored, reward 0, both flags False). ``reset(seed=s)`` resets copy i
     with ``s + i`` as ``SyncVectorEnv`` does, so it equals N independent
-    ``OnedemoEnv`` step for step."""
+    ``OnedemoEnv`` step for step.
+
+    ``parallel``: ``True`` steps the copies on all of rayon's threads (one
+    per core), ``False`` on the calling one; ``None`` (the default) times the
+    first 8 vector steps on one thread and goes parallel if a vector step
+    takes ≥ 100 µs (16 hoppers do, 16 point masses do not: a hand-off to the
+    threads costs microseconds). The results are the same either way, bit
+    for bit. A NaN or wrongly shaped action steps no copy."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, env_id: str, num_envs: int, backend: Optional[str] = None, render_mode=None):
-        self._raw = _onedemo.RawVecEnv(env_id, num_envs, backend)
+    def __init__(
+        self,
+        env_id: str,
+        num_envs: int,
+        backend: Optional[str] = None,
+        render_mode=None,
+        parallel: Optional[bool] = None,
+    ):
+        self._raw = _onedemo.RawVecEnv(env_id, num_envs, backend, parallel)
         s = json.loads(self._raw.spec_json())
         self.env_spec = s
         self.num_envs = num_envs
@@ -194,6 +208,11 @@ class OnedemoVecEnv(VectorEnv):
         if self.render_mode != "rgb_array":
             return None
         return tuple(self._raw.render(i) for i in range(self.num_envs))
+
+    @property
+    def parallel(self) -> bool:
+        """Whether vector steps now run the copies in parallel."""
+        return self._raw.parallel()
 
 
 def make(env_id: str, backend: Optional[str] = None, **options) -> OnedemoEnv:
