@@ -117,7 +117,11 @@ def main():
     if "hopper" in ids:
         # Wall time here, not thread time: the parallel copies run on other threads.
         for label, parallel in (("on one thread", False), ("parallel=None (auto)", None)):
-            v = onedemo.make_vec("hopper", n, parallel=parallel)
+            try:
+                v = onedemo.make_vec("hopper", n, parallel=parallel)
+            except TypeError:  # a build from before the option: its make_vec is one thread
+                v = onedemo.make_vec("hopper", n)
+                label += " (this build: one thread)"
             rows.append((f"hopper: make_vec({n}) {label}, per env step, wall", repeat(lambda: vector_wall(v, args.steps // n, rng), args.repeats)))
         hs = gymnasium.vector.SyncVectorEnv([lambda: onedemo.make("hopper") for _ in range(n)])
         rows.append((f"hopper: SyncVectorEnv({n}), per env step, wall", repeat(lambda: vector_wall(hs, args.steps // n, rng), args.repeats)))
