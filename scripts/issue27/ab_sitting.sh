@@ -12,6 +12,6 @@ for r in $(seq "$ROUNDS"); do
   for side in old new; do
     dir=$OLD; [ "$side" = new ] && dir=$NEW
     echo "## round $r, $side ($dir), $(date -u +%H:%M:%S)"
-    (cd /tmp && PYTHONPATH="$dir" python "$OLDPWD/crates/onedemo-py/benches/steps.py" --repeats 15)
+    (cd /tmp && PYTHONPATH="$dir" python "$OLDPWD/crates/onedemo-py/benches/steps.py" --steps "${STEPS:-5000}" --repeats "${REPEATS:-15}")
   done
 done
