@@ -58,22 +58,18 @@ def rust_loop(env_id, steps):
     return (time.thread_time() - start) / steps
 
 
-def vector_loop(vec, steps, rng):
+def vector_loop(vec, steps, rng, clock=time.thread_time):
     actions = rng.uniform(-1, 1, size=(steps, *vec.action_space.shape)).astype(np.float32)
     vec.reset(seed=0)
-    start = time.thread_time()
+    start = clock()
     for a in actions:
         vec.step(a)
-    return (time.thread_time() - start) / (steps * vec.num_envs)
+    return (clock() - start) / (steps * vec.num_envs)
 
 
 def vector_wall(vec, steps, rng):
-    actions = rng.uniform(-1, 1, size=(steps, *vec.action_space.shape)).astype(np.float32)
-    vec.reset(seed=0)
-    start = time.perf_counter()
-    for a in actions:
-        vec.step(a)
-    return (time.perf_counter() - start) / (steps * vec.num_envs)
+    """The wall clock: parallel copies run on other threads than this one."""
+    return vector_loop(vec, steps, rng, clock=time.perf_counter)
 
 
 def repeat(f, repeats):
