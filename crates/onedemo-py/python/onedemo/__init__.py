@@ -161,7 +161,9 @@ class OnedemoVecEnv(VectorEnv):
     first 8 vector steps on one thread and goes parallel if a vector step
     takes ≥ 100 µs (16 hoppers do, 16 point masses do not: a hand-off to the
     threads costs microseconds). The results are the same either way, bit
-    for bit. A NaN or wrongly shaped action steps no copy."""
+    for bit. The choice does not look at other load: with every core busy
+    (training beside it) parallel steps wait for the cores, and
+    ``parallel=False`` is faster. A NaN or wrongly shaped action steps no copy."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
