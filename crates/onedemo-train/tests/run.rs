@@ -191,8 +191,10 @@ fn learns_one_shot_imitation_on_a_covering_buffer(engine: &str) {
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 19] = [
+    let variants: [&[&str]; 20] = [
         &["explorer=\"goal_sac\""],
+        // Issue 25's METRA explorer: φ, its Adam, λ and the skills.
+        &["explorer=\"metra\"", "metra.hidden=16"],
         // Issue 31's goal-explorer options and the scaled observation view.
         &[
             "explorer=\"goal_sac\"",
@@ -283,7 +285,22 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 26] = [
+    let cases: [(&[&str], &str); 30] = [
+        (
+            &["explorer=\"metra\"", "metra.skill_dim=0"],
+            "metra.skill_dim",
+        ),
+        // Checked whatever the explorer, as every section is.
+        (&["metra.epsilon=2.0"], "metra.epsilon"),
+        // point-multi-goal declares no forward velocity to integrate.
+        (
+            &["explorer=\"metra\"", "metra.position=true"],
+            "metra.position",
+        ),
+        (
+            &["explorer=\"metra\"", "time_fraction=true"],
+            "time_fraction",
+        ),
         (
             &[
                 "explorer=\"random_targets\"",
@@ -407,6 +424,14 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
         TrainConfig::default()
             .with_overrides(&["env=\"hopper\"".into(), "explorer=\"goal_sac\"".into()])
             .expect("hopper's behaviour features are a goal space");
+        // Hopper declares its forward velocity: METRA can integrate x.
+        TrainConfig::default()
+            .with_overrides(&[
+                "env=\"hopper\"".into(),
+                "explorer=\"metra\"".into(),
+                "metra.position=true".into(),
+            ])
+            .expect("hopper declares a forward velocity");
         assert_eq!(entry.spec.goal_bounds(), (vec![-1.0, 0.7], vec![4.0, 1.7]));
     }
 }

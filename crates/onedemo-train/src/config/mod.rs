@@ -61,6 +61,8 @@ pub struct TrainConfig {
     pub latent: LatentConfig,
     /// The curious explorer's settings (`explorer = "icm_sac"`).
     pub icm: IcmSettings,
+    /// The METRA explorer's settings (`explorer = "metra"`).
+    pub metra: crate::explorers::MetraSettings,
     /// Algorithm 1's schedule and the diversity reward (core's `LoopConfig`).
     #[serde(rename = "loop")]
     pub algorithm: LoopConfig,
@@ -97,6 +99,7 @@ impl Default for TrainConfig {
             goal: GoalConfig::default(),
             latent: LatentConfig::default(),
             icm: IcmSettings::default(),
+            metra: crate::explorers::MetraSettings::default(),
             algorithm: LoopConfig::default(),
             sac: SacConfig::default(),
             encoder: EncoderConfig::default(),
@@ -321,6 +324,7 @@ impl TrainConfig {
             latent: &self.latent,
             latent_dim: self.encoder.latent,
             icm: &self.icm,
+            metra: &self.metra,
         }
     }
 
@@ -379,6 +383,7 @@ impl TrainConfig {
         self.goal.validate()?;
         self.latent.validate()?;
         self.icm.validate()?;
+        self.metra.validate().map_err(ConfigError::Invalid)?;
         let entry = onedemo_envs::entry(&self.env).ok();
         let spec = entry.as_ref().map(|e| &e.spec);
         crate::explorers::validate(&self.explorer_settings(), spec)?;

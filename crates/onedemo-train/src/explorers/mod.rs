@@ -63,6 +63,12 @@ explorers! {
         /// "diversity + ICM".
         IcmSac => ENTRY
     }
+    mod metra {
+        /// SAC conditioned on a unit skill z per episode, rewarded by the
+        /// progress (φ(s') − φ(s))ᵀz in a representation φ whose consecutive
+        /// states are at most 1 apart (METRA, Park et al. 2024; `[metra]`).
+        Metra => ENTRY
+    }
     mod random {
         /// Uniformly random actions, no learning: Fig. 5's "random" collection.
         Random => ENTRY
@@ -77,6 +83,8 @@ explorers! {
         RandomTargets => ENTRY
     }
 }
+
+pub use metra::{MAX_PHI_WIDTH, MetraSac, MetraSettings, MetraStats};
 
 /// What the scripted explorers share (not an explorer itself).
 mod scripted;
@@ -175,6 +183,8 @@ pub struct ExplorerSettings<'a> {
     pub latent_dim: usize,
     /// `[icm]`.
     pub icm: &'a IcmSettings,
+    /// `[metra]`.
+    pub metra: &'a MetraSettings,
 }
 
 /// Why an explorer could not be set up or restored.

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Issue 25, fourth sitting: the METRA explorer (explorer = "metra") on hopper, with the forward
+# position integrated from the declared velocity (metra.position = true: Hopper's observation
+# omits x, and without it a periodic gait's progress telescopes to ~0). Validation demos only,
+# as §15. Resumable: a run directory with a checkpoint is resumed to its iteration count.
+#   STAGE=1: M-2d (skill_dim 2, METRA's default for the state-based robots) and M-1d (skill_dim 1:
+#            z = ±1, forward or backward), training seed 100, ITER iterations (two at a time)
+set -euo pipefail
+ONEDEMO=${ONEDEMO:-target/release/onedemo}
+O=${O:-runs/issue25/metra}
+ITER=${ITER:-150}
+mkdir -p "$O"
+one() { # name, seed, iterations, extra --set arguments...
+  local dir=$O/$1 seed=$2 it=$3
+  shift 3
+  if [ -d "$dir/checkpoint" ]; then
+    "$ONEDEMO" train --resume "$dir" --iterations "$it"
+  else
+    "$ONEDEMO" train --env hopper --seed "$seed" --set explorer='"metra"' \
+      --set metra.position=true --set eval_every=10 --set checkpoint_every=10 \
+      --set demos='"assets/demos/validation/hopper"' --set loop.imitation_steps=100 \
+      --iterations "$it" --out "$dir" "$@"
+  fi
+}
+case ${STAGE:-1} in
+  1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
+     one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
+esac
+wait
