@@ -32,10 +32,11 @@ pub(super) struct RawEnv {
 }
 
 impl RawEnv {
-    /// The Python string of a reward part's name (names are `'static`, so
-    /// the pointer identifies one; an env has a handful).
+    /// The Python string of a reward part's name, made once per name (an
+    /// env has a handful). Compared by content: two equal `'static` strs
+    /// need not share an address (the compiler may or may not merge them).
     fn name<'py>(&mut self, py: Python<'py>, name: &'static str) -> Bound<'py, PyString> {
-        if let Some((_, s)) = self.names.iter().find(|(n, _)| std::ptr::eq(*n, name)) {
+        if let Some((_, s)) = self.names.iter().find(|(n, _)| *n == name) {
             return s.bind(py).clone();
         }
         let s = PyString::new(py, name);

@@ -777,7 +777,7 @@ mod tests {
         assert_eq!(layout.positions(&tr), vec![0.0, dt, 3.0 * dt]);
         assert_eq!(layout.state_dim(), spec.obs_dim + 1);
         spec.forward_velocity = None;
-        let e = Layout::new(&m, &spec).err().expect("no velocity").to_string();
+        let e = Layout::new(&m, &spec).expect_err("no velocity").to_string();
         assert!(e.contains("metra.position"), "{e}");
     }
 }
