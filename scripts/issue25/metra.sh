@@ -5,6 +5,9 @@
 # as §15. Resumable: a run directory with a checkpoint is resumed to its iteration count.
 #   STAGE=1: M-2d (skill_dim 2, METRA's default for the state-based robots) and M-1d (skill_dim 1:
 #            z = ±1, forward or backward), training seed 100, ITER iterations (two at a time)
+#   STAGE=2: φ without the velocities, whose jumps at impacts bind the constraint (stage 1's
+#            diagnosis): X-1d (metra.phi_dims = []: φ reads x alone, skill_dim 1) and Q-2d
+#            (phi_dims = the five position entries of hopper's observation, and x; skill_dim 2)
 set -euo pipefail
 ONEDEMO=${ONEDEMO:-target/release/onedemo}
 O=${O:-runs/issue25/metra}
@@ -25,5 +28,7 @@ one() { # name, seed, iterations, extra --set arguments...
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
+  2) one X-1d 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' > "$O/X-1d.log" 2>&1 &
+     one Q-2d 100 "$ITER" --set 'metra.phi_dims=[0,1,2,3,4]' > "$O/Q-2d.log" 2>&1 & ;;
 esac
 wait

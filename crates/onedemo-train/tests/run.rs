@@ -285,7 +285,11 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 30] = [
+    let cases: [(&[&str], &str); 31] = [
+        (
+            &["explorer=\"metra\"", "metra.phi_dims=[99]"],
+            "metra.phi_dims",
+        ),
         (
             &["explorer=\"metra\"", "metra.skill_dim=0"],
             "metra.skill_dim",

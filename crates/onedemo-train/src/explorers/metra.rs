@@ -92,6 +92,9 @@ pub struct MetraSettings {
     /// φ and ρ also see the forward position integrated from the env's
     /// declared forward velocity (Hopper: its observation omits x).
     pub position: bool,
+    /// The observation entries φ reads (absent: all of them; `[]`: none, x
+    /// alone with `metra.position`). ρ always sees the whole observation.
+    pub phi_dims: Option<Vec<usize>>,
 }
 
 impl Default for MetraSettings {
@@ -106,6 +109,7 @@ impl Default for MetraSettings {
             dual_lr: 1e-4,
             survival_bonus: 1.0,
             position: false,
+            phi_dims: None,
         }
     }
 }
@@ -139,6 +143,17 @@ impl MetraSettings {
                 self.epsilon
             ));
         }
+        if let Some(dims) = &self.phi_dims {
+            if dims.is_empty() && !self.position {
+                return Err("metra.phi_dims = [] without metra.position = true leaves φ no input"
+                    .into());
+            }
+            let mut sorted = dims.clone();
+            sorted.sort_unstable();
+            if sorted.windows(2).any(|w| w[0] == w[1]) {
+                return Err(format!("metra.phi_dims = {dims:?} repeats an entry"));
+            }
+        }
         if !(self.survival_bonus.is_finite() && self.survival_bonus >= 0.0) {
             return Err(format!(
                 "metra.survival_bonus = {} must be ≥ 0",
@@ -157,6 +172,14 @@ fn validate(settings: &ExplorerSettings<'_>, spec: Option<&EnvSpec>) -> Result<(
         return Err(ExplorerError::Invalid(
             "time_fraction cannot be used with explorer = \"metra\": its reward is per step".into(),
         ));
+    }
+    if let (Some(dims), Some(spec)) = (&m.phi_dims, spec)
+        && let Some(bad) = dims.iter().find(|d| **d >= spec.obs_dim)
+    {
+        return Err(ExplorerError::Invalid(format!(
+            "metra.phi_dims holds entry {bad}, and env `{}` observes {} entries (0..{})",
+            settings.env, spec.obs_dim, spec.obs_dim
+        )));
     }
     if m.position {
         if settings.observation_scaling == ObservationScaling::Bounds {
@@ -178,10 +201,13 @@ fn validate(settings: &ExplorerSettings<'_>, spec: Option<&EnvSpec>) -> Result<(
     Ok(())
 }
 
-/// φ's input: s, and x with `metra.position`.
-#[derive(Debug, Clone, Copy)]
+/// φ's input (s's `metra.phi_dims` entries, and x with `metra.position`)
+/// and ρ's ([s, (x), z]).
+#[derive(Debug, Clone)]
 struct Layout {
     obs_dim: usize,
+    /// The entries of s φ reads.
+    phi_dims: Vec<usize>,
     /// The declared forward-velocity entry and the control step.
     position: Option<(usize, f64)>,
     skill_dim: usize,
@@ -199,29 +225,49 @@ impl Layout {
                 )));
             }
         };
+        let phi_dims = m
+            .phi_dims
+            .clone()
+            .unwrap_or_else(|| (0..spec.obs_dim).collect());
+        if let Some(bad) = phi_dims.iter().find(|d| **d >= spec.obs_dim) {
+            return Err(ExplorerError::Invalid(format!(
+                "metra.phi_dims holds entry {bad}, and env `{}` observes {} entries",
+                spec.id, spec.obs_dim
+            )));
+        }
         Ok(Self {
             obs_dim: spec.obs_dim,
+            phi_dims,
             position,
             skill_dim: m.skill_dim,
         })
     }
 
     /// φ's input size.
-    fn state_dim(&self) -> usize {
-        self.obs_dim + usize::from(self.position.is_some())
+    fn phi_dim(&self) -> usize {
+        self.phi_dims.len() + usize::from(self.position.is_some())
     }
 
     /// ρ's input size: [s, (x), z].
     fn input_dim(&self) -> usize {
-        self.state_dim() + self.skill_dim
+        self.obs_dim + usize::from(self.position.is_some()) + self.skill_dim
     }
 
     /// Appends φ's input for `obs` at forward position `x`.
-    fn state(&self, obs: &[f32], x: f32, out: &mut Vec<f32>) {
+    fn phi_input(&self, obs: &[f32], x: f32, out: &mut Vec<f32>) {
+        out.extend(self.phi_dims.iter().map(|&i| obs[i]));
+        if self.position.is_some() {
+            out.push(x);
+        }
+    }
+
+    /// Appends ρ's input for `obs` at forward position `x` with skill `z`.
+    fn rho_input(&self, obs: &[f32], x: f32, z: &[f32], out: &mut Vec<f32>) {
         out.extend_from_slice(obs);
         if self.position.is_some() {
             out.push(x);
         }
+        out.extend_from_slice(z);
     }
 
     /// x_0..x_T of `t` (zeros without `metra.position`).
@@ -286,7 +332,7 @@ pub struct MetraSac {
 }
 
 fn phi_config(m: &MetraSettings, layout: &Layout) -> MlpConfig {
-    MlpConfig::new(layout.state_dim(), m.skill_dim)
+    MlpConfig::new(layout.phi_dim(), m.skill_dim)
         .with_hidden(m.hidden)
         .with_layers(m.layers)
 }
@@ -420,8 +466,7 @@ impl MetraSac {
                 x += f64::from(obs[v]) * dt;
             }
             input.clear();
-            self.layout.state(&obs, x as f32, &mut input);
-            input.extend_from_slice(z);
+            self.layout.rho_input(&obs, x as f32, z, &mut input);
             let action = self.sac.act(&input, true);
             let out = env.step(&action)?;
             obs = out.obs;
@@ -434,7 +479,7 @@ impl MetraSac {
 
     /// x_0..x_T of trajectory `id`, computed once.
     fn positions_of(&mut self, id: TrajectoryId, tr: &Trajectory) -> &[f32] {
-        let layout = self.layout;
+        let layout = &self.layout;
         self.positions
             .entry(id.0)
             .or_insert_with(|| layout.positions(tr))
@@ -462,7 +507,7 @@ impl MetraSac {
     /// (φ(s') − φ(s))ᵀz before the step.
     fn phi_step(&mut self, states: &[f32], next: &[f32], skills: &[f32]) -> Vec<f32> {
         let n = skills.len() / self.settings.skill_dim;
-        let (sd, d) = (self.layout.state_dim(), &self.device);
+        let (sd, d) = (self.layout.phi_dim(), &self.device);
         let delta = self.phi.forward(tensor2(next, n, sd, d))
             - self.phi.forward(tensor2(states, n, sd, d));
         let z = tensor2(skills, n, self.settings.skill_dim, d);
@@ -526,8 +571,9 @@ impl Policy for MetraSac {
         }
         let mut input = std::mem::take(&mut self.scratch);
         input.clear();
-        self.layout.state(obs, self.state.x as f32, &mut input);
-        input.extend_from_slice(self.state.pending.as_deref().unwrap_or_default());
+        let z = self.state.pending.as_deref().unwrap_or_default();
+        self.layout
+            .rho_input(obs, self.state.x as f32, z, &mut input);
         action.copy_from_slice(&self.sac.act(&input, false));
         self.scratch = input;
         self.state.t += 1;
@@ -565,15 +611,16 @@ impl Explorer for MetraSac {
         self.prune(buffer);
         let locations = buffer.sample_locations(batch, rng)?;
         let n = locations.len();
-        let (sd, d) = (self.layout.state_dim(), self.settings.skill_dim);
-        let mut states = Vec::with_capacity(n * sd);
-        let mut next = Vec::with_capacity(n * sd);
+        let (pd, d) = (self.layout.phi_dim(), self.settings.skill_dim);
+        let input = self.layout.input_dim();
+        let mut states = Vec::with_capacity(n * pd);
+        let mut next = Vec::with_capacity(n * pd);
         let mut skills = Vec::with_capacity(n * d);
         let mut b = TransitionBatch {
-            obs: Vec::with_capacity(n * (sd + d)),
+            obs: Vec::with_capacity(n * input),
             actions: Vec::with_capacity(n * self.sac.act_dim()),
             rewards: Vec::with_capacity(n),
-            next_obs: Vec::with_capacity(n * (sd + d)),
+            next_obs: Vec::with_capacity(n * input),
             terminated: Vec::with_capacity(n),
         };
         for &(id, k) in &locations {
@@ -584,18 +631,16 @@ impl Explorer for MetraSac {
                 .get(&id.0)
                 .cloned()
                 .unwrap_or_else(|| vec![0.0; d]);
-            let layout = self.layout;
             let (x0, x1) = {
                 let xs = self.positions_of(id, tr);
                 (xs[k], xs[k + 1])
             };
-            layout.state(tr.obs(k), x0, &mut states);
-            layout.state(tr.obs(k + 1), x1, &mut next);
+            let layout = &self.layout;
+            layout.phi_input(tr.obs(k), x0, &mut states);
+            layout.phi_input(tr.obs(k + 1), x1, &mut next);
             skills.extend_from_slice(&z);
-            layout.state(tr.obs(k), x0, &mut b.obs);
-            b.obs.extend_from_slice(&z);
-            layout.state(tr.obs(k + 1), x1, &mut b.next_obs);
-            b.next_obs.extend_from_slice(&z);
+            layout.rho_input(tr.obs(k), x0, &z, &mut b.obs);
+            layout.rho_input(tr.obs(k + 1), x1, &z, &mut b.next_obs);
             b.actions.extend_from_slice(tr.action(k));
             b.terminated
                 .push(if tr.ends_terminally_at(k) { 1.0 } else { 0.0 });
@@ -743,6 +788,8 @@ mod tests {
         assert!(bad(&|s| s.epsilon = 1.0).contains("metra.epsilon"));
         assert!(bad(&|s| s.dual_init = 0.0).contains("metra.dual_init"));
         assert!(bad(&|s| s.survival_bonus = -1.0).contains("metra.survival_bonus"));
+        assert!(bad(&|s| s.phi_dims = Some(vec![])).contains("metra.phi_dims"));
+        assert!(bad(&|s| s.phi_dims = Some(vec![1, 1])).contains("metra.phi_dims"));
         assert!(MetraSettings::default().validate().is_ok());
     }
 
@@ -775,7 +822,17 @@ mod tests {
         .expect("trajectory");
         let dt = spec.dt as f32;
         assert_eq!(layout.positions(&tr), vec![0.0, dt, 3.0 * dt]);
-        assert_eq!(layout.state_dim(), spec.obs_dim + 1);
+        assert_eq!(layout.phi_dim(), spec.obs_dim + 1);
+        // φ on x alone: `phi_dims = []`.
+        let alone = MetraSettings {
+            phi_dims: Some(vec![]),
+            ..m.clone()
+        };
+        let layout = Layout::new(&alone, &spec).expect("layout");
+        let mut input = vec![];
+        layout.phi_input(tr.obs(2), 0.5, &mut input);
+        assert_eq!(input, vec![0.5]);
+        assert_eq!(layout.input_dim(), spec.obs_dim + 1 + 2);
         spec.forward_velocity = None;
         let e = Layout::new(&m, &spec).expect_err("no velocity").to_string();
         assert!(e.contains("metra.position"), "{e}");
