@@ -28,6 +28,11 @@
 //!   does; METRA's locomotion results feed φ the robot's coordinates, and
 //!   without them a periodic gait returns to the same states and its
 //!   progress (φ(s_T) − φ(s_0))ᵀz telescopes to ~0.
+//! * `metra.phi_dims`: the observation entries φ reads (all by default; ρ
+//!   always sees the whole observation). On Hopper the velocities jump at
+//!   every impact, and those jumps, not the distance travelled, bind the
+//!   constraint (docs/results.md §15.2); `[]` with `metra.position` is φ on
+//!   x alone.
 //!
 //! Everything METRA adds is here: settings, networks, their checkpoint
 //! (`metra.json`, `metra_phi.bpk`, `metra_phi_optim.bpk`, SAC's `sac/`),
