@@ -383,7 +383,7 @@ impl TrainConfig {
         self.goal.validate()?;
         self.latent.validate()?;
         self.icm.validate()?;
-        self.metra.validate().map_err(ConfigError::Invalid)?;
+        self.metra.validate()?;
         let entry = onedemo_envs::entry(&self.env).ok();
         let spec = entry.as_ref().map(|e| &e.spec);
         crate::explorers::validate(&self.explorer_settings(), spec)?;

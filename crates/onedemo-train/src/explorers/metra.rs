@@ -122,14 +122,15 @@ impl Default for MetraSettings {
 impl MetraSettings {
     /// One-line errors naming the key (checked whatever the explorer, as
     /// every section is).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ExplorerError> {
+        let invalid = |what: String| Err(ExplorerError::Invalid(what));
         for (key, v, max) in [
             ("metra.skill_dim", self.skill_dim, 64),
             ("metra.hidden", self.hidden, MAX_PHI_WIDTH),
             ("metra.layers", self.layers, 8),
         ] {
             if !(1..=max).contains(&v) {
-                return Err(format!("{key} = {v} must be in 1..={max}"));
+                return invalid(format!("{key} = {v} must be in 1..={max}"));
             }
         }
         for (key, v) in [
@@ -139,28 +140,29 @@ impl MetraSettings {
             ("metra.dual_lr", self.dual_lr),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{key} = {v} must be > 0"));
+                return invalid(format!("{key} = {v} must be > 0"));
             }
         }
         if self.epsilon >= 1.0 {
-            return Err(format!(
+            return invalid(format!(
                 "metra.epsilon = {} must be < 1 (the constraint is ‖Δφ‖² ≤ 1)",
                 self.epsilon
             ));
         }
         if let Some(dims) = &self.phi_dims {
             if dims.is_empty() && !self.position {
-                return Err("metra.phi_dims = [] without metra.position = true leaves φ no input"
-                    .into());
+                return invalid(
+                    "metra.phi_dims = [] without metra.position = true leaves φ no input".into(),
+                );
             }
             let mut sorted = dims.clone();
             sorted.sort_unstable();
             if sorted.windows(2).any(|w| w[0] == w[1]) {
-                return Err(format!("metra.phi_dims = {dims:?} repeats an entry"));
+                return invalid(format!("metra.phi_dims = {dims:?} repeats an entry"));
             }
         }
         if !(self.survival_bonus.is_finite() && self.survival_bonus >= 0.0) {
-            return Err(format!(
+            return invalid(format!(
                 "metra.survival_bonus = {} must be ≥ 0",
                 self.survival_bonus
             ));
@@ -172,7 +174,7 @@ impl MetraSettings {
 /// What the env must declare, and the options METRA cannot run with.
 fn validate(settings: &ExplorerSettings<'_>, spec: Option<&EnvSpec>) -> Result<(), ExplorerError> {
     let m = settings.metra;
-    m.validate().map_err(ExplorerError::Invalid)?;
+    m.validate()?;
     if settings.time_fraction {
         return Err(ExplorerError::Invalid(
             "time_fraction cannot be used with explorer = \"metra\": its reward is per step".into(),
@@ -390,7 +392,7 @@ impl MetraSac {
         settings: &ExplorerSettings<'_>,
         seeds: &Seeds,
     ) -> Result<Self, ExplorerError> {
-        m.validate().map_err(ExplorerError::Invalid)?;
+        m.validate()?;
         let layout = Layout::new(m, spec)?;
         let sac = Sac::new(
             layout.input_dim(),
@@ -785,7 +787,7 @@ mod tests {
         let bad = |f: &dyn Fn(&mut MetraSettings)| {
             let mut s = MetraSettings::default();
             f(&mut s);
-            s.validate().expect_err("bad settings")
+            s.validate().expect_err("bad settings").to_string()
         };
         assert!(bad(&|s| s.skill_dim = 0).contains("metra.skill_dim"));
         assert!(bad(&|s| s.hidden = MAX_PHI_WIDTH + 1).contains("metra.hidden"));
