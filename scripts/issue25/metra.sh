@@ -30,6 +30,7 @@ one() { # name, seed, iterations, extra --set arguments...
 #            the expert's speed pays 1.37 per step against standing's 1; b = 0.1 puts moving
 #            against surviving near Hopper's own reward's ratio (any b > 0 still pays standing
 #            over falling)
+#   STAGE=4: X-1d-b0.1's setting on training seed 101
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -37,5 +38,7 @@ case ${STAGE:-1} in
      one Q-2d 100 "$ITER" --set 'metra.phi_dims=[0,1,2,3,4]' > "$O/Q-2d.log" 2>&1 & ;;
   3) one X-1d-b0.1 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
        --set metra.survival_bonus=0.1 > "$O/X-1d-b0.1.log" 2>&1 & ;;
+  4) one X-1d-b0.1-s101 101 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.1 > "$O/X-1d-b0.1-s101.log" 2>&1 & ;;
 esac
 wait
