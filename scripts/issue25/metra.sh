@@ -31,6 +31,8 @@ one() { # name, seed, iterations, extra --set arguments...
 #            against surviving near Hopper's own reward's ratio (any b > 0 still pays standing
 #            over falling)
 #   STAGE=4: X-1d-b0.1's setting on training seed 101
+#   STAGE=5: φ on x and the torso height (metra.phi_dims = [0]), skill_dim 2, b = 0.1, seed 101
+#            (XZ-2d-b0.1-s101; run at nice 19 beside CI)
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -40,5 +42,7 @@ case ${STAGE:-1} in
        --set metra.survival_bonus=0.1 > "$O/X-1d-b0.1.log" 2>&1 & ;;
   4) one X-1d-b0.1-s101 101 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
        --set metra.survival_bonus=0.1 > "$O/X-1d-b0.1-s101.log" 2>&1 & ;;
+  5) one XZ-2d-b0.1-s101 101 "$ITER" --set 'metra.phi_dims=[0]' \
+       --set metra.survival_bonus=0.1 > "$O/XZ-2d-b0.1-s101.log" 2>&1 & ;;
 esac
 wait
