@@ -68,16 +68,19 @@ impl PartialEq for Locomotion {
 
 /// x_1..x_T of `t` (m), or `None` without a declared forward velocity.
 pub fn forward_positions(spec: &EnvSpec, t: &Trajectory) -> Option<Vec<f64>> {
-    let v = spec.forward_velocity?;
+    Some(integrate_velocity(t, spec.forward_velocity?, spec.dt))
+}
+
+/// x_1..x_T of `t` from its observation entry `velocity` and control step
+/// `dt`: x_k = Σ_{j ≤ k} v_j · dt (the METRA explorer's x too).
+pub fn integrate_velocity(t: &Trajectory, velocity: usize, dt: f64) -> Vec<f64> {
     let mut x = 0.0;
-    Some(
-        (1..=t.len())
-            .map(|k| {
-                x += f64::from(t.obs(k)[v]) * spec.dt;
-                x
-            })
-            .collect(),
-    )
+    (1..=t.len())
+        .map(|k| {
+            x += f64::from(t.obs(k)[velocity]) * dt;
+            x
+        })
+        .collect()
 }
 
 fn mean(xs: impl Iterator<Item = f64>) -> f64 {

@@ -279,14 +279,15 @@ impl Layout {
 
     /// x_0..x_T of `t` (zeros without `metra.position`).
     fn positions(&self, t: &Trajectory) -> Vec<f32> {
-        let mut x = 0.0f64;
         let mut out = Vec::with_capacity(t.len() + 1);
         out.push(0.0);
-        for k in 1..=t.len() {
-            if let Some((v, dt)) = self.position {
-                x += f64::from(t.obs(k)[v]) * dt;
-            }
-            out.push(x as f32);
+        match self.position {
+            Some((v, dt)) => out.extend(
+                crate::locomotion::integrate_velocity(t, v, dt)
+                    .into_iter()
+                    .map(|x| x as f32),
+            ),
+            None => out.resize(t.len() + 1, 0.0),
         }
         out
     }
