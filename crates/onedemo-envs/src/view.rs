@@ -42,6 +42,28 @@ pub enum ViewError {
         /// The entry.
         entry: usize,
     },
+    /// An entry to hide is not in the observation.
+    #[error(
+        "observation_hidden: env `{env}` has {obs_dim} observation entries, there is no entry {entry}"
+    )]
+    NoSuchEntry {
+        /// The env.
+        env: String,
+        /// The entry asked for.
+        entry: usize,
+        /// The observation's size.
+        obs_dim: usize,
+    },
+    /// An entry to hide is one the goal space (or its reference) reads.
+    #[error(
+        "observation_hidden: env `{env}`: entry {entry} is a goal-space entry, which the goal explorer and the hindsight baseline need"
+    )]
+    GoalHidden {
+        /// The env.
+        env: String,
+        /// The entry.
+        entry: usize,
+    },
 }
 
 /// The observation entries kept, and the spec of the view.
@@ -102,6 +124,42 @@ impl ObservationView {
         self.spec.obs_high = vec![1.0; bounds.len()];
         self.scale = Some(bounds);
         self
+    }
+
+    /// This view without the full observation's `entries` as well: entries
+    /// the agents on B should not see although the env does not declare them
+    /// as the task (sawyer-reach's block, a distractor placed at random each
+    /// episode and left where it is: in B it names each trajectory, as the
+    /// task entries did, docs/results.md §13.9). Each must be an entry of the
+    /// observation and none a goal-space entry.
+    pub fn hiding(self, spec: &EnvSpec, entries: &[usize]) -> Result<Self, ViewError> {
+        if entries.is_empty() {
+            return Ok(self);
+        }
+        for &entry in entries {
+            if entry >= spec.obs_dim {
+                return Err(ViewError::NoSuchEntry {
+                    env: spec.id.clone(),
+                    entry,
+                    obs_dim: spec.obs_dim,
+                });
+            }
+            if spec.goal_space.contains(&entry) || spec.goal_reference.contains(&entry) {
+                return Err(ViewError::GoalHidden {
+                    env: spec.id.clone(),
+                    entry,
+                });
+            }
+        }
+        let keep = self
+            .keep
+            .iter()
+            .copied()
+            .filter(|i| !entries.contains(i))
+            .collect();
+        let scaled = self.scale.is_some();
+        let view = Self::keeping(spec, keep)?;
+        Ok(if scaled { view.scaled() } else { view })
     }
 
     fn keeping(spec: &EnvSpec, keep: Vec<usize>) -> Result<Self, ViewError> {
@@ -296,6 +354,48 @@ mod tests {
         assert_eq!(
             scaled.project(&[0.0, 6.0, 12.0, 8.0, 9.0]),
             vec![-1.0, 0.0, 1.0, 0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn hidden_entries_leave_the_view_and_the_goal_space_is_remapped() {
+        let s = spec(vec![1]);
+        let v = ObservationView::without_task(&s)
+            .expect("view")
+            .hiding(&s, &[4, 2])
+            .expect("hidden");
+        assert_eq!(v.spec().obs_dim, 2);
+        assert_eq!(v.spec().obs_low, vec![0.0, 3.0]);
+        assert_eq!(v.spec().goal_space, vec![0, 1]);
+        assert_eq!(v.project(&[5.0, 6.0, 7.0, 8.0, 9.0]), vec![5.0, 8.0]);
+        // Scaled after hiding: the kept entries' own bounds.
+        let scaled = ObservationView::full(&s)
+            .hiding(&s, &[1])
+            .expect("hidden")
+            .scaled();
+        assert_eq!(
+            scaled.project(&[0.0, 6.0, 12.0, 13.0, 4.0]),
+            vec![-1.0, 1.0, 1.0, -1.0]
+        );
+        // Hiding nothing is the view itself.
+        assert_eq!(
+            ObservationView::full(&s).hiding(&s, &[]),
+            Ok(ObservationView::full(&s))
+        );
+        assert_eq!(
+            ObservationView::full(&s).hiding(&s, &[5]),
+            Err(ViewError::NoSuchEntry {
+                env: "toy".into(),
+                entry: 5,
+                obs_dim: 5
+            })
+        );
+        assert_eq!(
+            ObservationView::full(&s).hiding(&s, &[2, 3]),
+            Err(ViewError::GoalHidden {
+                env: "toy".into(),
+                entry: 3
+            })
         );
     }
 }

@@ -1,4 +1,4 @@
-//! What the agents trained on B observe (`observation`, `observation_scaling`;
+//! What the agents trained on B observe (`observation`, `observation_hidden`, `observation_scaling`;
 //! `onedemo_envs::view`, ADR 0011): the run's env and demos through the
 //! view, and the full ones the references keep.
 
@@ -67,6 +67,8 @@ pub(crate) struct FullObservation {
 pub(crate) struct Observed<'a> {
     pub(crate) kind: ObservationKind,
     pub(crate) scaling: ObservationScaling,
+    /// `observation_hidden`: entries of the full observation hidden as well.
+    pub(crate) hidden: &'a [usize],
     pub(crate) env: &'a str,
     pub(crate) backend: Option<Backend>,
     pub(crate) demo_source: String,
@@ -85,7 +87,9 @@ pub(crate) fn observed(
     demos: Vec<Demonstration>,
 ) -> Result<Seen, ObservationError> {
     let view = match config.kind {
-        ObservationKind::Full if config.scaling == ObservationScaling::Raw => {
+        ObservationKind::Full
+            if config.scaling == ObservationScaling::Raw && config.hidden.is_empty() =>
+        {
             return Ok(Seen {
                 env,
                 demos,
@@ -97,6 +101,7 @@ pub(crate) fn observed(
             onedemo_envs::view::ObservationView::without_task(env.spec())?
         }
     };
+    let view = view.hiding(env.spec(), config.hidden)?;
     let view = match config.scaling {
         ObservationScaling::Raw => view,
         ObservationScaling::Bounds => view.scaled(),

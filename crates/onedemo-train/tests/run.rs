@@ -285,7 +285,7 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
 
 #[test]
 fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
-    let cases: [(&[&str], &str); 31] = [
+    let cases: [(&[&str], &str); 32] = [
         (
             &["explorer=\"metra\"", "metra.phi_dims=[99]"],
             "metra.phi_dims",
@@ -311,6 +311,10 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
                 "observation_scaling=\"bounds\"",
             ],
             "observation_scaling",
+        ),
+        (
+            &["explorer=\"random_targets\"", "observation_hidden=[5]"],
+            "observation_hidden",
         ),
         (
             &["explorer=\"goal_sac\"", "goal.box_fraction=2.0"],
@@ -525,6 +529,36 @@ fn the_goal_explorer_reports_its_competence_and_views_need_task_entries() {
         msg.contains("without_task") && msg.contains("point-multi-goal"),
         "{msg}"
     );
+    // observation_hidden: a hidden entry leaves what the agents on B see
+    // (the run trains on the smaller view), and a bad one is a one-line
+    // error naming the key and the entry.
+    let hidden = train_fresh(
+        tiny(1)
+            .with_overrides(&["observation_hidden=[5]".into()])
+            .expect("parses"),
+        &tmp.path().join("hidden"),
+    );
+    assert_ne!(
+        hidden.records()[0].imitation_loss,
+        train_fresh(tiny(1), &tmp.path().join("unhidden")).records()[0].imitation_loss
+    );
+    for (entries, needle) in [
+        ("[99]", "no entry 99"),
+        ("[0]", "entry 0 is a goal-space entry"),
+    ] {
+        let e = Run::new(
+            tiny(1)
+                .with_overrides(&[format!("observation_hidden={entries}")])
+                .expect("parses"),
+        )
+        .err()
+        .expect("refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("observation_hidden") && msg.contains(needle) && !msg.contains('\n'),
+            "{msg}"
+        );
+    }
 }
 
 /// Settings that must reach the run: `latent.recovery_weight` (the

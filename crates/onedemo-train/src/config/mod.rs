@@ -50,6 +50,10 @@ pub struct TrainConfig {
     /// What the agents trained on B (ρ, E, π and the baselines on B)
     /// observe; the references always see the whole observation.
     pub observation: ObservationKind,
+    /// Entries of the env's observation those agents do not see either
+    /// (beside `observation`'s choice; `onedemo_envs::view::ObservationView::hiding`):
+    /// e.g. sawyer-reach's distractor block, 9..15 and 18..21.
+    pub observation_hidden: Vec<usize>,
     /// How those agents' observations are scaled.
     pub observation_scaling: ObservationScaling,
     /// Append the time fraction t/T to the explorer's input (π and E never
@@ -94,6 +98,7 @@ impl Default for TrainConfig {
             demos: None,
             explorer: ExplorerKind::Sac,
             observation: ObservationKind::Full,
+            observation_hidden: vec![],
             observation_scaling: ObservationScaling::Raw,
             time_fraction: false,
             goal: GoalConfig::default(),
@@ -318,6 +323,7 @@ impl TrainConfig {
             env: &self.env,
             time_fraction: self.time_fraction,
             observation_scaling: self.observation_scaling,
+            observation_hidden: &self.observation_hidden,
             algorithm: &self.algorithm,
             sac: &self.sac,
             goal: &self.goal,

@@ -19,11 +19,17 @@ pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {
     load,
 };
 
-/// Its targets are in the env's own units.
+/// Its targets are in the env's own units and entries.
 fn validate(settings: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), ExplorerError> {
     if settings.observation_scaling == ObservationScaling::Bounds {
         return Err(ExplorerError::Invalid(
             "explorer = \"random_targets\" reads the env's own units: it cannot run with observation_scaling = \"bounds\""
+                .into(),
+        ));
+    }
+    if !settings.observation_hidden.is_empty() {
+        return Err(ExplorerError::Invalid(
+            "explorer = \"random_targets\" reads the env's own observation entries: it cannot run with observation_hidden"
                 .into(),
         ));
     }

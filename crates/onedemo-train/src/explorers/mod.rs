@@ -171,6 +171,8 @@ pub struct ExplorerSettings<'a> {
     pub time_fraction: bool,
     /// How the agents' observations are scaled.
     pub observation_scaling: ObservationScaling,
+    /// The full observation's entries the agents do not see (`observation_hidden`).
+    pub observation_hidden: &'a [usize],
     /// Algorithm 1's schedule and diversity reward.
     pub algorithm: &'a LoopConfig,
     /// SAC's settings (Table 1).

@@ -330,6 +330,7 @@ fn observed_as(config: &TrainConfig) -> crate::observation::Observed<'_> {
     crate::observation::Observed {
         kind: config.observation,
         scaling: config.observation_scaling,
+        hidden: &config.observation_hidden,
         env: &config.env,
         backend: config.backend,
         demo_source: config.demo_source().to_string(),
