@@ -5,6 +5,8 @@
 # starting from configs/paper/ENV.toml (what configs/ENV.toml was when the search ran: the same
 # keys) with the goal explorer's point-task settings
 # (docs/results.md §5) unless the extra --set flags override them.
+# BASE=chosen (scripts/issue31/chosen.sh): from the committed choice configs/ENV.toml instead,
+# with nothing else set.
 set -euo pipefail
 env=$1 name=$2 seed=$3; shift 3
 bin=${BIN:-target/release/onedemo}
@@ -12,7 +14,11 @@ out=runs/issue31/$env/$name-seed$seed
 if [[ -f $out/checkpoint/state.json ]]; then
   exec "$bin" train --resume "$out"
 fi
-exec "$bin" train --config "configs/paper/$env.toml" --seed "$seed" --out "$out" \
-  --set demos="\"assets/demos/validation/$env\"" \
-  --set explorer='"goal_sac"' --set loop.imitation_steps=50 \
-  --set goal.deterministic=true --set goal.action_cost=0.1 "$@"
+if [[ ${BASE:-paper} == chosen ]]; then
+  set -- --config "configs/$env.toml" "$@"
+else
+  set -- --config "configs/paper/$env.toml" \
+    --set explorer='"goal_sac"' --set loop.imitation_steps=50 \
+    --set goal.deterministic=true --set goal.action_cost=0.1 "$@"
+fi
+exec "$bin" train --seed "$seed" --out "$out" --set demos="\"assets/demos/validation/$env\"" "$@"
