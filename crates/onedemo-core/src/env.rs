@@ -195,6 +195,16 @@ pub fn to_unit(x: f32, lo: f32, hi: f32) -> f32 {
     }
 }
 
+/// The inverse of [`to_unit`]: `u` in [−1, 1] back to [lo, hi] (an entry
+/// whose bounds are equal maps back to `lo`).
+pub fn from_unit(u: f32, lo: f32, hi: f32) -> f32 {
+    if hi > lo {
+        lo + 0.5 * (u + 1.0) * (hi - lo)
+    } else {
+        lo
+    }
+}
+
 /// A named part of the reward, reported in the step info.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RewardPart {

@@ -220,6 +220,21 @@ impl ObservationView {
         }
     }
 
+    /// An observation of this view with its entries back in the env's own
+    /// units (the kept entries, in the view's order; unchanged when the view
+    /// is not scaled): for a scripted policy that steers by the env's
+    /// coordinates, such as the covering explorers.
+    pub fn in_env_units(&self, obs: &[f32]) -> Vec<f32> {
+        match &self.scale {
+            None => obs.to_vec(),
+            Some(bounds) => obs
+                .iter()
+                .zip(bounds)
+                .map(|(u, (lo, hi))| onedemo_core::env::from_unit(*u, *lo, *hi))
+                .collect(),
+        }
+    }
+
     /// A full-observation trajectory as the view sees it.
     pub fn trajectory(&self, t: &Trajectory) -> Result<Trajectory, TrajectoryError> {
         let mut parts = t.clone().into_parts();
@@ -312,6 +327,26 @@ mod tests {
             goal_high: vec![],
             forward_velocity: None,
         }
+    }
+
+    /// A scaled view's observation maps back to the env's units; an unscaled
+    /// one is returned as it is.
+    #[test]
+    fn in_env_units_inverts_the_scaling_of_the_kept_entries() {
+        let full = spec(vec![2]);
+        let view = ObservationView::without_task(&full).expect("view").scaled();
+        let obs = [2.5, 11.0, 7.0, 3.0, 9.0];
+        let seen = view.project(&obs);
+        assert_eq!(seen, vec![-0.5, 1.0, -1.0, 0.0]);
+        let back = view.in_env_units(&seen);
+        for (b, x) in back.iter().zip([2.5, 11.0, 3.0, 9.0]) {
+            assert!((b - x).abs() < 1e-5, "{b} vs {x}");
+        }
+        let raw = ObservationView::without_task(&full).expect("view");
+        assert_eq!(
+            raw.in_env_units(&raw.project(&obs)),
+            vec![2.5, 11.0, 3.0, 9.0]
+        );
     }
 
     #[test]

@@ -120,7 +120,14 @@ fn imitation_step(c: &mut Criterion) {
         b.iter(|| {
             let ids = buffer.sample_ids(20, &mut rng).expect("ids");
             let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
-            let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &dev).expect("batch");
+            let batch = ImitationBatch::from_buffer(
+                &buffer,
+                &steps,
+                1,
+                onedemo_nn::convert::EncoderReads::ALL,
+                &dev,
+            )
+            .expect("batch");
             learner.step(&batch)
         })
     });
@@ -135,7 +142,13 @@ fn imitation_step(c: &mut Criterion) {
         b.iter(|| {
             let ids = buffer.sample_ids(20, &mut rng).expect("ids");
             let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
-            let batch = FusedImitationBatch::from_buffer(&buffer, &steps, 1, None).expect("batch");
+            let batch = FusedImitationBatch::from_buffer(
+                &buffer,
+                &steps,
+                1,
+                onedemo_nn::convert::EncoderReads::ALL,
+            )
+            .expect("batch");
             fused.step(&batch).expect("fits")
         })
     });

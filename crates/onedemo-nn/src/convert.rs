@@ -81,17 +81,47 @@ pub struct PaddedBuffers {
     pub obs_dim: usize,
 }
 
-/// Pads trajectories to the longest one. Only the last `last_k` steps of
-/// each are kept when given (paper App. Q8, `encode_last_k`).
+/// What E reads of each trajectory. The paper's f_φ(s_k, a_k) (Eq. 3) reads
+/// every step's state and action: [`EncoderReads::ALL`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EncoderReads {
+    /// Only each trajectory's last k steps (paper App. Q8, `encoder.last_k`);
+    /// `None`: every step.
+    pub last_k: Option<usize>,
+    /// The actions as well as the states (`encoder.actions`). `false`: each
+    /// step's action columns are read as 0 — the same network and parameter
+    /// shapes, so both engines and checkpoints are unchanged, and E infers
+    /// z from where the states go, not from how the actions that took them
+    /// there look (an explorer's noisy actions against an expert's clean ones).
+    pub actions: bool,
+}
+
+impl EncoderReads {
+    /// Every step's state and action (the paper's Eq. 3).
+    pub const ALL: Self = Self {
+        last_k: None,
+        actions: true,
+    };
+}
+
+impl Default for EncoderReads {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+/// Pads trajectories to the longest one, keeping what `reads` says: only
+/// the last k steps of each when given (paper App. Q8, `encode_last_k`),
+/// the actions or zeros in their place.
 ///
 /// Panics on an empty batch or mixed dimensions (programmer errors: the
 /// buffer guarantees one size).
 pub fn pad_trajectories(
     trajectories: &[&onedemo_core::trajectory::Trajectory],
-    last_k: Option<usize>,
+    reads: EncoderReads,
     device: &Device,
 ) -> PaddedSteps {
-    let p = pad_buffers(trajectories, last_k);
+    let p = pad_buffers(trajectories, reads);
     PaddedSteps {
         steps: tensor3(&p.steps, [p.batch, p.t_max, p.width], device),
         mask: tensor2(&p.mask, p.batch, p.t_max, device),
@@ -102,14 +132,14 @@ pub fn pad_trajectories(
 /// [`pad_trajectories`] into plain buffers (same layout, same panics).
 pub fn pad_buffers(
     trajectories: &[&onedemo_core::trajectory::Trajectory],
-    last_k: Option<usize>,
+    reads: EncoderReads,
 ) -> PaddedBuffers {
     let first = trajectories.first().expect("at least one trajectory");
     let (od, ad) = (first.obs_dim(), first.act_dim());
     let width = od + ad;
     let lens: Vec<usize> = trajectories
         .iter()
-        .map(|t| last_k.map_or(t.len(), |k| t.len().min(k.max(1))))
+        .map(|t| reads.last_k.map_or(t.len(), |k| t.len().min(k.max(1))))
         .collect();
     let t_max = lens.iter().copied().max().unwrap_or(1);
     let b = trajectories.len();
@@ -126,7 +156,9 @@ pub fn pad_buffers(
         for (j, k) in (start..tr.len()).enumerate() {
             let row = (i * t_max + j) * width;
             steps[row..row + od].copy_from_slice(tr.obs(k));
-            steps[row + od..row + width].copy_from_slice(tr.action(k));
+            if reads.actions {
+                steps[row + od..row + width].copy_from_slice(tr.action(k));
+            }
             mask[i * t_max + j] = 1.0;
         }
         last.extend_from_slice(tr.obs(tr.len()));

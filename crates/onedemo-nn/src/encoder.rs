@@ -126,15 +126,15 @@ impl GaussianEncoder {
         (weighted * var.clone(), var)
     }
 
-    /// Encodes core trajectories directly; with `last_k`, only each
-    /// trajectory's last k steps (paper App. Q8, `encode_last_k`).
+    /// Encodes core trajectories directly, reading what `reads` says (all of
+    /// each: [`EncoderReads::ALL`](crate::convert::EncoderReads::ALL)).
     pub fn encode_trajectories(
         &self,
         trajectories: &[&onedemo_core::trajectory::Trajectory],
-        last_k: Option<usize>,
+        reads: crate::convert::EncoderReads,
         device: &Device,
     ) -> Posterior {
-        let batch = crate::convert::pad_trajectories(trajectories, last_k, device);
+        let batch = crate::convert::pad_trajectories(trajectories, reads, device);
         self.encode(batch.steps, batch.mask)
     }
 

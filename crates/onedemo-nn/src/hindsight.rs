@@ -84,7 +84,9 @@ mod tests {
         let mut rng = Seeds::new(1).rng("rows");
         let repeated: Vec<_> = ids.iter().flat_map(|i| [*i, *i, *i]).collect();
         let steps = b.sample_steps(&repeated, &mut rng).unwrap();
-        let batch = ImitationBatch::from_buffer(&b, &steps, 3, None, &dev).unwrap();
+        let batch =
+            ImitationBatch::from_buffer(&b, &steps, 3, crate::convert::EncoderReads::ALL, &dev)
+                .unwrap();
         let g = values(hindsight_goals(&batch));
         assert_eq!(g.len(), 4 * 3 * 2);
         for (r, id) in repeated.iter().enumerate() {
@@ -107,7 +109,9 @@ mod tests {
         let mut first = f32::NAN;
         for step in 0..400 {
             let steps = b.sample_steps(&ids, &mut rng).unwrap();
-            let batch = ImitationBatch::from_buffer(&b, &steps, 1, None, &dev).unwrap();
+            let batch =
+                ImitationBatch::from_buffer(&b, &steps, 1, crate::convert::EncoderReads::ALL, &dev)
+                    .unwrap();
             let loss = learner.step(&batch);
             if step == 0 {
                 first = loss;

@@ -4,7 +4,7 @@
 
 use crate::context::ContextEncoder;
 use crate::context_policy::{BcPolicy, ContextPolicy};
-use crate::convert::{PaddedSteps, pad_trajectories, tensor2};
+use crate::convert::{EncoderReads, PaddedSteps, pad_trajectories, tensor2};
 use crate::encoder::Posterior;
 use crate::trajectory_encoder::TrajectoryEncoder;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -65,14 +65,14 @@ impl ImitationBatch {
         buffer: &TrajectoryBuffer,
         steps: &StepBatch,
         rows_per_trajectory: usize,
-        last_k: Option<usize>,
+        reads: EncoderReads,
         device: &Device,
     ) -> Result<Self, BatchError> {
         let (trajs, per) = batch_trajectories(buffer, steps, rows_per_trajectory)?;
         let rows = steps.trajectory.len();
         let (od, ad) = (trajs[0].obs_dim(), trajs[0].act_dim());
         Ok(Self {
-            trajectories: pad_trajectories(&trajs, last_k, device),
+            trajectories: pad_trajectories(&trajs, reads, device),
             obs: tensor2(&steps.obs, rows, od, device),
             actions: tensor2(&steps.actions, rows, ad, device),
             rows_per_trajectory: per,

@@ -1,6 +1,7 @@
 //! The Gaussian-factor encoder and context policy as core's [`Imitator`]
 //! behaviour, so Algorithm 1 (`onedemo_core::algorithm`) can train them.
 
+use crate::convert::EncoderReads;
 use crate::convert::tensor2;
 use crate::convert::values;
 use crate::convert::with_parameters;
@@ -23,9 +24,10 @@ pub struct GaussianImitator {
     pub learner: ImitationLearner<TrajectoryEncoder>,
     /// The (autodiff) device the learner lives on.
     pub device: Device,
-    /// Encode only each trajectory's last k steps (paper Q8, Fig. 10) in
-    /// training batches and posteriors alike; `None`: every step.
-    pub last_k: Option<usize>,
+    /// What E reads of each trajectory (only the last k steps, paper Q8,
+    /// Fig. 10; the actions or not), in training batches, posteriors and
+    /// prefix posteriors alike.
+    pub reads: EncoderReads,
     /// The fused engine's copy of E and π ([`GaussianImitator::enable_fused`]):
     /// when present it takes the BC steps and `learner`'s networks and
     /// noise stream are set from it after each, so everything that reads
@@ -52,14 +54,14 @@ impl Imitator for GaussianImitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<GaussianBatch<f64>, ComponentError> {
-        Self::posteriors(&self.learner.encoder.valid(), trajectories, self.last_k)
+        Self::posteriors(&self.learner.encoder.valid(), trajectories, self.reads)
     }
 
     fn encode_prefixes(
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
-        Self::prefix_posteriors(&self.learner.encoder.valid(), trajectories)
+        Self::prefix_posteriors(&self.learner.encoder.valid(), trajectories, self.reads)
     }
 }
 
@@ -77,19 +79,19 @@ impl GaussianImitator {
             return self.fused_step(buffer, ids, rng);
         }
         let steps = buffer.sample_steps(ids, rng)?;
-        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.last_k, &self.device)?;
+        let batch = ImitationBatch::from_buffer(buffer, &steps, 1, self.reads, &self.device)?;
         let loss = self.learner.step(&batch);
         if let Some(shadow) = &mut self.shadow {
             let theirs = match &mut shadow.engine {
                 ShadowEngine::Fused(f) => {
-                    let b = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
+                    let b = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.reads)?;
                     f.step(&b).map_err(|e| e.to_string())?
                 }
                 ShadowEngine::Burn(l) => l.step(&ImitationBatch::from_buffer(
                     buffer,
                     &steps,
                     1,
-                    self.last_k,
+                    self.reads,
                     &self.device,
                 )?),
             };
@@ -190,7 +192,7 @@ impl GaussianImitator {
             return Err("fused engine not enabled".into());
         };
         let steps = buffer.sample_steps(ids, rng)?;
-        let batch = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.last_k)?;
+        let batch = FusedImitationBatch::from_buffer(buffer, &steps, 1, self.reads)?;
         let loss = fused.step(&batch).map_err(|e| e.to_string())?;
         let l = &mut self.learner;
         l.encoder = with_parameters(l.encoder.clone(), &fused.encoder.net.parameter_values())?;
@@ -215,7 +217,7 @@ impl GaussianImitator {
             buffer,
             &steps,
             1,
-            self.last_k,
+            self.reads,
             &self.device,
         )?)
     }
@@ -254,12 +256,19 @@ impl GaussianImitator {
     pub fn prefix_posteriors(
         encoder: &TrajectoryEncoder,
         trajectories: &[&Trajectory],
+        reads: EncoderReads,
     ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
         if trajectories.is_empty() {
             return Ok(vec![]);
         }
         let d = encoder.latent();
-        let padded = crate::convert::pad_trajectories(trajectories, None, &Device::flex());
+        // Prefixes start at the first step: every step, whatever `last_k`
+        // (the config refuses the two together).
+        let reads = EncoderReads {
+            last_k: None,
+            ..reads
+        };
+        let padded = crate::convert::pad_trajectories(trajectories, reads, &Device::flex());
         let t_max = padded.steps.dims()[1];
         let (mean, var) = encoder
             .prefix_encodings(padded.steps, padded.mask)
@@ -283,13 +292,13 @@ impl GaussianImitator {
     pub fn posteriors(
         encoder: &TrajectoryEncoder,
         trajectories: &[&Trajectory],
-        last_k: Option<usize>,
+        reads: EncoderReads,
     ) -> Result<GaussianBatch<f64>, ComponentError> {
         let d = encoder.latent();
         if trajectories.is_empty() {
             return Ok(GaussianBatch::new(d, vec![], vec![])?);
         }
-        let post = encoder.encode_trajectories(trajectories, last_k, &Device::flex());
+        let post = encoder.encode_trajectories(trajectories, reads, &Device::flex());
         let mean = values(post.mean).into_iter().map(f64::from).collect();
         let var = values(post.var).into_iter().map(f64::from).collect();
         Ok(GaussianBatch::new(d, mean, var)?)
@@ -313,7 +322,7 @@ mod tests {
                 Seeds::new(4).rng("z"),
             ),
             device,
-            last_k: None,
+            reads: EncoderReads::ALL,
             fused: None,
             shadow: None,
         }

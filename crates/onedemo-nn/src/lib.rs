@@ -51,7 +51,9 @@
 //! let mut rng = Seeds::new(0).rng("minibatch");
 //! let ids = buffer.sample_ids(20, &mut rng)?;
 //! let steps = buffer.sample_steps(&ids, &mut rng)?;
-//! let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &train)?;
+//! // E reads every (s, a) of each trajectory (Eq. 3): `EncoderReads::ALL`.
+//! use onedemo_nn::convert::EncoderReads;
+//! let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, EncoderReads::ALL, &train)?;
 //! let mut learner = ImitationLearner::new(
 //!     GaussianEncoderConfig::new(12, 2).init(&train),
 //!     ContextPolicyConfig::new(12, 16, 2).init(&train),

@@ -11,7 +11,7 @@
 
 use crate::checkpoint::{CheckpointError, load_module, save_module};
 use crate::context::{Context, ContextEncoder};
-use crate::convert::{PaddedSteps, pad_trajectories};
+use crate::convert::{EncoderReads, PaddedSteps, pad_trajectories};
 use crate::encoder::{GaussianEncoder, Posterior, VAR_MIN};
 use crate::gru_encoder::GruEncoder;
 use crate::last_obs_encoder::LastObsEncoder;
@@ -70,15 +70,16 @@ impl TrajectoryEncoder {
         }
     }
 
-    /// [`TrajectoryEncoder::posterior`] of core trajectories (padded here;
-    /// `last_k`: their last k steps only, App. Q8).
+    /// [`TrajectoryEncoder::posterior`] of core trajectories (padded here,
+    /// reading what `reads` says: the last k steps only, App. Q8; the
+    /// actions or not).
     pub fn encode_trajectories(
         &self,
         t: &[&Trajectory],
-        last_k: Option<usize>,
+        reads: EncoderReads,
         device: &Device,
     ) -> Posterior {
-        self.posterior(&pad_trajectories(t, last_k, device))
+        self.posterior(&pad_trajectories(t, reads, device))
     }
 
     /// Every prefix posterior (Eqs. 7–8), `[batch, T, d]` each — the
@@ -172,14 +173,14 @@ mod tests {
         let dev = Device::flex();
         let e = TrajectoryEncoder::LastObs(LastObsEncoderConfig::new(2).with_latent(3).init(&dev));
         let (a, b, c) = (trajectory(0.5, 4), trajectory(0.5, 9), trajectory(-0.5, 4));
-        let p = e.encode_trajectories(&[&a, &b, &c], None, &dev);
+        let p = e.encode_trajectories(&[&a, &b, &c], EncoderReads::ALL, &dev);
         let (m, v) = (values(p.mean), values(p.var));
         assert_eq!(m.len(), 9);
         assert!(v.iter().all(|x| *x == VAR_MIN));
         // Only the final observation matters: same end, same h; another end, another h.
         assert_eq!(m[0..3], m[3..6]);
         assert_ne!(m[0..3], m[6..9]);
-        let padded = pad_trajectories(&[&a], None, &dev);
+        let padded = pad_trajectories(&[&a], EncoderReads::ALL, &dev);
         assert!(e.prefix_encodings(padded.steps, padded.mask).is_none());
     }
 
@@ -193,7 +194,7 @@ mod tests {
         );
         // Same final observation, different lengths: a GRU tells them apart.
         let (a, b) = (trajectory(0.5, 4), trajectory(0.5, 9));
-        let p = e.encode_trajectories(&[&a, &b], None, &dev);
+        let p = e.encode_trajectories(&[&a, &b], EncoderReads::ALL, &dev);
         let (m, v) = (values(p.mean), values(p.var));
         assert!(v.iter().all(|x| *x == VAR_MIN));
         assert_ne!(m[0..4], m[4..8]);
@@ -208,7 +209,7 @@ mod tests {
             .init(&dev);
         let e = TrajectoryEncoder::Vae(vae.clone());
         let t = trajectory(0.5, 5);
-        let padded = pad_trajectories(&[&t], None, &dev);
+        let padded = pad_trajectories(&[&t], EncoderReads::ALL, &dev);
         let (mu, log_var) = vae.posterior(&padded);
         let p = e.posterior(&padded);
         assert_eq!(values(p.mean), values(mu));
@@ -229,8 +230,8 @@ mod tests {
         let fresh = TrajectoryEncoder::Gaussian(config.init(&dev));
         let loaded = fresh.load(&path).unwrap();
         let t = trajectory(0.5, 6);
-        let want = saved.encode_trajectories(&[&t], None, &dev);
-        let got = loaded.encode_trajectories(&[&t], None, &dev);
+        let want = saved.encode_trajectories(&[&t], EncoderReads::ALL, &dev);
+        let got = loaded.encode_trajectories(&[&t], EncoderReads::ALL, &dev);
         assert_eq!(values(want.mean.clone()), values(got.mean));
         // And the enum writes the same bare file back.
         let again = dir.path().join("again.bpk");
@@ -245,7 +246,7 @@ mod tests {
         let from_prefixed = TrajectoryEncoder::Gaussian(config.init(&dev))
             .load(&prefixed)
             .unwrap();
-        let got = from_prefixed.encode_trajectories(&[&t], None, &dev);
+        let got = from_prefixed.encode_trajectories(&[&t], EncoderReads::ALL, &dev);
         assert_eq!(values(want.mean.clone()), values(got.mean));
         // A file of another kind is a typed error, not a panic.
         let other = TrajectoryEncoder::LastObs(LastObsEncoderConfig::new(2).init(&dev));
@@ -258,8 +259,8 @@ mod tests {
         let g = GaussianEncoderConfig::new(2, 1).with_latent(3).init(&dev);
         let e = TrajectoryEncoder::Gaussian(g.clone());
         let t = trajectory(0.5, 6);
-        let want = g.encode_trajectories(&[&t], None, &dev);
-        let got = e.encode_trajectories(&[&t], None, &dev);
+        let want = g.encode_trajectories(&[&t], EncoderReads::ALL, &dev);
+        let got = e.encode_trajectories(&[&t], EncoderReads::ALL, &dev);
         assert_eq!(values(want.mean), values(got.mean));
         assert_eq!(values(want.var), values(got.var));
         assert_eq!(e.latent(), 3);

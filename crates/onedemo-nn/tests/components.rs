@@ -5,7 +5,7 @@ use onedemo_core::buffer::{StepBatch, TrajectoryBuffer, TrajectoryId};
 use onedemo_core::prelude::*;
 use onedemo_nn::checkpoint::{load_module, load_optimizer, save_module, save_optimizer};
 use onedemo_nn::context_policy::ContextPolicyConfig;
-use onedemo_nn::convert::{pad_trajectories, tensor2, values};
+use onedemo_nn::convert::{EncoderReads, pad_trajectories, tensor2, values};
 use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::gail::DiscriminatorConfig;
 use onedemo_nn::icm::IcmConfig;
@@ -42,7 +42,7 @@ fn deterministic_batch(b: &TrajectoryBuffer, device: &Device) -> ImitationBatch 
     let mut rng = Seeds::new(0).rng("b");
     let ids = b.sample_ids(8, &mut rng).expect("ids");
     let steps = b.sample_steps(&ids, &mut rng).expect("steps");
-    ImitationBatch::from_buffer(b, &steps, 1, None, device).expect("batch")
+    ImitationBatch::from_buffer(b, &steps, 1, EncoderReads::ALL, device).expect("batch")
 }
 
 #[test]
@@ -126,7 +126,7 @@ fn prefix_encodings_end_at_the_full_posterior() {
         .init(&device);
     let trajs = [toy_trajectory(5, 0.0), toy_trajectory(3, 1.0)];
     let refs: Vec<&Trajectory> = trajs.iter().collect();
-    let padded = pad_trajectories(&refs, None, &device);
+    let padded = pad_trajectories(&refs, EncoderReads::ALL, &device);
     let full = enc.encode(padded.steps.clone(), padded.mask.clone());
     let (pm, pv) = enc.prefix_encodings(padded.steps.clone(), padded.mask.clone());
     let (pm, pv) = (values(pm), values(pv));
@@ -152,7 +152,11 @@ fn encode_last_k_uses_only_the_last_steps() {
         .with_latent(4)
         .init(&device);
     let long = toy_trajectory(8, 0.0);
-    let p = pad_trajectories(&[&long], Some(3), &device);
+    let last3 = EncoderReads {
+        last_k: Some(3),
+        ..EncoderReads::ALL
+    };
+    let p = pad_trajectories(&[&long], last3, &device);
     assert_eq!(p.steps.dims(), [1, 3, 5]);
     assert_eq!(
         values(p.steps.clone().narrow(1, 0, 1)).as_slice()[..3],
@@ -161,10 +165,58 @@ fn encode_last_k_uses_only_the_last_steps() {
     let post = enc.encode(p.steps, p.mask);
     assert!(values(post.var).iter().all(|v| v.is_finite()));
     // The same through the convenience method, and different from all 8 steps.
-    let again = enc.encode_trajectories(&[&long], Some(3), &device);
+    let again = enc.encode_trajectories(&[&long], last3, &device);
     assert_eq!(values(again.mean.clone()), values(post.mean));
-    let all = enc.encode_trajectories(&[&long], None, &device);
+    let all = enc.encode_trajectories(&[&long], EncoderReads::ALL, &device);
     assert_ne!(values(all.mean), values(again.mean));
+}
+
+/// `encoder.actions = false`: E reads each step's state and zeros where the
+/// action was — the same posterior as the trajectory with its actions
+/// zeroed, whatever the actions were, and not the posterior with them.
+#[test]
+fn an_encoder_without_actions_reads_them_as_zeros() {
+    let device = Device::flex();
+    device.seed(5);
+    let enc = GaussianEncoderConfig::new(3, 2)
+        .with_latent(4)
+        .init(&device);
+    let t = toy_trajectory(6, 0.3);
+    let states = EncoderReads {
+        actions: false,
+        ..EncoderReads::ALL
+    };
+    let p = pad_trajectories(&[&t], states, &device);
+    let steps = values(p.steps);
+    for k in 0..6 {
+        assert_eq!(steps[k * 5..k * 5 + 3], *t.obs(k), "step {k}'s state");
+        assert_eq!(steps[k * 5 + 3..k * 5 + 5], [0.0, 0.0], "step {k}'s action");
+    }
+    let mut parts = t.clone().into_parts();
+    parts.actions.iter_mut().for_each(|a| *a = 0.0);
+    let zeroed = Trajectory::new(parts).expect("valid");
+    let mut parts = t.clone().into_parts();
+    parts.actions.iter_mut().for_each(|a| *a = -*a);
+    let flipped = Trajectory::new(parts).expect("valid");
+    let without = values(enc.encode_trajectories(&[&t], states, &device).mean);
+    assert_eq!(
+        without,
+        values(
+            enc.encode_trajectories(&[&zeroed], EncoderReads::ALL, &device)
+                .mean
+        )
+    );
+    assert_eq!(
+        without,
+        values(enc.encode_trajectories(&[&flipped], states, &device).mean)
+    );
+    assert_ne!(
+        without,
+        values(
+            enc.encode_trajectories(&[&t], EncoderReads::ALL, &device)
+                .mean
+        )
+    );
 }
 
 #[test]
@@ -175,7 +227,7 @@ fn badly_grouped_step_batches_are_rejected() {
     let mut rng = Seeds::new(0).rng("x");
     let steps = b.sample_steps(&ids, &mut rng).expect("steps");
     assert!(matches!(
-        ImitationBatch::from_buffer(&b, &steps, 2, None, &device),
+        ImitationBatch::from_buffer(&b, &steps, 2, EncoderReads::ALL, &device),
         Err(BatchError::Layout { per: 2 })
     ));
     let empty = StepBatch {
@@ -185,7 +237,7 @@ fn badly_grouped_step_batches_are_rejected() {
         actions: vec![],
     };
     assert!(matches!(
-        ImitationBatch::from_buffer(&b, &empty, 1, None, &device),
+        ImitationBatch::from_buffer(&b, &empty, 1, EncoderReads::ALL, &device),
         Err(BatchError::Empty)
     ));
 }

@@ -66,7 +66,14 @@ fn batch(buffer: &TrajectoryBuffer, rng: &mut Rng, device: &Device) -> Imitation
         .flat_map(|id| std::iter::repeat_n(*id, ROWS))
         .collect();
     let steps = buffer.sample_steps(&repeated, rng).expect("steps");
-    ImitationBatch::from_buffer(buffer, &steps, ROWS, None, device).expect("batch")
+    ImitationBatch::from_buffer(
+        buffer,
+        &steps,
+        ROWS,
+        onedemo_nn::convert::EncoderReads::ALL,
+        device,
+    )
+    .expect("batch")
 }
 
 /// Every (s_k, a_k) of every trajectory, grouped by trajectory.
@@ -87,7 +94,14 @@ fn full_batch(buffer: &TrajectoryBuffer, device: &Device) -> ImitationBatch {
         obs,
         actions: act,
     };
-    ImitationBatch::from_buffer(buffer, &steps, T, None, device).expect("batch")
+    ImitationBatch::from_buffer(
+        buffer,
+        &steps,
+        T,
+        onedemo_nn::convert::EncoderReads::ALL,
+        device,
+    )
+    .expect("batch")
 }
 
 /// Trains E and π from weights drawn from a fixed stream (burn's own
@@ -249,7 +263,14 @@ fn the_recovery_term_teaches_e_the_explorers_latent() {
         for _ in 0..400 {
             let ids = buffer.sample_ids(20, &mut rng).expect("ids");
             let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
-            let b = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &device).expect("batch");
+            let b = ImitationBatch::from_buffer(
+                &buffer,
+                &steps,
+                1,
+                onedemo_nn::convert::EncoderReads::ALL,
+                &device,
+            )
+            .expect("batch");
             let c: Vec<f32> = ids
                 .iter()
                 .flat_map(|id| latent(buffer.get(*id).expect("stored")))
@@ -261,7 +282,7 @@ fn the_recovery_term_teaches_e_the_explorers_latent() {
             learner
                 .encoder
                 .valid()
-                .encode_trajectories(&all, None, &dev)
+                .encode_trajectories(&all, onedemo_nn::convert::EncoderReads::ALL, &dev)
                 .mean,
         );
         let sq: f32 = all

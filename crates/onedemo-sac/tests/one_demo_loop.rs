@@ -47,7 +47,7 @@ fn run(seed: u64) -> Vec<(f64, f64)> {
             seeds.rng("z-noise"),
         ),
         device,
-        last_k: None,
+        reads: onedemo_nn::convert::EncoderReads::ALL,
         fused: None,
         shadow: None,
     };

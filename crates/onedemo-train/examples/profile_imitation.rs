@@ -38,7 +38,14 @@ fn main() {
         let t = std::time::Instant::now();
         let ids = buffer.sample_ids(20, &mut rng).expect("ids");
         let steps = buffer.sample_steps(&ids, &mut rng).expect("steps");
-        let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &device).expect("batch");
+        let batch = ImitationBatch::from_buffer(
+            &buffer,
+            &steps,
+            1,
+            onedemo_nn::convert::EncoderReads::ALL,
+            &device,
+        )
+        .expect("batch");
         let t1 = t.elapsed();
         let loss = learner.step(&batch);
         println!(

@@ -99,13 +99,14 @@ pub struct OneDemoAgent {
     pub policy: ContextNet,
     /// How several demos combine.
     pub combine: MultiDemo,
-    /// Encode only the last k steps (App. Q8).
-    pub last_k: Option<usize>,
+    /// What E reads of a demo (the last k steps only, App. Q8; the actions
+    /// or not): as in training.
+    pub reads: onedemo_nn::convert::EncoderReads,
 }
 
 impl OneDemoAgent {
     /// E(τ)'s posterior over z for one trajectory (the product of per-step
-    /// Gaussians, Eq. 4; the last k steps only with `encoder.last_k`): its
+    /// Gaussians, Eq. 4; reading what `reads` says): its
     /// mean and variance, `latent` entries each.
     pub fn encode(
         &self,
@@ -113,7 +114,7 @@ impl OneDemoAgent {
     ) -> (Vec<f32>, Vec<f32>) {
         let post = self
             .encoder
-            .encode_trajectories(&[trajectory], self.last_k, &device());
+            .encode_trajectories(&[trajectory], self.reads, &device());
         (values(post.mean), values(post.var))
     }
 
@@ -162,7 +163,7 @@ impl DemoAgent for OneDemoAgent {
         let trajectories: Vec<_> = demos.iter().map(|d| &d.trajectory).collect();
         let post = self
             .encoder
-            .encode_trajectories(&trajectories, self.last_k, &dev);
+            .encode_trajectories(&trajectories, self.reads, &dev);
         let (z, rows) = match self.combine {
             MultiDemo::Context => (post.mean.mean_dim(0), 1),
             MultiDemo::Action => (post.mean, demos.len()),
@@ -484,7 +485,7 @@ mod tests {
                 &mut rng,
             ))),
             combine,
-            last_k: None,
+            reads: onedemo_nn::convert::EncoderReads::ALL,
         }
     }
 

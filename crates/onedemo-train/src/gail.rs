@@ -242,7 +242,7 @@ impl GailLearner {
         env: &mut dyn Env,
         buffer: &TrajectoryBuffer,
         learner: &mut ImitationLearner<TrajectoryEncoder>,
-        last_k: Option<usize>,
+        reads: onedemo_nn::convert::EncoderReads,
     ) -> Result<GailReport, ComponentError> {
         if buffer.is_empty() {
             return Ok(GailReport {
@@ -251,15 +251,15 @@ impl GailLearner {
                 reward_mean: f64::NAN,
             });
         }
-        let steps = self.collect(env, buffer, learner, last_k)?;
+        let steps = self.collect(env, buffer, learner, reads)?;
         let device = Device::flex().autodiff();
         let mut losses = 0.0;
         for _ in 0..self.settings.discriminator_steps {
-            let batch = self.adversarial_batch(last_k, &device);
+            let batch = self.adversarial_batch(reads, &device);
             losses += f64::from(learner.adversarial_step(&mut self.disc, &batch));
         }
         self.last_loss = losses / self.settings.discriminator_steps as f64;
-        let reward_mean = self.train_policy(learner, last_k, steps)?;
+        let reward_mean = self.train_policy(learner, reads, steps)?;
         Ok(GailReport {
             env_steps: steps as u64,
             discriminator_loss: self.last_loss,
@@ -273,7 +273,7 @@ impl GailLearner {
         env: &mut dyn Env,
         buffer: &TrajectoryBuffer,
         learner: &ImitationLearner<TrajectoryEncoder>,
-        last_k: Option<usize>,
+        reads: onedemo_nn::convert::EncoderReads,
     ) -> Result<usize, ComponentError> {
         let ids = buffer.sample_ids(self.settings.rollouts, &mut self.rng)?;
         let sources: Vec<&Trajectory> = ids
@@ -284,7 +284,7 @@ impl GailLearner {
             learner
                 .encoder
                 .valid()
-                .encode_trajectories(&sources, last_k, &Device::flex())
+                .encode_trajectories(&sources, reads, &Device::flex())
                 .mean,
         );
         let mut steps = 0;
@@ -315,7 +315,11 @@ impl GailLearner {
 
     /// Step 2's minibatch: pairs uniform from the FIFO, rows uniform (with
     /// replacement) within each side.
-    fn adversarial_batch(&mut self, last_k: Option<usize>, device: &Device) -> AdversarialBatch {
+    fn adversarial_batch(
+        &mut self,
+        reads: onedemo_nn::convert::EncoderReads,
+        device: &Device,
+    ) -> AdversarialBatch {
         let (k, m) = (
             self.settings.sources_per_step,
             self.settings.rows_per_source,
@@ -340,7 +344,7 @@ impl GailLearner {
         let sources: Vec<&Trajectory> = picks.iter().map(|p| &self.pairs[*p].source).collect();
         let (od, ad) = (self.obs_dim, self.sac.act_dim());
         AdversarialBatch {
-            sources: pad_trajectories(&sources, last_k, device),
+            sources: pad_trajectories(&sources, reads, device),
             expert_obs: tensor2(&eo, k * m, od, device),
             expert_actions: tensor2(&ea, k * m, ad, device),
             policy_obs: tensor2(&po, k * m, od, device),
@@ -354,7 +358,7 @@ impl GailLearner {
     fn train_policy(
         &mut self,
         learner: &ImitationLearner<TrajectoryEncoder>,
-        last_k: Option<usize>,
+        reads: onedemo_nn::convert::EncoderReads,
         steps: usize,
     ) -> Result<f64, ComponentError> {
         let dev = Device::flex();
@@ -364,7 +368,7 @@ impl GailLearner {
             learner
                 .encoder
                 .valid()
-                .encode_trajectories(&sources, last_k, &dev)
+                .encode_trajectories(&sources, reads, &dev)
                 .mean,
         );
         // Rows of the FIFO's rollouts: [s, z], a, [s', z], terminal.

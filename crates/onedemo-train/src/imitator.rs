@@ -89,7 +89,11 @@ impl Imitator for RunImitator {
         &mut self,
         trajectories: &[&Trajectory],
     ) -> Result<Vec<GaussianBatch<f64>>, ComponentError> {
-        GaussianImitator::prefix_posteriors(&self.main.learner.encoder.valid(), trajectories)
+        GaussianImitator::prefix_posteriors(
+            &self.main.learner.encoder.valid(),
+            trajectories,
+            self.main.reads,
+        )
     }
 }
 
@@ -163,7 +167,7 @@ impl RunImitator {
                     z_noise,
                 ),
                 device,
-                last_k: e.last_k,
+                reads: e.reads(),
                 fused: None,
                 shadow: None,
             },
@@ -249,7 +253,7 @@ impl RunImitator {
 }
 
 /// The posteriors of `trajectories` under the imitator's encoder (evaluated
-/// without autodiff, on its `last_k` steps).
+/// without autodiff, reading what it reads: its `reads`).
 pub fn encode_with(
     imitator: &GaussianImitator,
     trajectories: &[&Trajectory],
@@ -258,6 +262,6 @@ pub fn encode_with(
     GaussianImitator::posteriors(
         &imitator.learner.encoder.valid(),
         trajectories,
-        imitator.last_k,
+        imitator.reads,
     )
 }

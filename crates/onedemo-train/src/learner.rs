@@ -29,9 +29,9 @@ pub trait RunLearner {
         env: &mut dyn Env,
         buffer: &TrajectoryBuffer,
         imitator: &mut RunImitator,
-        last_k: Option<usize>,
+        reads: onedemo_nn::convert::EncoderReads,
     ) -> Result<Option<f64>, ComponentError> {
-        let _ = (env, buffer, imitator, last_k);
+        let _ = (env, buffer, imitator, reads);
         Ok(None)
     }
 
@@ -71,9 +71,9 @@ impl RunLearner for GailLearner {
         env: &mut dyn Env,
         buffer: &TrajectoryBuffer,
         imitator: &mut RunImitator,
-        last_k: Option<usize>,
+        reads: onedemo_nn::convert::EncoderReads,
     ) -> Result<Option<f64>, ComponentError> {
-        let report = GailLearner::phase(self, env, buffer, &mut imitator.main.learner, last_k)?;
+        let report = GailLearner::phase(self, env, buffer, &mut imitator.main.learner, reads)?;
         Ok(Some(report.discriminator_loss))
     }
 

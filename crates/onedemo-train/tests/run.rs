@@ -186,12 +186,76 @@ fn learns_one_shot_imitation_on_a_covering_buffer(engine: &str) {
     assert!(loaded.records().last().expect("record").alpha.is_nan());
 }
 
+/// The covering explorer steers in the env's units behind a scaled view too
+/// (issue 31 § 3's control on scaled inputs): with the same seed its B is
+/// the unscaled run's B seen through the scaling, to rounding — not a
+/// differently steered buffer, and not the unscaled numbers.
+#[test]
+fn the_covering_explorer_collects_the_same_buffer_behind_a_scaled_view() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let buffer = |name: &str, extra: &[&str]| {
+        let mut set = vec!["explorer=\"random_targets\"".to_string()];
+        set.extend(extra.iter().map(|s| s.to_string()));
+        let config = tiny(3).with_overrides(&set).expect("config");
+        let dir = tmp.path().join(name);
+        let run = train_fresh(config, &dir);
+        let snapshot: onedemo_core::buffer::BufferSnapshot =
+            onedemo_core::checkpoint::read_json(&dir.join("checkpoint").join("buffer.json"))
+                .expect("buffer");
+        let buffer = onedemo_core::buffer::TrajectoryBuffer::restore(snapshot).expect("restores");
+        let observations: Vec<Vec<f32>> = buffer
+            .iter()
+            .map(|(_, t)| t.observations().to_vec())
+            .collect();
+        (run.spec().clone(), observations)
+    };
+    let (raw_spec, raw) = buffer("raw", &[]);
+    let (scaled_spec, scaled) = buffer("scaled", &["observation_scaling=\"bounds\""]);
+    assert!(scaled_spec.obs_high.iter().all(|h| *h == 1.0));
+    assert_eq!(raw.len(), scaled.len());
+    assert!(raw.len() >= 8, "B holds {} trajectories", raw.len());
+    let d = raw_spec.obs_dim;
+    let mut worst = 0.0f32;
+    let mut moved = 0usize;
+    for (r, s) in raw.iter().zip(&scaled) {
+        assert_eq!(r.len(), s.len());
+        for (k, (x, u)) in r.iter().zip(s).enumerate() {
+            let (lo, hi) = (raw_spec.obs_low[k % d], raw_spec.obs_high[k % d]);
+            let back = onedemo_core::env::from_unit(*u, lo, hi);
+            worst = worst.max((back - x).abs() / (hi - lo).max(1e-6));
+            moved += usize::from((u - x).abs() > 1e-3);
+        }
+    }
+    assert!(
+        worst < 1e-4,
+        "scaled B differs from the raw B by {worst} of an entry's range"
+    );
+    assert!(moved > 0, "the scaled buffer holds the raw numbers");
+}
+
+/// `encoder.actions = false` reaches E in training and at evaluation: the
+/// same seed trains another E (the imitation losses differ from the default
+/// run's), and the run's One-Demo agent encodes demos as E trained.
+#[test]
+fn an_encoder_on_states_only_trains_another_encoder() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let with = train_fresh(tiny(3), &tmp.path().join("with"));
+    let states = tiny(3)
+        .with_overrides(&["encoder.actions=false".into()])
+        .expect("config");
+    let without = train_fresh(states, &tmp.path().join("without"));
+    let losses = |r: &Run| -> Vec<f64> { r.records().iter().map(|x| x.imitation_loss).collect() };
+    assert_ne!(losses(&with), losses(&without));
+    assert!(with.one_demo_agent().reads.actions);
+    assert!(!without.one_demo_agent().reads.actions);
+}
+
 /// Every explorer and reward of issue 11 on the tiny run: same seed → same
 /// records, and a run stopped at 2 iterations and resumed to 4 equals the
 /// uninterrupted one (goal and latent records, HER stream, prefix rewards).
 #[test]
 fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
-    let variants: [&[&str]; 20] = [
+    let variants: [&[&str]; 22] = [
         &["explorer=\"goal_sac\""],
         // Issue 25's METRA explorer: φ, its Adam, λ and the skills.
         &["explorer=\"metra\"", "metra.hidden=16"],
@@ -204,8 +268,14 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
             "goal.offset_input=true",
             "goal.input_scaling=\"bounds\"",
         ],
-        // The scripted covering explorer.
+        // E on states only.
+        &["encoder.actions=false"],
+        // The scripted covering explorer, and behind a scaled view.
         &["explorer=\"random_targets\""],
+        &[
+            "explorer=\"random_targets\"",
+            "observation_scaling=\"bounds\"",
+        ],
         // The fused imitation engine: its Adam state is checkpointed.
         &["explorer=\"goal_sac\"", "imitation.engine=\"fused\""],
         // Fig. 6: GAIL in place of BC (π by SAC on D's reward, its rollouts,
@@ -306,13 +376,6 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             "time_fraction",
         ),
         (
-            &[
-                "explorer=\"random_targets\"",
-                "observation_scaling=\"bounds\"",
-            ],
-            "observation_scaling",
-        ),
-        (
             &["explorer=\"random_targets\"", "observation_hidden=[5]"],
             "observation_hidden",
         ),
@@ -392,6 +455,14 @@ fn bad_explorer_and_reward_settings_are_one_line_errors_naming_the_key() {
             "encoder.kind",
         ),
         (&["encoder.kind=\"last_obs\""], "encoder.kind"),
+        (
+            &[
+                "encoder.kind=\"last_obs\"",
+                "loop.reward={kind=\"euclidean\"}",
+                "encoder.actions=false",
+            ],
+            "encoder.actions",
+        ),
         (
             &["encoder.kind=\"gru\"", "encoder.prior=true"],
             "encoder.kind",

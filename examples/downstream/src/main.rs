@@ -7,7 +7,7 @@
 use burn::prelude::*;
 use onedemo_core::prelude::*;
 use onedemo_nn::context_policy::{ContextPolicy, ContextPolicyConfig};
-use onedemo_nn::convert::{tensor2, values};
+use onedemo_nn::convert::{EncoderReads, tensor2, values};
 use onedemo_nn::encoder::GaussianEncoderConfig;
 use onedemo_nn::imitation::{ImitationBatch, ImitationConfig, ImitationLearner};
 use std::path::Path;
@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for _ in 0..2000 {
         let ids = buffer.sample_ids(16, &mut rng)?;
         let steps = buffer.sample_steps(&ids, &mut rng)?;
-        let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, None, &train)?;
+        let batch = ImitationBatch::from_buffer(&buffer, &steps, 1, EncoderReads::ALL, &train)?;
         loss = learner.step(&batch);
     }
     println!("BC loss after 2000 steps: {loss:.4}");
@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Test time: z = E(demo)'s posterior mean, then π(s, z) from a new start.
     let encoder = learner.encoder.valid();
     let policy = learner.policy.valid();
-    let post = encoder.encode_trajectories(&[&demo.trajectory], None, &Device::flex());
+    let post = encoder.encode_trajectories(&[&demo.trajectory], EncoderReads::ALL, &Device::flex());
     let mut actor = Actor { policy: &policy, z: values(post.mean) };
     let episode = rollout(env.as_mut(), &mut actor, 777, Some(demo.trajectory.task()))?;
     let score = episode.trajectory.score(spec.metric);

@@ -13,7 +13,7 @@ use super::adam::AdamStep;
 use super::encoder::{EncoderPass, FusedEncoder, FusedEncoderError};
 use super::stack::{Stack, Tape};
 use crate::context_policy::{Conditioning, ContextPolicy};
-use crate::convert::{PaddedBuffers, PaddedSteps, pad_buffers, tensor2, tensor3};
+use crate::convert::{EncoderReads, PaddedBuffers, PaddedSteps, pad_buffers, tensor2, tensor3};
 use crate::encoder::GaussianEncoder;
 use crate::imitation::{BatchError, ImitationBatch, ImitationConfig, batch_trajectories};
 use burn::prelude::Device;
@@ -62,11 +62,11 @@ impl FusedImitationBatch {
         buffer: &TrajectoryBuffer,
         steps: &StepBatch,
         rows_per_trajectory: usize,
-        last_k: Option<usize>,
+        reads: EncoderReads,
     ) -> Result<Self, BatchError> {
         let (trajs, per) = batch_trajectories(buffer, steps, rows_per_trajectory)?;
         Ok(Self {
-            trajectories: pad_buffers(&trajs, last_k),
+            trajectories: pad_buffers(&trajs, reads),
             obs: steps.obs.clone(),
             actions: steps.actions.clone(),
             rows_per_trajectory: per,
@@ -341,10 +341,21 @@ pub(crate) mod tests {
                 let ids = buf.sample_ids(4, &mut rng).expect("ids");
                 let ids: Vec<_> = ids.iter().flat_map(|i| [*i, *i]).collect();
                 let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
-                let burn_batch =
-                    ImitationBatch::from_buffer(&buf, &steps, 2, None, &device).expect("batch");
-                let fused_batch =
-                    FusedImitationBatch::from_buffer(&buf, &steps, 2, None).expect("batch");
+                let burn_batch = ImitationBatch::from_buffer(
+                    &buf,
+                    &steps,
+                    2,
+                    crate::convert::EncoderReads::ALL,
+                    &device,
+                )
+                .expect("batch");
+                let fused_batch = FusedImitationBatch::from_buffer(
+                    &buf,
+                    &steps,
+                    2,
+                    crate::convert::EncoderReads::ALL,
+                )
+                .expect("batch");
                 let want = learner.step(&burn_batch);
                 let got = fused.step(&fused_batch).expect("fits");
                 assert!(
@@ -391,7 +402,8 @@ pub(crate) mod tests {
         let mut batch = || {
             let ids = buf.sample_ids(3, &mut rng).expect("ids");
             let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
-            FusedImitationBatch::from_buffer(&buf, &steps, 1, None).expect("batch")
+            FusedImitationBatch::from_buffer(&buf, &steps, 1, crate::convert::EncoderReads::ALL)
+                .expect("batch")
         };
         let (b1, b2, b3) = (batch(), batch(), batch());
         a.step(&b1).expect("fits");
@@ -437,7 +449,9 @@ pub(crate) mod tests {
         let mut rng = Seeds::new(1).rng("minibatch");
         let ids = buf.sample_ids(3, &mut rng).expect("ids");
         let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
-        let batch = FusedImitationBatch::from_buffer(&buf, &steps, 1, None).expect("batch");
+        let batch =
+            FusedImitationBatch::from_buffer(&buf, &steps, 1, crate::convert::EncoderReads::ALL)
+                .expect("batch");
         assert!(matches!(f.step(&batch), Err(FusedImitationError::Shape(_))));
     }
 }

@@ -175,6 +175,9 @@ impl TrainConfig {
             }
             EncoderKind::Vae if prefix => Some("loop.reward = prefix_kl (it encodes no prefixes)"),
             EncoderKind::Vae => None,
+            EncoderKind::LastObs if !e.actions => {
+                Some("encoder.actions = false (it reads the last observation only: no actions)")
+            }
             // The point encoders (last_obs, gru).
             _ if e.last_k.is_some() => Some(
                 "encoder.last_k (a point encoder: only the Gaussian encoder's factors can be cut to the last k)",
@@ -324,6 +327,7 @@ impl TrainConfig {
             time_fraction: self.time_fraction,
             observation_scaling: self.observation_scaling,
             observation_hidden: &self.observation_hidden,
+            view: None,
             algorithm: &self.algorithm,
             sac: &self.sac,
             goal: &self.goal,

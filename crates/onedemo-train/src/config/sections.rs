@@ -61,6 +61,11 @@ pub struct EncoderConfig {
     /// Encode only each trajectory's (and demo's) last k steps (paper Q8,
     /// Fig. 10); absent: every step.
     pub last_k: Option<usize>,
+    /// E reads each step's action as well as its state (the paper's
+    /// f_φ(s_k, a_k), Eq. 3); `false`: states only, the actions read as 0
+    /// (issue 31: an explorer's noisy actions make an expert's clean ones
+    /// unlike anything in B).
+    pub actions: bool,
 }
 
 // Table 1's values are declared once, in onedemo-nn's network configs
@@ -76,11 +81,20 @@ impl Default for EncoderConfig {
             prior: gaussian.prior,
             vae_beta: onedemo_nn::vae_encoder::VaeEncoderConfig::new(1).beta,
             last_k: None,
+            actions: true,
         }
     }
 }
 
 impl EncoderConfig {
+    /// What E reads of each trajectory, in training and at evaluation alike.
+    pub fn reads(&self) -> onedemo_nn::convert::EncoderReads {
+        onedemo_nn::convert::EncoderReads {
+            last_k: self.last_k,
+            actions: self.actions,
+        }
+    }
+
     /// Its sizes, β and `last_k` in range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         in_range("encoder.latent", self.latent, 1 << 12)?;

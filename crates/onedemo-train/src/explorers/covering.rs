@@ -1,6 +1,7 @@
 //! The scripted covering explorers (`explorer = "random_targets"`, a
 //! diagnostic, issue 31 § 3; `onedemo_envs::covering`): steer to a random
 //! target per episode, no learning — a buffer that covers the space evenly.
+//! It steers in the env's units, behind a scaled view too.
 
 use super::scripted::{DrawStream, Scripted};
 use super::{
@@ -8,8 +9,11 @@ use super::{
 };
 use crate::observation::ObservationScaling;
 use onedemo_core::env::EnvSpec;
+use onedemo_core::policy::Policy;
 use onedemo_core::seed::{Rng, Seeds};
+use onedemo_core::task::Task;
 use onedemo_envs::covering::{CoveringExplorer, covering_explorer};
+use onedemo_envs::view::ObservationView;
 use std::path::Path;
 
 pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {
@@ -19,14 +23,9 @@ pub(super) const ENTRY: ExplorerEntry = ExplorerEntry {
     load,
 };
 
-/// Its targets are in the env's own units and entries.
+/// Its targets are in the env's own entries; a scaled view is mapped back to
+/// the env's units (`InEnvUnits`), a view with entries hidden cannot be.
 fn validate(settings: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), ExplorerError> {
-    if settings.observation_scaling == ObservationScaling::Bounds {
-        return Err(ExplorerError::Invalid(
-            "explorer = \"random_targets\" reads the env's own units: it cannot run with observation_scaling = \"bounds\""
-                .into(),
-        ));
-    }
     if !settings.observation_hidden.is_empty() {
         return Err(ExplorerError::Invalid(
             "explorer = \"random_targets\" reads the env's own observation entries: it cannot run with observation_hidden"
@@ -34,6 +33,56 @@ fn validate(settings: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), 
         ));
     }
     Ok(())
+}
+
+/// A covering explorer behind a scaled view (`observation_scaling =
+/// "bounds"`): it steers by the env's coordinates in metres, so each
+/// observation is mapped back to them before it acts. The kept entries it
+/// reads (hand, block) come before the task entries `without_task` drops,
+/// so their places are the same in the view.
+struct InEnvUnits {
+    inner: Box<dyn CoveringExplorer>,
+    view: ObservationView,
+    obs: Vec<f32>,
+}
+
+impl Policy for InEnvUnits {
+    fn reset(&mut self, task: Task) {
+        self.inner.reset(task);
+    }
+
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        self.obs = self.view.in_env_units(obs);
+        self.inner.act(&self.obs, action);
+    }
+}
+
+impl DrawStream for InEnvUnits {
+    fn stream(&self) -> &Rng {
+        self.inner.rng()
+    }
+}
+
+/// `explorer` as the run's explorer: behind [`InEnvUnits`] when the agents'
+/// view is scaled.
+fn scripted(
+    settings: &ExplorerSettings<'_>,
+    explorer: Box<dyn CoveringExplorer>,
+) -> Result<Box<dyn RunExplorer>, ExplorerError> {
+    if settings.observation_scaling == ObservationScaling::Raw {
+        return Ok(Box::new(Scripted(explorer)));
+    }
+    let view = settings.view.ok_or_else(|| {
+        ExplorerError::Invalid(
+            "explorer = \"random_targets\" with observation_scaling = \"bounds\" needs the run's observation view"
+                .into(),
+        )
+    })?;
+    Ok(Box::new(Scripted(InEnvUnits {
+        inner: explorer,
+        view: view.clone(),
+        obs: vec![],
+    })))
 }
 
 impl DrawStream for Box<dyn CoveringExplorer> {
@@ -54,7 +103,7 @@ fn build(
                 settings.env
             ))
         })?;
-    Ok(Box::new(Scripted(explorer)))
+    scripted(settings, explorer)
 }
 
 fn load(
@@ -73,5 +122,5 @@ fn load(
             settings.env
         ),
     })?;
-    Ok(Box::new(Scripted(explorer)))
+    scripted(settings, explorer)
 }

@@ -173,6 +173,11 @@ pub struct ExplorerSettings<'a> {
     pub observation_scaling: ObservationScaling,
     /// The full observation's entries the agents do not see (`observation_hidden`).
     pub observation_hidden: &'a [usize],
+    /// The view the agents see the env through, when it is not the env's own
+    /// observation (`observation`, `observation_scaling`, `observation_hidden`;
+    /// set by the run once the env is built, `None` from the config alone): a
+    /// scripted explorer that steers in the env's units maps back through it.
+    pub view: Option<&'a onedemo_envs::view::ObservationView>,
     /// Algorithm 1's schedule and diversity reward.
     pub algorithm: &'a LoopConfig,
     /// SAC's settings (Table 1).

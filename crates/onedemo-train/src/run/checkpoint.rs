@@ -136,7 +136,10 @@ impl Run {
             crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let explorer = crate::explorers::load(
-            &config.explorer_settings(),
+            &crate::explorers::ExplorerSettings {
+                view: full.as_ref().map(|f| &f.view),
+                ..config.explorer_settings()
+            },
             &spec,
             dir,
             ExplorerState {

@@ -112,7 +112,7 @@ impl Run {
             encoder: self.imitator.main.learner.encoder.valid(),
             policy: self.learner.context_net(&self.imitator),
             combine: self.config.eval.combine,
-            last_k: self.config.encoder.last_k,
+            reads: self.config.encoder.reads(),
         }
     }
 

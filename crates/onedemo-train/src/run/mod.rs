@@ -73,7 +73,14 @@ impl Run {
             crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let seeds = Seeds::new(config.seed);
-        let explorer = crate::explorers::build(&config.explorer_settings(), &spec, &seeds)?;
+        let explorer = crate::explorers::build(
+            &crate::explorers::ExplorerSettings {
+                view: full.as_ref().map(|f| &f.view),
+                ..config.explorer_settings()
+            },
+            &spec,
+            &seeds,
+        )?;
         let imitator = RunImitator::new(&config, &spec, &seeds)?;
         let learner = crate::learner::build(&config, &spec, &seeds);
         let mut run = Self {
@@ -282,7 +289,7 @@ impl Run {
                 self.env.as_mut(),
                 &self.buffer,
                 &mut self.imitator,
-                self.config.encoder.last_k,
+                self.config.encoder.reads(),
             )
             .map_err(|e| RunError::Loop {
                 iteration: self.iteration,
