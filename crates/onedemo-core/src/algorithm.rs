@@ -70,6 +70,20 @@ pub trait Explorer {
         Ok(None)
     }
 
+    /// What the imitation steps of this iteration learn from, when it is
+    /// not B itself: a copy of B with the same ids and states whose actions
+    /// are the explorer's labels (the goal explorer's `goal.labels =
+    /// "mean"`: its current mean action at each of B's states, DART's
+    /// clean supervisor on noisy states). Called once per iteration, before
+    /// the imitation steps. Default: `Ok(None)` (B's own actions, Alg. 1).
+    fn imitation_buffer(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+    ) -> Result<Option<TrajectoryBuffer>, ComponentError> {
+        let _ = buffer;
+        Ok(None)
+    }
+
     /// One exploration update (Alg. 1's SAC step). The default samples
     /// `batch` transitions of B with the relabelled diversity rewards and
     /// calls [`Explorer::update`]; explorers with their own objective
@@ -452,14 +466,19 @@ fn sample_points(encodings: &GaussianBatch<f64>, noise: &mut Rng) -> Vec<f64> {
 
 /// Alg. 1 lines 5–10: imitation steps on minibatches of B.
 /// The explorer is asked only for the latents its trajectories pursued (the
-/// DIAYN term of the latent explorer, off by default).
+/// DIAYN term of the latent explorer, off by default) and for its action
+/// labels ([`Explorer::imitation_buffer`], off by default).
 fn imitate(
     imitator: &mut dyn Imitator,
-    explorer: &dyn Explorer,
+    explorer: &mut dyn Explorer,
     buffer: &TrajectoryBuffer,
     streams: &mut LoopStreams,
     config: &LoopConfig,
 ) -> Result<f64, LoopError> {
+    let labelled = explorer
+        .imitation_buffer(buffer)
+        .map_err(LoopError::Explorer)?;
+    let buffer = labelled.as_ref().unwrap_or(buffer);
     let mut total = 0.0;
     for _ in 0..config.imitation_steps {
         let ids = buffer.sample_ids(config.imitation_batch, &mut streams.minibatch)?;
@@ -689,7 +708,12 @@ mod tests {
         log: Log,
         terminal_rewards_seen: usize,
         other_rewards_nonzero: usize,
+        /// Label every action [`LABEL`] in an imitation buffer of its own.
+        labels: bool,
     }
+
+    /// The mock explorer's imitation label (no random action is exactly it).
+    const LABEL: f32 = 0.125;
 
     struct LoggingPolicy {
         inner: RandomPolicy,
@@ -706,6 +730,20 @@ mod tests {
     impl Explorer for MockExplorer {
         fn policy(&mut self) -> &mut dyn Policy {
             &mut self.policy
+        }
+        fn imitation_buffer(
+            &mut self,
+            buffer: &TrajectoryBuffer,
+        ) -> Result<Option<TrajectoryBuffer>, ComponentError> {
+            if !self.labels {
+                return Ok(None);
+            }
+            self.log.borrow_mut().push("label");
+            let mut labelled = buffer.clone();
+            for (id, t) in buffer.iter() {
+                labelled.set_actions(id, vec![LABEL; t.actions().len()])?;
+            }
+            Ok(Some(labelled))
         }
         fn update(&mut self, batch: &TransitionBatch) {
             self.log.borrow_mut().push("update");
@@ -733,6 +771,13 @@ mod tests {
         ) -> Result<f64, ComponentError> {
             self.log.borrow_mut().push("imitate");
             assert!(ids.iter().all(|id| buffer.get(*id).is_some()));
+            let labelled = ids
+                .iter()
+                .filter_map(|id| buffer.get(*id))
+                .all(|t| t.actions().iter().all(|a| *a == LABEL));
+            if labelled {
+                self.log.borrow_mut().push("labelled");
+            }
             Ok(1.0)
         }
         fn encode(
@@ -784,6 +829,19 @@ mod tests {
         TrajectoryBuffer,
         IterationReport,
     ) {
+        run_labelled(config, schedule, false)
+    }
+
+    fn run_labelled(
+        config: &LoopConfig,
+        schedule: &OffPolicySchedule,
+        labels: bool,
+    ) -> (
+        Vec<&'static str>,
+        MockExplorer,
+        TrajectoryBuffer,
+        IterationReport,
+    ) {
         let log: Log = Rc::default();
         let seeds = Seeds::new(1);
         let mut explorer = MockExplorer {
@@ -794,6 +852,7 @@ mod tests {
             log: log.clone(),
             terminal_rewards_seen: 0,
             other_rewards_nonzero: 0,
+            labels,
         };
         let mut imitator = MockImitator { log: log.clone() };
         let mut buffer = TrajectoryBuffer::new(1_000);
@@ -886,6 +945,30 @@ mod tests {
         );
         assert_eq!(report.env_steps, 20);
         assert_eq!(buffer.len(), 4);
+    }
+
+    /// An explorer's imitation buffer is asked for once per iteration,
+    /// before the imitation steps, and every step learns from it; B keeps
+    /// the actions taken. Without one, the steps learn from B.
+    #[test]
+    fn the_imitation_steps_learn_from_the_explorers_labels_when_it_has_them() {
+        let config = LoopConfig {
+            imitation_steps: 3,
+            ..LoopConfig::default()
+        };
+        for labels in [false, true] {
+            let (calls, _, buffer, _) = run_labelled(&config, &table1(), labels);
+            let count = |what: &str| calls.iter().filter(|c| **c == what).count();
+            assert_eq!(count("imitate"), 3);
+            assert_eq!(count("label"), usize::from(labels));
+            assert_eq!(count("labelled"), if labels { 3 } else { 0 });
+            if labels {
+                let first = calls.iter().position(|c| *c == "imitate");
+                assert!(calls.iter().position(|c| *c == "label") < first);
+            }
+            let taken = buffer.iter().flat_map(|(_, t)| t.actions().to_vec());
+            assert!(taken.into_iter().all(|a| a != LABEL), "B keeps its actions");
+        }
     }
 
     #[test]

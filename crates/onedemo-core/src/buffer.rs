@@ -197,6 +197,15 @@ impl TrajectoryBuffer {
         Ok(())
     }
 
+    /// Overwrites the actions of one trajectory (T × act_dim): an explorer's
+    /// imitation labels, written into a copy of B
+    /// ([`crate::algorithm::Explorer::imitation_buffer`]).
+    pub fn set_actions(&mut self, id: TrajectoryId, actions: Vec<f32>) -> Result<(), BufferError> {
+        let p = self.position(id).ok_or(BufferError::UnknownId(id))?;
+        self.items[p].1.set_actions(actions)?;
+        Ok(())
+    }
+
     /// Writes `reward` at the terminal transition of `id` and 0 elsewhere:
     /// the diversity reward of Eq. 6 (docs/algorithm.md).
     pub fn set_terminal_reward(

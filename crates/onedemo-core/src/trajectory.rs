@@ -186,21 +186,14 @@ impl Trajectory {
 
     /// Replaces the rewards (relabelling by the current encoder, docs/algorithm.md).
     pub fn set_rewards(&mut self, rewards: Vec<f32>) -> Result<(), TrajectoryError> {
-        if rewards.len() != self.len() {
-            return Err(TrajectoryError::Length {
-                what: "rewards",
-                expected: self.len(),
-                found: rewards.len(),
-            });
-        }
-        if let Some(index) = rewards.iter().position(|v| !v.is_finite()) {
-            return Err(TrajectoryError::NonFinite {
-                what: "reward",
-                index,
-                value: rewards[index],
-            });
-        }
-        self.rewards = rewards;
+        self.rewards = replacement(("rewards", "reward"), rewards, self.rewards.len())?;
+        Ok(())
+    }
+
+    /// Replaces the actions, T × act_dim (an explorer's imitation labels,
+    /// [`crate::algorithm::Explorer::imitation_buffer`]).
+    pub fn set_actions(&mut self, actions: Vec<f32>) -> Result<(), TrajectoryError> {
+        self.actions = replacement(("actions", "action"), actions, self.actions.len())?;
         Ok(())
     }
 
@@ -244,6 +237,30 @@ impl Trajectory {
             task: self.task,
         }
     }
+}
+
+/// `values` as the replacement of an array of `len` values named `names`
+/// (plural, singular): the same length, every value finite.
+fn replacement(
+    (plural, singular): (&'static str, &'static str),
+    values: Vec<f32>,
+    len: usize,
+) -> Result<Vec<f32>, TrajectoryError> {
+    if values.len() != len {
+        return Err(TrajectoryError::Length {
+            what: plural,
+            expected: len,
+            found: values.len(),
+        });
+    }
+    if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+        return Err(TrajectoryError::NonFinite {
+            what: singular,
+            index,
+            value: values[index],
+        });
+    }
+    Ok(values)
 }
 
 #[cfg(test)]
@@ -291,6 +308,29 @@ pub(crate) mod tests {
                 ..
             })
         ));
+        // Replacing rewards or actions keeps the same checks.
+        let mut t = tr.clone();
+        assert!(matches!(
+            t.set_actions(vec![0.0; 2]),
+            Err(TrajectoryError::Length {
+                what: "actions",
+                expected: 3,
+                found: 2
+            })
+        ));
+        assert!(matches!(
+            t.set_rewards(vec![0.0, f32::INFINITY, 0.0]),
+            Err(TrajectoryError::NonFinite {
+                what: "reward",
+                index: 1,
+                ..
+            })
+        ));
+        assert_eq!(t, tr, "a refused replacement changes nothing");
+        t.set_actions(vec![0.5, -0.5, 0.25])
+            .expect("3 finite actions");
+        assert_eq!(t.actions(), &[0.5, -0.5, 0.25]);
+        assert_eq!(t.observations(), tr.observations());
         let mut p = tr.into_parts();
         p.terminated = true;
         assert!(matches!(

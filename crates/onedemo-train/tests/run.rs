@@ -267,6 +267,8 @@ fn every_explorer_and_reward_variant_is_deterministic_and_resumes_exactly() {
             "goal.reward=\"sparse\"",
             "goal.offset_input=true",
             "goal.input_scaling=\"bounds\"",
+            "goal.mean_once_reached=true",
+            "goal.labels=\"mean\"",
         ],
         // E on states only.
         &["encoder.actions=false"],

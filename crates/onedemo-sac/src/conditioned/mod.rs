@@ -39,7 +39,10 @@
 //!   a_{k−1,i})² (k ≥ 1): a jerk penalty against step-to-step jitter.
 //! * Acting: a sample of SAC's policy, or its mean tanh(μ) with
 //!   `deterministic = true` (exploration then comes from the goals alone;
-//!   SAC's sampling noise is the largest part of its action jitter). Its return is largest for
+//!   SAC's sampling noise is the largest part of its action jitter); with
+//!   `mean_once_reached`, a sample until ‖φ(s) − g‖ / D ≤ 0.05 (the sparse
+//!   reward's tolerance) is first met in the episode, the mean from then on
+//!   (the expert's hold at its goal). Its return is largest for
 //!   reaching g early and staying there — "go somewhere and stop", the
 //!   behaviour a demonstration of a reaching task shows. It is positive
 //!   inside the box, so a terminating env never rewards falling.
@@ -74,8 +77,8 @@ mod settings;
 
 pub use inputs::{ConditionedInputs, GoalSpace, LatentSpace};
 pub use settings::{
-    GoalConfig, GoalProposal, GoalReward, InputScaling, LatentConfig, LatentSource,
-    REACHED_FRACTION,
+    GoalConfig, GoalProposal, GoalReward, ImitationLabels, InputScaling, LatentConfig,
+    LatentSource, REACHED_FRACTION,
 };
 
 use crate::Sac;
@@ -110,6 +113,10 @@ pub struct ConditionedState {
     /// Whether ρ acted in the episode being collected (not Table 1's random steps).
     #[serde(default)]
     acted: bool,
+    /// Whether the episode being collected has reached its goal
+    /// (`goal.mean_once_reached`).
+    #[serde(default)]
+    reached: bool,
     /// The goal of the episode being collected.
     pending: Option<Vec<f32>>,
     /// Steps of the current episode so far.
@@ -353,6 +360,7 @@ impl Policy for ConditionedSac {
     fn reset(&mut self, _task: Task) {
         self.state.t = 0;
         self.state.acted = false;
+        self.state.reached = false;
         self.state.pending = self.propose();
     }
 
@@ -365,11 +373,16 @@ impl Policy for ConditionedSac {
         input.clear();
         let g = self.state.pending.clone().unwrap_or_default();
         self.inputs.write(obs, &g, self.state.t, &mut input);
-        let deterministic = self
-            .inputs
-            .goal
-            .as_ref()
-            .is_some_and(|g| g.config.deterministic);
+        let deterministic = match &self.inputs.goal {
+            Some(goal) => {
+                if goal.config.mean_once_reached && !self.state.reached {
+                    let miss = goal.relative_distance(&goal.phi(obs), &g);
+                    self.state.reached = miss <= REACHED_FRACTION;
+                }
+                goal.config.deterministic || self.state.reached
+            }
+            None => false,
+        };
         action.copy_from_slice(&self.sac.act(&input, deterministic));
         self.scratch = input;
         self.state.t += 1;
@@ -408,6 +421,44 @@ impl Explorer for ConditionedSac {
             };
             self.state.latents.insert(id.0, c);
         }
+    }
+
+    /// `goal.labels = "mean"`: B with each step's action replaced by ρ's
+    /// mean action there, for the goal its trajectory pursued (the input ρ
+    /// acted on: s, g, g − φ(s), t/T); `"ending_mean"`: for the goal it
+    /// reached. No draws: the run's streams are untouched.
+    fn imitation_buffer(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+    ) -> Result<Option<TrajectoryBuffer>, onedemo_core::algorithm::ComponentError> {
+        let (records, name) = match self.inputs.goal.as_ref().map(|g| g.config.labels) {
+            None | Some(ImitationLabels::Taken) => return Ok(None),
+            Some(ImitationLabels::Mean) => (&self.state.goals, "mean"),
+            Some(ImitationLabels::EndingMean) => (&self.state.endings, "ending_mean"),
+        };
+        let goals: Vec<Vec<f32>> = buffer
+            .iter()
+            .map(|(id, _)| {
+                records.get(&id.0).cloned().ok_or_else(|| {
+                    format!(
+                        "goal.labels = \"{name}\": no goal recorded for trajectory {}",
+                        id.0
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let mut labelled = buffer.clone();
+        let mut input = Vec::new();
+        for ((id, tr), g) in buffer.iter().zip(goals) {
+            let mut actions = Vec::with_capacity(tr.actions().len());
+            for k in 0..tr.len() {
+                input.clear();
+                self.inputs.write(tr.obs(k), &g, k, &mut input);
+                actions.extend_from_slice(&self.sac.act(&input, true));
+            }
+            labelled.set_actions(id, actions)?;
+        }
+        Ok(Some(labelled))
     }
 
     fn latent_targets(
@@ -895,6 +946,129 @@ mod tests {
         ex.state.t = 0;
         ex.act(&[0.1, 0.2, 0.0], &mut a2);
         assert_eq!(a1, a2);
+    }
+
+    /// `labels = "mean"`: the imitation buffer is B with ρ's mean action
+    /// (for the trajectory's goal, at its step) in place of each taken one;
+    /// ids, states and rewards unchanged, no draws from ρ's stream.
+    /// `"taken"`: no buffer of its own (the loop uses B).
+    #[test]
+    fn mean_labels_replace_the_taken_actions_with_the_mean_for_the_pursued_goal() {
+        let mut buffer = TrajectoryBuffer::new(100);
+        let mean = GoalConfig {
+            labels: ImitationLabels::Mean,
+            ..GoalConfig::default()
+        };
+        let mut taken = explorer(Some(GoalConfig::default()), true);
+        let mut ex = explorer(Some(mean.clone()), true);
+        let mut twin = explorer(Some(mean), true);
+        for x0 in [0.0, 0.3] {
+            let id = buffer.push(trajectory(x0)).expect("push");
+            for e in [&mut ex, &mut twin, &mut taken] {
+                Policy::reset(e, Task::Empty);
+                e.collected(id, buffer.get(id).expect("stored"));
+            }
+        }
+        assert!(taken.imitation_buffer(&buffer).expect("labels").is_none());
+        let labelled = ex
+            .imitation_buffer(&buffer)
+            .expect("labels")
+            .expect("a buffer");
+        // ρ's sampling stream is where its twin's is.
+        let (mut a, mut b) = ([0.0f32], [0.0f32]);
+        for (e, out) in [(&mut ex, &mut a), (&mut twin, &mut b)] {
+            Policy::reset(e, Task::Empty);
+            e.act(&[0.1, 0.2, 0.0], out);
+        }
+        assert_eq!(a, b);
+        assert_eq!(labelled.len(), buffer.len());
+        for ((id, tr), (lid, ltr)) in buffer.iter().zip(labelled.iter()) {
+            assert_eq!(id, lid);
+            assert_eq!(tr.observations(), ltr.observations());
+            assert_eq!(tr.rewards(), ltr.rewards());
+            assert_ne!(tr.actions(), ltr.actions(), "the taken 0.5s are replaced");
+            let g = ex.goal_of(id).expect("goal").to_vec();
+            for k in 0..tr.len() {
+                let mut input = vec![];
+                ex.inputs.write(tr.obs(k), &g, k, &mut input);
+                assert_eq!(
+                    ltr.action(k),
+                    ex.sac.act(&input, true).as_slice(),
+                    "step {k}"
+                );
+            }
+        }
+        // "ending_mean": the same, for the ending φ(s_T) instead of the goal.
+        let mut ending = explorer(
+            Some(GoalConfig {
+                labels: ImitationLabels::EndingMean,
+                ..GoalConfig::default()
+            }),
+            true,
+        );
+        for (id, tr) in buffer.iter() {
+            Policy::reset(&mut ending, Task::Empty);
+            ending.state.pending = Some(vec![9.0, 9.0]);
+            ending.collected(id, tr);
+        }
+        let relabelled = ending
+            .imitation_buffer(&buffer)
+            .expect("labels")
+            .expect("a buffer");
+        for ((id, tr), (_, ltr)) in buffer.iter().zip(relabelled.iter()) {
+            assert_eq!(ending.goal_of(id), Some(&[9.0f32, 9.0][..]));
+            let g = ending
+                .inputs
+                .goal
+                .as_ref()
+                .expect("goal")
+                .phi(tr.obs(tr.len()));
+            let mut input = vec![];
+            ending.inputs.write(tr.obs(1), &g, 1, &mut input);
+            assert_eq!(ltr.action(1), ending.sac.act(&input, true).as_slice());
+        }
+        // A trajectory without a recorded goal is an error, not a guess.
+        let mut other = TrajectoryBuffer::new(100);
+        other.push(trajectory(0.0)).expect("push");
+        other.push(trajectory(0.0)).expect("push");
+        other.push(trajectory(0.0)).expect("push");
+        let e = ex
+            .imitation_buffer(&other)
+            .expect_err("id 2 pursued nothing");
+        assert!(e.to_string().contains("trajectory 2"), "{e}");
+    }
+
+    /// `mean_once_reached`: samples away from the goal, the mean from the
+    /// first step at it on — even after leaving it — until the next episode.
+    #[test]
+    fn mean_once_reached_samples_until_the_goal_then_holds_with_the_mean() {
+        let config = GoalConfig {
+            mean_once_reached: true,
+            ..GoalConfig::default()
+        };
+        let mut ex = explorer(Some(config), false);
+        Policy::reset(&mut ex, Task::Empty);
+        ex.state.pending = Some(vec![0.5, 0.5]);
+        let acts = |ex: &mut ConditionedSac, obs: &[f32]| {
+            let (mut a1, mut a2) = ([0.0f32], [0.0f32]);
+            ex.act(obs, &mut a1);
+            ex.state.t -= 1;
+            ex.act(obs, &mut a2);
+            (a1, a2)
+        };
+        let far = [-0.5, -0.5, 0.0];
+        let (a1, a2) = acts(&mut ex, &far);
+        assert_ne!(a1, a2, "far from g: samples");
+        assert!(!ex.state.reached);
+        let (a1, a2) = acts(&mut ex, &[0.5, 0.5, 0.0]);
+        assert_eq!(a1, a2, "at g: the mean");
+        assert!(ex.state.reached);
+        let (a1, a2) = acts(&mut ex, &far);
+        assert_eq!(a1, a2, "reached once: the mean for the rest of the episode");
+        Policy::reset(&mut ex, Task::Empty);
+        ex.state.pending = Some(vec![0.5, 0.5]);
+        let (a1, a2) = acts(&mut ex, &far);
+        assert_ne!(a1, a2, "a new episode samples again");
     }
 
     #[test]

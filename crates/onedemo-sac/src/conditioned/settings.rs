@@ -23,6 +23,12 @@ pub struct GoalConfig {
     pub smoothness_cost: f64,
     /// Collect with the policy's mean action instead of a sample.
     pub deterministic: bool,
+    /// Sample while the goal is unreached; from the first step φ(s) is
+    /// within [`REACHED_FRACTION`] of g, act with the mean for the rest of
+    /// the episode — the expert's "arrive, then hold still" (issue 31:
+    /// SAC's sampling noise while it sits at its goal is most of an
+    /// episode's steps, and unlike a demo's). No effect with `deterministic`.
+    pub mean_once_reached: bool,
     /// Where goals are proposed from.
     pub proposal: GoalProposal,
     /// `proposal = "mixture"`: the probability of a goal uniform in the box.
@@ -37,6 +43,9 @@ pub struct GoalConfig {
     /// decides how greedy ρ is (Haarnoja et al. 2018, §5.2: "the reward
     /// scale is the only hyperparameter that requires tuning"). 1: as before.
     pub reward_scale: f64,
+    /// What π and E imitate in B's trajectories: the actions ρ took, or ρ's
+    /// current mean action at each of their states.
+    pub labels: ImitationLabels,
     /// How s and g enter the explorer's input.
     pub input_scaling: InputScaling,
     /// Also give the explorer g − φ(s), the offset still to go (scaled as
@@ -66,11 +75,13 @@ impl Default for GoalConfig {
             action_cost: 0.0,
             smoothness_cost: 0.0,
             deterministic: false,
+            mean_once_reached: false,
             proposal: GoalProposal::Buffer,
             box_fraction: 0.5,
             hide_task_entries: false,
             reward: GoalReward::Shifted,
             reward_scale: 1.0,
+            labels: ImitationLabels::Taken,
             input_scaling: InputScaling::Raw,
             offset_input: false,
             competence_episodes: 10,
@@ -95,6 +106,30 @@ pub enum GoalReward {
     /// r = 0 within [`REACHED_FRACTION`] of the diagonal, else −1 (HER's own
     /// sparse reward, Andrychowicz et al. 2017).
     Sparse,
+}
+
+/// What the imitation steps learn from in the goal explorer's trajectories
+/// (`goal.labels`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImitationLabels {
+    /// The actions ρ took, as collected (Alg. 1: each trajectory's own
+    /// (s, a) pairs).
+    #[default]
+    Taken,
+    /// ρ's current mean action tanh(μ) at each state of B, for the goal the
+    /// trajectory pursued — DART (Laskey et al. 2017): sampling noise in
+    /// collection spreads the states π learns in, the clean supervisor's
+    /// action is the label, and E reads clean actions as it does a demo's
+    /// (issue 31: ρ's noisy actions make an expert's unlike anything in B).
+    /// Recomputed with the current ρ once per iteration; nothing is stored.
+    Mean,
+    /// ρ's current mean action at each state of B for the goal the
+    /// trajectory *reached*, φ(s_T) (a hindsight relabelling of the labels,
+    /// as HER relabels goals): what ρ would do to end where this trajectory
+    /// ended — consistent with its states where ρ missed its goal, as a
+    /// demo's actions are with its ending.
+    EndingMean,
 }
 
 /// The sparse goal reward's tolerance, in goal-box diagonals.

@@ -321,13 +321,23 @@ impl TrainConfig {
 
     /// What the explorer reads of this config (`crate::explorers`).
     pub fn explorer_settings(&self) -> crate::explorers::ExplorerSettings<'_> {
+        self.explorer_settings_behind(None)
+    }
+
+    /// [`Self::explorer_settings`] for a run whose agents see the env
+    /// through `view` (`observation_scaling = "bounds"`): the covering
+    /// explorer maps its observations back to the env's units with it.
+    pub fn explorer_settings_behind<'a>(
+        &'a self,
+        view: Option<&'a onedemo_envs::view::ObservationView>,
+    ) -> crate::explorers::ExplorerSettings<'a> {
         crate::explorers::ExplorerSettings {
             kind: self.explorer,
             env: &self.env,
             time_fraction: self.time_fraction,
             observation_scaling: self.observation_scaling,
             observation_hidden: &self.observation_hidden,
-            view: None,
+            view,
             algorithm: &self.algorithm,
             sac: &self.sac,
             goal: &self.goal,

@@ -43,7 +43,6 @@ fn validate(settings: &ExplorerSettings<'_>, _: Option<&EnvSpec>) -> Result<(), 
 struct InEnvUnits {
     inner: Box<dyn CoveringExplorer>,
     view: ObservationView,
-    obs: Vec<f32>,
 }
 
 impl Policy for InEnvUnits {
@@ -52,8 +51,7 @@ impl Policy for InEnvUnits {
     }
 
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        self.obs = self.view.in_env_units(obs);
-        self.inner.act(&self.obs, action);
+        self.inner.act(&self.view.in_env_units(obs), action);
     }
 }
 
@@ -81,7 +79,6 @@ fn scripted(
     Ok(Box::new(Scripted(InEnvUnits {
         inner: explorer,
         view: view.clone(),
-        obs: vec![],
     })))
 }
 

@@ -136,10 +136,7 @@ impl Run {
             crate::observation::observed(&observed_as(&config), env, demos)?;
         let spec = env.spec().clone();
         let explorer = crate::explorers::load(
-            &crate::explorers::ExplorerSettings {
-                view: full.as_ref().map(|f| &f.view),
-                ..config.explorer_settings()
-            },
+            &config.explorer_settings_behind(full.as_ref().map(|f| &f.view)),
             &spec,
             dir,
             ExplorerState {

@@ -74,10 +74,7 @@ impl Run {
         let spec = env.spec().clone();
         let seeds = Seeds::new(config.seed);
         let explorer = crate::explorers::build(
-            &crate::explorers::ExplorerSettings {
-                view: full.as_ref().map(|f| &f.view),
-                ..config.explorer_settings()
-            },
+            &config.explorer_settings_behind(full.as_ref().map(|f| &f.view)),
             &spec,
             &seeds,
         )?;
