@@ -113,6 +113,25 @@ pub trait Imitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError>;
+    /// [`Imitator::imitation_step`] when the explorer relabelled B for
+    /// imitation ([`Explorer::imitation_buffer`]): E and π learn from
+    /// `labelled`, a copy of `taken` (B as collected: the same trajectories,
+    /// lengths and states, other actions). An imitator that trains baselines
+    /// beside E and π trains them on `taken`'s actions at the same rows, so
+    /// they learn from B as they would without labels: the labels are what
+    /// the explorer offers E (a hindsight policy handed the reached ending
+    /// would otherwise learn actions aimed at the goal pursued). Default: the
+    /// step on `labelled` alone.
+    fn labelled_imitation_step(
+        &mut self,
+        labelled: &TrajectoryBuffer,
+        taken: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        let _ = taken;
+        self.imitation_step(labelled, ids, rng)
+    }
     /// [`Imitator::imitation_step`] with an extra term training E to
     /// recover `targets` (one latent per id, [`Explorer::latent_targets`]).
     /// Default: an error, so an imitator that cannot use them never
@@ -475,15 +494,19 @@ fn imitate(
     streams: &mut LoopStreams,
     config: &LoopConfig,
 ) -> Result<f64, LoopError> {
+    let taken = buffer;
     let labelled = explorer
-        .imitation_buffer(buffer)
+        .imitation_buffer(taken)
         .map_err(LoopError::Explorer)?;
-    let buffer = labelled.as_ref().unwrap_or(buffer);
+    let buffer = labelled.as_ref().unwrap_or(taken);
     let mut total = 0.0;
     for _ in 0..config.imitation_steps {
         let ids = buffer.sample_ids(config.imitation_batch, &mut streams.minibatch)?;
         let rng = &mut streams.minibatch;
         total += match explorer.latent_targets(&ids).map_err(LoopError::Explorer)? {
+            None if labelled.is_some() => {
+                imitator.labelled_imitation_step(buffer, taken, &ids, rng)
+            }
             None => imitator.imitation_step(buffer, &ids, rng),
             Some(targets) => imitator.imitation_step_with_latents(buffer, &ids, &targets, rng),
         }
@@ -780,6 +803,23 @@ mod tests {
             }
             Ok(1.0)
         }
+        fn labelled_imitation_step(
+            &mut self,
+            labelled: &TrajectoryBuffer,
+            taken: &TrajectoryBuffer,
+            ids: &[TrajectoryId],
+            rng: &mut Rng,
+        ) -> Result<f64, ComponentError> {
+            // Where baselines would learn: B's own actions, same trajectories.
+            let collected = ids
+                .iter()
+                .filter_map(|id| taken.get(*id))
+                .all(|t| t.actions().iter().all(|a| *a != LABEL));
+            if collected && ids.iter().all(|id| taken.get(*id).is_some()) {
+                self.log.borrow_mut().push("taken");
+            }
+            self.imitation_step(labelled, ids, rng)
+        }
         fn encode(
             &mut self,
             trajectories: &[&Trajectory],
@@ -962,6 +1002,7 @@ mod tests {
             assert_eq!(count("imitate"), 3);
             assert_eq!(count("label"), usize::from(labels));
             assert_eq!(count("labelled"), if labels { 3 } else { 0 });
+            assert_eq!(count("taken"), if labels { 3 } else { 0 });
             if labels {
                 let first = calls.iter().position(|c| *c == "imitate");
                 assert!(calls.iter().position(|c| *c == "label") < first);

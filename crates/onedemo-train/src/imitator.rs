@@ -1,6 +1,8 @@
 //! The imitation learner of a run: E and π(s, z) (core's [`Imitator`]),
 //! with the baselines trained on exactly its minibatches
-//! ([`crate::baselines`]: the no-encoder π(s), the hindsight π(s, g)).
+//! ([`crate::baselines`]: the no-encoder π(s), the hindsight π(s, g)) —
+//! on B's own actions at those rows when the explorer labels B for E and π
+//! (`goal.labels`; [`Imitator::labelled_imitation_step`]).
 
 use crate::baselines::BaselinesOnB;
 use crate::config::{
@@ -57,6 +59,29 @@ impl Imitator for RunImitator {
             return Ok(0.0);
         }
         let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
+        self.step_baselines(batch);
+        Ok(loss)
+    }
+
+    fn labelled_imitation_step(
+        &mut self,
+        labelled: &TrajectoryBuffer,
+        taken: &TrajectoryBuffer,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        if !self.bc {
+            let batch = self.main.sample(taken, ids, rng)?;
+            self.step_baselines(batch);
+            return Ok(0.0);
+        }
+        // The baselines' rows are the main step's, drawn again from a copy of
+        // the stream as it was: `sample_steps` reads only the trajectories'
+        // lengths, which the labels keep, so the copy picks the same
+        // (trajectory, step) rows, here with the actions B took.
+        let mut again = rng.clone();
+        let (loss, _) = self.main.step_on_sample(labelled, ids, rng)?;
+        let batch = self.main.sample(taken, ids, &mut again)?;
         self.step_baselines(batch);
         Ok(loss)
     }
@@ -264,4 +289,100 @@ pub fn encode_with(
         trajectories,
         imitator.reads,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use onedemo_core::task::Task;
+    use onedemo_core::trajectory::TrajectoryParts;
+    use rand::SeedableRng as _;
+
+    fn spec() -> EnvSpec {
+        onedemo_envs::make("point-multi-goal", None)
+            .unwrap()
+            .spec()
+            .clone()
+    }
+
+    /// `n` trajectories of 6 steps of the spec's sizes, actions from `action`
+    /// (trajectory, step, entry); the same states whatever the actions.
+    fn buffer(n: usize, action: impl Fn(usize, usize, usize) -> f32) -> TrajectoryBuffer {
+        let (od, ad) = (spec().obs_dim, spec().act_dim);
+        let mut b = TrajectoryBuffer::new(100);
+        for i in 0..n {
+            let t = 6;
+            let observations = (0..=t)
+                .flat_map(|k| (0..od).map(move |j| (i * 7 + k * 3 + j) as f32 * 0.01))
+                .collect();
+            let actions = (0..t)
+                .flat_map(|k| (0..ad).map(move |j| (k, j)))
+                .map(|(k, j)| action(i, k, j))
+                .collect();
+            b.push(
+                Trajectory::new(TrajectoryParts {
+                    obs_dim: od,
+                    act_dim: ad,
+                    observations,
+                    actions,
+                    rewards: vec![0.0; t],
+                    terminated: false,
+                    truncated: true,
+                    task: Task::default(),
+                })
+                .unwrap(),
+            )
+            .unwrap();
+        }
+        b
+    }
+
+    fn imitator() -> RunImitator {
+        RunImitator::new(&TrainConfig::default(), &spec(), &Seeds::new(7)).unwrap()
+    }
+
+    /// Three steps; (One-Demo's losses, the baselines' last losses).
+    fn steps(
+        step: impl Fn(&mut RunImitator, &[TrajectoryId], &mut Rng) -> f64,
+        ids: &[TrajectoryId],
+    ) -> (Vec<f64>, [f64; 2]) {
+        let mut imitator = imitator();
+        let mut rng = Rng::seed_from_u64(3);
+        let losses = (0..3).map(|_| step(&mut imitator, ids, &mut rng)).collect();
+        let b = &imitator.baselines;
+        (losses, [b.last_no_encoder_loss, b.last_hindsight_loss])
+    }
+
+    #[test]
+    fn under_labels_e_and_pi_learn_the_labels_and_the_baselines_the_taken_actions() {
+        let taken = buffer(8, |i, k, j| ((i + k + j) % 3) as f32 * 0.5 - 0.5);
+        let mut labelled = taken.clone();
+        let ids: Vec<TrajectoryId> = taken.iter().map(|(id, _)| id).collect();
+        for (id, t) in taken.iter() {
+            labelled
+                .set_actions(id, vec![0.7; t.actions().len()])
+                .unwrap();
+        }
+        let both = steps(
+            |m, ids, rng| {
+                m.labelled_imitation_step(&labelled, &taken, ids, rng)
+                    .unwrap()
+            },
+            &ids,
+        );
+        let on_labels = steps(
+            |m, ids, rng| m.imitation_step(&labelled, ids, rng).unwrap(),
+            &ids,
+        );
+        let on_taken = steps(
+            |m, ids, rng| m.imitation_step(&taken, ids, rng).unwrap(),
+            &ids,
+        );
+        // One-Demo's steps are those on the labels, bit for bit…
+        assert_eq!(both.0, on_labels.0);
+        assert_ne!(both.0, on_taken.0);
+        // …and the baselines', those on the actions B took, at the same rows.
+        assert_eq!(both.1, on_taken.1);
+        assert_ne!(both.1, on_labels.1);
+    }
 }
