@@ -41,12 +41,15 @@ impl Training for Run {
     fn create(config: TrainConfig, dir: &RunDir) -> Result<Self, RunError> {
         // Again under the lock: another process may have started since.
         Self::check_fresh(&config, dir)?;
+        // Built before anything is written: what only the construction checks
+        // (the demo set, an explorer's own settings) fails with the directory
+        // as it was.
+        let run = Run::new(config)?;
         std::fs::create_dir_all(&dir.root).map_err(|source| RunError::Output {
             path: dir.root.clone(),
             source,
         })?;
-        write(&dir.config(), config.to_toml().as_bytes())?;
-        let run = Run::new(config)?;
+        write(&dir.config(), run.config().to_toml().as_bytes())?;
         let refs = dir.root.join("references.json");
         write(&refs, &to_json(&refs, run.references(), true)?)?;
         Ok(run)

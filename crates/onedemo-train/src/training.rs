@@ -116,9 +116,22 @@ pub fn train<T: Training>(
         T::check_fresh(config, dir)?;
     }
     // One process per directory, for the whole run (released on return).
-    let _lock = crate::lock::RunLock::acquire(&dir.root)?;
+    let existed = dir.root.exists();
+    let lock = crate::lock::RunLock::acquire(&dir.root)?;
     let mut run = match start {
-        Start::Fresh(config) => T::create(*config, dir)?,
+        Start::Fresh(config) => match T::create(*config, dir) {
+            Ok(run) => run,
+            Err(e) => {
+                // A start that failed leaves no directory it made (it holds
+                // the lock file and at most a partial start): the retry, or
+                // another directory, finds things as they were.
+                if !existed {
+                    drop(lock);
+                    let _ = std::fs::remove_dir_all(&dir.root);
+                }
+                return Err(e);
+            }
+        },
         Start::Resume { total } => {
             let run = T::resume(dir, total)?;
             // The outputs restart from the checkpoint's records.

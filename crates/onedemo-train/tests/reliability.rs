@@ -137,6 +137,37 @@ fn a_run_directory_in_use_is_refused() {
     drop(held);
 }
 
+/// A fresh start that fails in the run's construction (here its demo set)
+/// leaves no directory it made, and nothing in one that was there: the retry
+/// starts as if it were the first try.
+#[test]
+fn a_start_that_fails_leaves_the_directory_as_it_was() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let mut bad = tiny(1);
+    bad.demos = Some("/nonexistent/demos".into());
+    let start = |dir: &Path, c: &TrainConfig| {
+        train(
+            &RunDir::new(dir),
+            Start::Fresh(Box::new(c.clone())),
+            &mut |_: &Run, _| {},
+        )
+    };
+    let new = tmp.path().join("new");
+    assert!(start(&new, &bad).is_err());
+    assert!(!new.exists(), "the directory the failed start made is gone");
+    let there = tmp.path().join("there");
+    std::fs::create_dir(&there).expect("mkdir");
+    assert!(start(&there, &bad).is_err());
+    let left: Vec<_> = std::fs::read_dir(&there)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .filter(|n| n != onedemo_train::lock::LOCK_FILE)
+        .collect();
+    assert!(left.is_empty(), "written by a failed start: {left:?}");
+    let run = start(&there, &tiny(1)).expect("the retry starts");
+    assert!(run.finished());
+}
+
 /// Item 7: resume checks its inputs — the demo set it started with, and a
 /// total that does not undo work done.
 #[test]
