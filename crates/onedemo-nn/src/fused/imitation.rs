@@ -341,21 +341,12 @@ pub(crate) mod tests {
                 let ids = buf.sample_ids(4, &mut rng).expect("ids");
                 let ids: Vec<_> = ids.iter().flat_map(|i| [*i, *i]).collect();
                 let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
-                let burn_batch = ImitationBatch::from_buffer(
-                    &buf,
-                    &steps,
-                    2,
-                    crate::convert::EncoderReads::ALL,
-                    &device,
-                )
-                .expect("batch");
-                let fused_batch = FusedImitationBatch::from_buffer(
-                    &buf,
-                    &steps,
-                    2,
-                    crate::convert::EncoderReads::ALL,
-                )
-                .expect("batch");
+                let burn_batch =
+                    ImitationBatch::from_buffer(&buf, &steps, 2, EncoderReads::ALL, &device)
+                        .expect("batch");
+                let fused_batch =
+                    FusedImitationBatch::from_buffer(&buf, &steps, 2, EncoderReads::ALL)
+                        .expect("batch");
                 let want = learner.step(&burn_batch);
                 let got = fused.step(&fused_batch).expect("fits");
                 assert!(
@@ -402,8 +393,7 @@ pub(crate) mod tests {
         let mut batch = || {
             let ids = buf.sample_ids(3, &mut rng).expect("ids");
             let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
-            FusedImitationBatch::from_buffer(&buf, &steps, 1, crate::convert::EncoderReads::ALL)
-                .expect("batch")
+            FusedImitationBatch::from_buffer(&buf, &steps, 1, EncoderReads::ALL).expect("batch")
         };
         let (b1, b2, b3) = (batch(), batch(), batch());
         a.step(&b1).expect("fits");
@@ -450,8 +440,7 @@ pub(crate) mod tests {
         let ids = buf.sample_ids(3, &mut rng).expect("ids");
         let steps = buf.sample_steps(&ids, &mut rng).expect("steps");
         let batch =
-            FusedImitationBatch::from_buffer(&buf, &steps, 1, crate::convert::EncoderReads::ALL)
-                .expect("batch");
+            FusedImitationBatch::from_buffer(&buf, &steps, 1, EncoderReads::ALL).expect("batch");
         assert!(matches!(f.step(&batch), Err(FusedImitationError::Shape(_))));
     }
 }
