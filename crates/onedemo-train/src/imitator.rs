@@ -53,14 +53,7 @@ impl Imitator for RunImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
-        if !self.bc {
-            let batch = self.main.sample(buffer, ids, rng)?;
-            self.step_baselines(batch);
-            return Ok(0.0);
-        }
-        let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
-        self.step_baselines(batch);
-        Ok(loss)
+        self.step_on(buffer, None, ids, rng)
     }
 
     fn labelled_imitation_step(
@@ -70,20 +63,7 @@ impl Imitator for RunImitator {
         ids: &[TrajectoryId],
         rng: &mut Rng,
     ) -> Result<f64, ComponentError> {
-        if !self.bc {
-            let batch = self.main.sample(taken, ids, rng)?;
-            self.step_baselines(batch);
-            return Ok(0.0);
-        }
-        // The baselines' rows are the main step's, drawn again from a copy of
-        // the stream as it was: `sample_steps` reads only the trajectories'
-        // lengths, which the labels keep, so the copy picks the same
-        // (trajectory, step) rows, here with the actions B took.
-        let mut again = rng.clone();
-        let (loss, _) = self.main.step_on_sample(labelled, ids, rng)?;
-        let batch = self.main.sample(taken, ids, &mut again)?;
-        self.step_baselines(batch);
-        Ok(loss)
+        self.step_on(labelled, Some(taken), ids, rng)
     }
 
     fn imitation_step_with_latents(
@@ -269,6 +249,36 @@ impl RunImitator {
         }
         imitator.baselines = imitator.baselines.load(dir)?;
         Ok(imitator)
+    }
+
+    /// One step on the rows `ids`: E and π(s, z) on `buffer`'s, the baselines
+    /// on the same rows of `taken` (B as collected, when the explorer
+    /// labelled `buffer` for E and π) or else of `buffer`. Under GAIL
+    /// (`bc` false) only the baselines step, and the loss is 0.
+    fn step_on(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+        taken: Option<&TrajectoryBuffer>,
+        ids: &[TrajectoryId],
+        rng: &mut Rng,
+    ) -> Result<f64, ComponentError> {
+        if !self.bc {
+            let batch = self.main.sample(taken.unwrap_or(buffer), ids, rng)?;
+            self.step_baselines(batch);
+            return Ok(0.0);
+        }
+        // The baselines' rows are the main step's, drawn again from a copy of
+        // the stream as it was: `sample_steps` reads only the trajectories'
+        // lengths, which the labels keep, so the copy picks the same
+        // (trajectory, step) rows, here with the actions B took.
+        let again = taken.map(|t| (t, rng.clone()));
+        let (loss, batch) = self.main.step_on_sample(buffer, ids, rng)?;
+        let batch = match again {
+            Some((taken, mut again)) => self.main.sample(taken, ids, &mut again)?,
+            None => batch,
+        };
+        self.step_baselines(batch);
+        Ok(loss)
     }
 
     /// One step of both baselines on One-Demo's own batch.
