@@ -8,6 +8,7 @@ import os
 import pathlib
 import re
 import subprocess
+import threading
 import time
 
 import gymnasium
@@ -218,13 +219,21 @@ def test_minari_round_trip_is_exact(tmp_path, monkeypatch):
             assert np.array_equal(b[k], d[k]), (f, k)
 
 
-@pytest.mark.skipif(BIN is None, reason="ONEDEMO_BIN names the CLI binary")
-def test_a_run_from_python_scores_as_onedemo_eval(tmp_path):
-    run_dir = tmp_path / "run"
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A run made by `onedemo train --iterations 2` (tiny settings), shared by the tests below."""
+    if BIN is None:
+        pytest.skip("ONEDEMO_BIN names the CLI binary")
+    run_dir = tmp_path_factory.mktemp("tiny") / "run"
     tiny = ["--set", "loop.trajectories_per_iteration=2", "--set", "loop.imitation_steps=2",
             "--set", "baselines.bc_steps=5", "--set", "eval_every=1"]
     subprocess.run([BIN, "train", "--iterations", "2", "--out", str(run_dir), *tiny], check=True,
                    capture_output=True)
+    return run_dir
+
+
+def test_a_run_from_python_scores_as_onedemo_eval(tiny_run, tmp_path):
+    run_dir = tiny_run
     out = subprocess.run([BIN, "eval", "--run", str(run_dir)], check=True, capture_output=True,
                          text=True).stdout
     cli = [float(x) for x in re.findall(r"  demo +\d+ task .* seed \d+: (-?[\d.]+)", out)]
@@ -249,6 +258,34 @@ def test_a_run_from_python_scores_as_onedemo_eval(tmp_path):
         run.act(d["observations"][0], np.zeros(mu.shape[0] + 1))
     with pytest.raises(OSError):
         onedemo.Run.load(tmp_path / "nowhere")
+    with pytest.raises(ValueError, match="nowhere.json"):
+        run.imitate(tmp_path / "nowhere.json")
+
+
+def test_a_run_imitates_from_any_thread_without_holding_the_gil(tiny_run):
+    # The run lives on a thread of its own: a Run loaded here works from another Python
+    # thread, and while its imitate runs this thread keeps running Python (with the GIL
+    # held through the call, this loop would stall for the whole call).
+    run = onedemo.Run.load(tiny_run)
+    demo = DEMOS / "point-multi-goal" / "demo_001.json"
+    episodes = 100
+    out = {}
+
+    def work():
+        start = time.perf_counter()
+        out["scores"] = run.imitate(demo, episodes=episodes, seed=4)
+        out["took"] = time.perf_counter() - start
+
+    worker = threading.Thread(target=work)
+    stamps = [time.perf_counter()]
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    worker.join()
+    assert len(out["scores"]) == episodes
+    assert out["scores"] == run.imitate(demo, episodes=episodes, seed=4)
+    assert out["took"] > 0.1, "too short a call to tell"
+    assert max(np.diff(stamps)) < out["took"] / 2, (max(np.diff(stamps)), out["took"])
 
 
 @pytest.mark.skipif(BIN is None, reason="ONEDEMO_BIN names the CLI binary")

@@ -292,6 +292,11 @@ class Run:
     of each imitation episode (as ``onedemo imitate``), ``evaluate(demos)`` → the
     protocol's scores (as ``onedemo eval``). Observations are in the run's view
     (``spec``), which is the env's own unless the run hides task entries.
+
+    The run lives on a native thread of its own: ``imitate`` and ``evaluate`` run
+    there with the GIL released (other Python threads keep running; Ctrl-C raises
+    ``KeyboardInterrupt`` within 0.1 s, the call then finishing unheard), and a
+    ``Run`` may be used from any Python thread.
     """
 
     def __init__(self, raw):
