@@ -27,17 +27,17 @@ use std::time::Duration;
 type Scores = (Vec<f64>, f64, f64, f64);
 
 /// What the run's thread is asked to do; each request carries where its
-/// answer goes (an error as its message: the caller raises `ValueError`).
+/// answer goes (an error is a `ValueError`, made there without the GIL).
 enum Request {
     Imitate {
         demo: PathBuf,
         episodes: usize,
         seed: u64,
-        reply: Sender<Result<Vec<f64>, String>>,
+        reply: Sender<PyResult<Vec<f64>>>,
     },
     Evaluate {
         demos: usize,
-        reply: Sender<Result<Scores, String>>,
+        reply: Sender<PyResult<Scores>>,
     },
 }
 
@@ -62,11 +62,11 @@ pub(super) struct RawRun {
 
 /// Loads the run at `ckpt` on this thread, answers `ready`, then serves
 /// requests until every sender is gone.
-fn serve(ckpt: PathBuf, ready: Sender<Result<Loaded, String>>, requests: Receiver<Request>) {
+fn serve(ckpt: PathBuf, ready: Sender<PyResult<Loaded>>, requests: Receiver<Request>) {
     let mut run = match Run::load(&ckpt) {
         Ok(run) => run,
         Err(e) => {
-            let _ = ready.send(Err(e.to_string()));
+            let _ = ready.send(Err(value_error(e)));
             return;
         }
     };
@@ -101,7 +101,7 @@ fn serve(ckpt: PathBuf, ready: Sender<Result<Loaded, String>>, requests: Receive
                                 e.hindsight.mean,
                             )
                         })
-                        .map_err(|e| e.to_string()),
+                        .map_err(value_error),
                 );
             }
         }
@@ -109,29 +109,29 @@ fn serve(ckpt: PathBuf, ready: Sender<Result<Loaded, String>>, requests: Receive
 }
 
 /// `onedemo imitate` on the run: each episode's metric.
-fn imitate(run: &Run, demo: &Path, episodes: usize, seed: u64) -> Result<Vec<f64>, String> {
+fn imitate(run: &Run, demo: &Path, episodes: usize, seed: u64) -> PyResult<Vec<f64>> {
     let demos =
-        onedemo_train::imitate::load_user_demos(demo, run.env_spec()).map_err(|e| e.to_string())?;
+        onedemo_train::imitate::load_user_demos(demo, run.env_spec()).map_err(value_error)?;
     let settings = onedemo_train::imitate::ImitateSettings {
         episodes,
         seed,
         ..Default::default()
     };
-    let im = onedemo_train::imitate::imitate(run, &demos, &settings).map_err(|e| e.to_string())?;
+    let im = onedemo_train::imitate::imitate(run, &demos, &settings).map_err(value_error)?;
     Ok(im.rollouts.iter().map(|r| r.meta.score).collect())
 }
 
 /// The answer on `rx`, awaited with the GIL released; Ctrl-C (any pending
 /// signal's exception) is raised within 100 ms, the request then finishing
 /// on the run's thread unheard.
-fn wait<T: Send>(py: Python<'_>, mut rx: Receiver<Result<T, String>>) -> PyResult<T> {
+fn wait<T: Send>(py: Python<'_>, mut rx: Receiver<PyResult<T>>) -> PyResult<T> {
     loop {
         // The receiver travels into the detached closure and back (it is
         // `Send`, not `Sync`).
         let (answer, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
         rx = back;
         match answer {
-            Ok(answer) => return answer.map_err(PyValueError::new_err),
+            Ok(answer) => return answer,
             Err(RecvTimeoutError::Timeout) => py.check_signals()?,
             Err(RecvTimeoutError::Disconnected) => return Err(stopped()),
         }
