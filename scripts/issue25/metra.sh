@@ -33,6 +33,15 @@ one() { # name, seed, iterations, extra --set arguments...
 #   STAGE=4: X-1d-b0.1's setting on training seed 101
 #   STAGE=5: φ on x and the torso height (metra.phi_dims = [0]), skill_dim 2, b = 0.1, seed 101
 #            (XZ-2d-b0.1-s101; run at nice 19 beside CI)
+#   STAGE=6 (fifth sitting): stage 3's forward skill runs at the demos' speed but falls at step
+#            ~200. Two single changes on X-1d-b0.1 (seed 100): SAC 256 units wide (W256: the
+#            width SB3 / CleanRL use on Hopper, against Table 1's 64) and a smaller survival
+#            bonus b = 0.03 (b0.03)
+#   STAGE=7: b0.03's forward skill falls sooner than b0.1's (133 against 225 steps): the bonus
+#            the other way, b = 0.3 (b0.3, seed 100)
+#   STAGE=8: X-1d-b0.1 with metra.labels = "mean" (E and π learn ρ's mean action for each
+#            trajectory's skill, DART's labels as on Reach, §13.11), seeds 100 (L-mean) and 101
+#            (L-mean-s101); ρ and so B are those of X-1d-b0.1 (imitation never feeds back into ρ)
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -44,5 +53,14 @@ case ${STAGE:-1} in
        --set metra.survival_bonus=0.1 > "$O/X-1d-b0.1-s101.log" 2>&1 & ;;
   5) one XZ-2d-b0.1-s101 101 "$ITER" --set 'metra.phi_dims=[0]' \
        --set metra.survival_bonus=0.1 > "$O/XZ-2d-b0.1-s101.log" 2>&1 & ;;
+  6) one W256 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.1 --set sac.hidden=256 > "$O/W256.log" 2>&1 &
+     one b0.03 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.03 > "$O/b0.03.log" 2>&1 & ;;
+  7) one b0.3 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.3 > "$O/b0.3.log" 2>&1 & ;;
+  8) one "L-mean${SUFFIX:-}" "${SEED:-100}" "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.1 --set metra.labels='"mean"' \
+       > "$O/L-mean${SUFFIX:-}.log" 2>&1 & ;;
 esac
 wait

@@ -57,6 +57,7 @@ use onedemo_nn::convert::{tensor2, values};
 use onedemo_nn::init::seeded;
 use onedemo_nn::mlp::{Mlp, MlpConfig};
 use onedemo_sac::Sac;
+use onedemo_sac::conditioned::ImitationLabels;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -100,6 +101,12 @@ pub struct MetraSettings {
     /// The observation entries φ reads (absent: all of them; `[]`: none, x
     /// alone with `metra.position`). ρ always sees the whole observation.
     pub phi_dims: Option<Vec<usize>>,
+    /// What E and π learn from in B (`goal.labels`' values): `"taken"`, the
+    /// actions ρ took (Alg. 1), or `"mean"`, ρ's current mean action at each
+    /// of B's states for the skill its trajectory was collected with
+    /// (DART's clean supervisor on noisy states, as docs/results.md §13.11
+    /// for Reach).
+    pub labels: ImitationLabels,
 }
 
 impl Default for MetraSettings {
@@ -115,6 +122,7 @@ impl Default for MetraSettings {
             survival_bonus: 1.0,
             position: false,
             phi_dims: None,
+            labels: ImitationLabels::Taken,
         }
     }
 }
@@ -160,6 +168,13 @@ impl MetraSettings {
             if sorted.windows(2).any(|w| w[0] == w[1]) {
                 return invalid(format!("metra.phi_dims = {dims:?} repeats an entry"));
             }
+        }
+        if self.labels == ImitationLabels::EndingMean {
+            return invalid(
+                "metra.labels = \"ending_mean\" is the goal explorer's (a skill is not an \
+                 ending): \"taken\" or \"mean\""
+                    .into(),
+            );
         }
         if !(self.survival_bonus.is_finite() && self.survival_bonus >= 0.0) {
             return invalid(format!(
@@ -608,6 +623,34 @@ impl Explorer for MetraSac {
         self.state.skills.insert(id.0, z);
     }
 
+    /// `metra.labels = "mean"`: B with each step's action replaced by ρ's
+    /// mean action there for the trajectory's skill (ρ's input as it acted:
+    /// s, x, z). No draws: the run's streams are untouched.
+    fn imitation_buffer(
+        &mut self,
+        buffer: &TrajectoryBuffer,
+    ) -> Result<Option<TrajectoryBuffer>, onedemo_core::algorithm::ComponentError> {
+        if self.settings.labels != ImitationLabels::Mean {
+            return Ok(None);
+        }
+        let mut labelled = buffer.clone();
+        let mut input = Vec::new();
+        for (id, tr) in buffer.iter() {
+            let z = self.state.skills.get(&id.0).cloned().ok_or_else(|| {
+                format!("metra.labels = \"mean\": no skill recorded for trajectory {}", id.0)
+            })?;
+            let xs = self.positions_of(id, tr).to_vec();
+            let mut actions = Vec::with_capacity(tr.actions().len());
+            for (k, x) in xs.iter().take(tr.len()).enumerate() {
+                input.clear();
+                self.layout.rho_input(tr.obs(k), *x, &z, &mut input);
+                actions.extend_from_slice(&self.sac.act(&input, true));
+            }
+            labelled.set_actions(id, actions)?;
+        }
+        Ok(Some(labelled))
+    }
+
     /// A batch of B's transitions: a φ step on it, then a SAC step on its
     /// METRA rewards (the diversity rewards B holds are not read).
     fn explore_step(
@@ -798,7 +841,63 @@ mod tests {
         assert!(bad(&|s| s.survival_bonus = -1.0).contains("metra.survival_bonus"));
         assert!(bad(&|s| s.phi_dims = Some(vec![])).contains("metra.phi_dims"));
         assert!(bad(&|s| s.phi_dims = Some(vec![1, 1])).contains("metra.phi_dims"));
+        assert!(bad(&|s| s.labels = ImitationLabels::EndingMean).contains("metra.labels"));
         assert!(MetraSettings::default().validate().is_ok());
+    }
+
+    #[test]
+    fn mean_labels_are_rhos_mean_actions_for_each_trajectorys_skill() {
+        let config = |labels: &str| {
+            TrainConfig::default()
+                .with_overrides(&[
+                    "explorer=\"metra\"".into(),
+                    "seed=2".into(),
+                    "sac.random_steps=0".into(),
+                    format!("metra.labels=\"{labels}\""),
+                ])
+                .expect("config")
+        };
+        let mut env = onedemo_envs::make("point-multi-goal", None).expect("env");
+        let spec = env.spec().clone();
+        let mut metra = explorer(&config("mean"), &spec);
+        let mut buffer = TrajectoryBuffer::new(10_000);
+        let schedule = config("mean").sac.schedule();
+        let seeds = Seeds::new(3);
+        let mut random = onedemo_core::policy::RandomPolicy::new(seeds.rng("random"));
+        for episode in 0..3u64 {
+            let ep = warmup_rollout(&mut *env, &mut metra, &mut random, &schedule, 0, episode, None)
+                .expect("episode");
+            let id = buffer.push(ep.trajectory).expect("push");
+            let t = buffer.get(id).expect("t").clone();
+            metra.collected(id, &t);
+        }
+        let labelled = metra
+            .imitation_buffer(&buffer)
+            .expect("labels")
+            .expect("a labelled copy");
+        let mut input = Vec::new();
+        for ((id, tr), (lid, lt)) in buffer.iter().zip(labelled.iter()) {
+            assert_eq!((id, tr.len(), tr.observations()), (lid, lt.len(), lt.observations()));
+            let z = metra.skill_of(id).expect("skill").to_vec();
+            let (mut want, mut other) = (Vec::new(), Vec::new());
+            for k in 0..tr.len() {
+                for (z, out) in [(z.clone(), &mut want), (z.iter().map(|v| -v).collect(), &mut other)] {
+                    input.clear();
+                    metra.layout.rho_input(tr.obs(k), 0.0, &z, &mut input);
+                    out.extend_from_slice(&metra.sac.act(&input, true));
+                }
+            }
+            assert_eq!(lt.actions(), &want[..], "ρ's mean actions for the skill");
+            assert_ne!(lt.actions(), tr.actions(), "not the sampled actions");
+            assert_ne!(lt.actions(), &other[..], "the trajectory's own skill, not another");
+        }
+        // "taken": B itself.
+        let mut taken = explorer(&config("taken"), &spec);
+        assert!(taken.imitation_buffer(&buffer).expect("labels").is_none());
+        // A trajectory without a recorded skill is an error, not a guess.
+        let mut stranger = explorer(&config("mean"), &spec);
+        let err = stranger.imitation_buffer(&buffer).expect_err("no skills");
+        assert!(err.to_string().contains("no skill recorded"), "{err}");
     }
 
     #[test]
