@@ -42,6 +42,9 @@ one() { # name, seed, iterations, extra --set arguments...
 #   STAGE=8: X-1d-b0.1 with metra.labels = "mean" (E and π learn ρ's mean action for each
 #            trajectory's skill, DART's labels as on Reach, §13.11), seeds 100 (L-mean) and 101
 #            (L-mean-s101); ρ and so B are those of X-1d-b0.1 (imitation never feeds back into ρ)
+#   STAGE=9 (sixth sitting): L-mean-s101 again with keep_best = true (which changes nothing
+#            learned: the records must equal L-mean-s101's) to ITER iterations, so that best/
+#            holds the state at its best validation record for the held-out check
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -62,5 +65,8 @@ case ${STAGE:-1} in
   8) one "L-mean${SUFFIX:-}" "${SEED:-100}" "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
        --set metra.survival_bonus=0.1 --set metra.labels='"mean"' \
        > "$O/L-mean${SUFFIX:-}.log" 2>&1 & ;;
+  9) one L-mean-s101-best 101 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+       --set metra.survival_bonus=0.1 --set metra.labels='"mean"' --set keep_best=true \
+       > "$O/L-mean-s101-best.log" 2>&1 & ;;
 esac
 wait

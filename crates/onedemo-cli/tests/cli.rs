@@ -211,6 +211,12 @@ fn train_writes_a_run_directory_resumes_and_evaluates() {
         out.contains("2 demo(s) per episode") && out.contains("| One-Demo |"),
         "{out}"
     );
+    // No best checkpoint without keep_best: refused in one line naming the key.
+    let (ok, _, err) = onedemo(&["eval", "--run", d, "--best"]);
+    assert!(
+        !ok && err.trim().lines().count() == 1 && err.contains("keep_best"),
+        "{err}"
+    );
     let (ok, _, err) = onedemo(&["eval", "--run", d, "--demos", "9"]);
     assert!(
         !ok && err.lines().count() == 1 && err.contains("share demo"),
@@ -548,4 +554,47 @@ fn experiment_plan_lists_a_shards_runs_and_runs_nothing() {
     assert!(ok && out.contains("6 of 6 runs (5 OneDemo, 1 Rl)"), "{out}");
     let (ok, _, err) = onedemo(&["experiment", "--manifest", manifest]);
     assert!(!ok && err.contains("--out"), "{err}");
+}
+
+/// `keep_best = true`: best/ holds the state of the best record, which
+/// `eval --best` and `imitate --best` read.
+#[test]
+fn eval_and_imitate_read_the_best_checkpoint_of_a_keep_best_run() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("run");
+    let d = dir.to_str().expect("utf-8");
+    let mut args = vec![
+        "train",
+        "--iterations",
+        "3",
+        "--out",
+        d,
+        "--set",
+        "keep_best=true",
+    ];
+    args.extend(TINY);
+    let (ok, _, err) = onedemo(&args);
+    assert!(ok, "{err}");
+    assert!(dir.join("best/state.json").exists());
+    let (ok, out, err) = onedemo(&["eval", "--run", d, "--best"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("best checkpoint after") && out.contains("| One-Demo |"),
+        "{out}"
+    );
+    let demo = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/demos/point-multi-goal/demo_000.json"
+    );
+    let (ok, _, err) = onedemo(&[
+        "imitate",
+        "--run",
+        d,
+        "--best",
+        "--demo",
+        demo,
+        "--episodes",
+        "1",
+    ]);
+    assert!(ok, "{err}");
 }

@@ -7,6 +7,7 @@ import json
 import os
 import pathlib
 import re
+import shutil
 import subprocess
 import threading
 import time
@@ -226,10 +227,25 @@ def tiny_run(tmp_path_factory):
         pytest.skip("ONEDEMO_BIN names the CLI binary")
     run_dir = tmp_path_factory.mktemp("tiny") / "run"
     tiny = ["--set", "loop.trajectories_per_iteration=2", "--set", "loop.imitation_steps=2",
-            "--set", "baselines.bc_steps=5", "--set", "eval_every=1"]
+            "--set", "baselines.bc_steps=5", "--set", "eval_every=1", "--set", "keep_best=true"]
     subprocess.run([BIN, "train", "--iterations", "2", "--out", str(run_dir), *tiny], check=True,
                    capture_output=True)
     return run_dir
+
+
+def test_the_best_checkpoint_loads_and_scores_as_onedemo_eval_best(tiny_run, tmp_path):
+    out = subprocess.run([BIN, "eval", "--run", str(tiny_run), "--best"], check=True,
+                         capture_output=True, text=True).stdout
+    cli = [float(x) for x in re.findall(r"  demo +\d+ task .* seed \d+: (-?[\d.]+)", out)]
+    it = int(re.search(r"best checkpoint after (\d+) iterations", out).group(1))
+    best = onedemo.Run.load(tiny_run, best=True)
+    assert best.iterations == it
+    assert [f"{x:.4f}" for x in best.evaluate()["per_demo"]] == [f"{x:.4f}" for x in cli]
+    # A run that kept no best: refused, naming the key.
+    plain = tmp_path / "plain"
+    shutil.copytree(tiny_run, plain, ignore=shutil.ignore_patterns("best", ".lock"))
+    with pytest.raises(OSError, match="keep_best"):
+        onedemo.Run.load(plain, best=True)
 
 
 def test_a_run_from_python_scores_as_onedemo_eval(tiny_run, tmp_path):

@@ -158,6 +158,10 @@ impl RunDir {
     pub fn checkpoint(&self) -> PathBuf {
         self.root.join("checkpoint")
     }
+    /// `best/`: the checkpoint at the best evaluation so far (`keep_best`).
+    pub fn best(&self) -> PathBuf {
+        self.root.join("best")
+    }
     /// `config.toml`.
     pub fn config(&self) -> PathBuf {
         self.root.join("config.toml")

@@ -115,6 +115,9 @@ impl Training for Run {
     }
 
     fn write_outputs(&self, dir: &RunDir) -> Result<(), RunError> {
+        // After each record (and on resume, when the checkpoint was taken at
+        // the best record and the copy may not have been).
+        self.keep_best(dir)?;
         write_outputs(dir, self)
     }
 

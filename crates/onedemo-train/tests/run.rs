@@ -906,3 +906,52 @@ fn imitating_with_a_viewed_run_scores_as_the_protocol_does() {
             .expect("a demo of the env");
     }
 }
+
+/// `keep_best`: best/ holds the state at the record with the highest One-Demo
+/// score — here not the last — which scores that record again; a stopped and
+/// resumed run keeps the same best; without `keep_best` nothing is kept and
+/// nothing learned changes.
+#[test]
+fn keep_best_keeps_the_state_of_the_best_record_exactly() {
+    let every = |seed, keep: bool| {
+        tiny(seed)
+            .with_overrides(&["eval_every=1".into(), format!("keep_best={keep}")])
+            .expect("config")
+    };
+    let tmp = tempfile::tempdir().expect("tmp");
+    let kept_dir = tmp.path().join("kept");
+    let kept = train_fresh(every(3, true), &kept_dir);
+    let records = kept.records().to_vec();
+    assert_eq!(records.len(), 4);
+    let best = (1..records.len()).fold(0, |b, i| {
+        if records[i].one_demo > records[b].one_demo {
+            i
+        } else {
+            b
+        }
+    });
+    assert!(
+        best + 1 < records.len(),
+        "seed 3's best record is its last: the test could not tell best/ from checkpoint/"
+    );
+    let mut loaded = Run::load(&kept_dir.join("best")).expect("best/ loads");
+    assert_eq!(loaded.iterations_done(), records[best].iteration);
+    let want: Vec<_> = records[..=best].iter().map(learned).collect();
+    let got: Vec<_> = loaded.records().iter().map(learned).collect();
+    assert_eq!(got, want);
+    let again = loaded.evaluate_now(1).expect("evaluate");
+    assert_eq!(again.one_demo.mean, records[best].one_demo);
+
+    let plain_dir = tmp.path().join("plain");
+    let plain = train_fresh(every(3, false), &plain_dir);
+    let all: Vec<_> = records.iter().map(learned).collect();
+    let plain_records: Vec<_> = plain.records().iter().map(learned).collect();
+    assert_eq!(plain_records, all, "keep_best changed what the run learned");
+    assert!(!plain_dir.join("best").exists());
+
+    let resumed_dir = tmp.path().join("resumed");
+    stopped_at_2_resumed_to_4(every(3, true), &resumed_dir);
+    let resumed_best = Run::load(&resumed_dir.join("best")).expect("best/ after resume");
+    let got: Vec<_> = resumed_best.records().iter().map(learned).collect();
+    assert_eq!(got, want, "a resumed run kept another best");
+}

@@ -22,6 +22,11 @@ pub struct Args {
     /// reset seeds by `onedemo demo --seed-base`); random, expert and BC (1 demo) are re-computed on it.
     #[arg(long)]
     pub demo_dir: Option<PathBuf>,
+    /// Evaluate the run's best checkpoint (best/: the state at its best One-Demo record on its
+    /// own demo set, kept with `keep_best = true`) instead of its latest; with --demo-dir, a
+    /// validation-chosen checkpoint scored on held-out demos.
+    #[arg(long)]
+    pub best: bool,
 }
 
 /// `--combine` values.
@@ -35,7 +40,7 @@ pub enum Combine {
 
 /// Loads the checkpoint and prints One-Demo's and the baselines' scores.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut run = Run::load(&args.run.join("checkpoint"))?;
+    let mut run = Run::load(&super::checkpoint_dir(&args.run, args.best)?)?;
     if let Some(dir) = &args.demo_dir {
         run.use_demos(dir)?;
     }
@@ -49,9 +54,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let e = run.evaluate_now(demos)?;
     let refs = run.references().clone();
     println!(
-        "{} seed {}: checkpoint after {} iterations ({} env steps), {demos} demo(s) per episode",
+        "{} seed {}: {}checkpoint after {} iterations ({} env steps), {demos} demo(s) per episode",
         run.config().env,
         run.config().seed,
+        if args.best { "best " } else { "" },
         run.iterations_done(),
         run.env_steps()
     );

@@ -16,6 +16,10 @@ pub struct Args {
     /// The run directory (holding checkpoint/) whose encoder and π(s, z) imitate.
     #[arg(long)]
     pub run: PathBuf,
+    /// Imitate with the run's best checkpoint (best/, kept with `keep_best = true`) instead of
+    /// its latest.
+    #[arg(long)]
+    pub best: bool,
     /// The demonstration: a file in the demonstration JSON format (what `onedemo demo`
     /// writes), or a directory of demo_*.json of one task (then combined by --combine).
     #[arg(long)]
@@ -59,12 +63,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         PICTURES,
         args.out.is_some(),
     )?;
-    let ckpt = args.run.join("checkpoint");
-    anyhow::ensure!(
-        onedemo_core::checkpoint::last_complete(&ckpt).is_some(),
-        "--run: no checkpoint in {}",
-        args.run.display()
-    );
+    let ckpt = super::checkpoint_dir(&args.run, args.best)?;
     super::check_count("--episodes", args.episodes, 100_000)?;
     super::check_seed_range("--seed", args.seed, args.episodes)?;
     let run = Run::load(&ckpt)?;

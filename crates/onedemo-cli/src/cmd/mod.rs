@@ -65,6 +65,23 @@ pub fn check_seed_range(flag: &str, base: u64, n: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The checkpoint a command reads from run directory `run`: `checkpoint/`, or
+/// `best/` with `--best` (refused, naming `keep_best`, when the run kept none).
+pub fn checkpoint_dir(run: &std::path::Path, best: bool) -> anyhow::Result<std::path::PathBuf> {
+    let dir = RunDir::new(run);
+    let ckpt = if best { dir.best() } else { dir.checkpoint() };
+    if onedemo_core::checkpoint::last_complete(&ckpt).is_none() {
+        anyhow::ensure!(
+            !best,
+            "--best: {} holds no best checkpoint (best/); the run must be trained with \
+             keep_best = true (`--set keep_best=true`)",
+            run.display()
+        );
+        anyhow::bail!("--run: no checkpoint in {}", run.display());
+    }
+    Ok(ckpt)
+}
+
 /// A bar with ETA on a terminal; hidden (callers print plain lines instead)
 /// otherwise.
 pub fn progress_bar(total: u64, at: u64, unit: &str) -> indicatif::ProgressBar {

@@ -304,8 +304,11 @@ class Run:
         self.spec = json.loads(raw.spec_json())
 
     @classmethod
-    def load(cls, run_dir: Union[str, os.PathLike]) -> "Run":
-        return cls(_onedemo.RawRun(os.fspath(run_dir)))
+    def load(cls, run_dir: Union[str, os.PathLike], best: bool = False) -> "Run":
+        """The run's latest checkpoint, or with ``best=True`` the one it kept at its
+        best evaluation (``keep_best = true``, docs/evaluation.md; ``OSError`` when
+        it kept none)."""
+        return cls(_onedemo.RawRun(os.fspath(run_dir), best))
 
     @property
     def iterations(self) -> int:

@@ -157,13 +157,22 @@ impl RawRun {
 #[pymethods]
 impl RawRun {
     #[new]
-    fn new(py: Python<'_>, run_dir: PathBuf) -> PyResult<Self> {
-        let ckpt = run_dir.join("checkpoint");
+    #[pyo3(signature = (run_dir, best=false))]
+    fn new(py: Python<'_>, run_dir: PathBuf, best: bool) -> PyResult<Self> {
+        let dir = onedemo_train::run_dir::RunDir::new(&run_dir);
+        let ckpt = if best { dir.best() } else { dir.checkpoint() };
         if onedemo_core::checkpoint::last_complete(&ckpt).is_none() {
-            return Err(PyOSError::new_err(format!(
-                "{}: no checkpoint (is it a run directory of `onedemo train`?)",
-                run_dir.display()
-            )));
+            return Err(PyOSError::new_err(if best {
+                format!(
+                    "{}: no best checkpoint (best/); the run must be trained with keep_best = true",
+                    run_dir.display()
+                )
+            } else {
+                format!(
+                    "{}: no checkpoint (is it a run directory of `onedemo train`?)",
+                    run_dir.display()
+                )
+            }));
         }
         let (ready_tx, ready) = channel();
         let (requests, rx) = channel();

@@ -42,6 +42,13 @@ pub struct TrainConfig {
     pub eval_every: usize,
     /// Write a checkpoint every this many iterations (and after the last).
     pub checkpoint_every: usize,
+    /// Keep a copy of the checkpoint taken at the evaluation with the best
+    /// One-Demo score so far in `<run>/best/` (docs/evaluation.md § the best
+    /// checkpoint): early stopping on the evaluation demos, as SB3's
+    /// `EvalCallback` keeps `best_model` and `onedemo rl` `best_policy.json`.
+    /// Choose the checkpoint on a validation set (`demos`), confirm it on
+    /// another (`onedemo eval --best --demo-dir`).
+    pub keep_best: bool,
     /// The demo set (a directory); default: the env's set built into the
     /// binary (`assets/demos/<env>` of the repository).
     pub demos: Option<PathBuf>,
@@ -95,6 +102,7 @@ impl Default for TrainConfig {
             iterations: 40,
             eval_every: 5,
             checkpoint_every: 5,
+            keep_best: false,
             demos: None,
             explorer: ExplorerKind::Sac,
             observation: ObservationKind::Full,

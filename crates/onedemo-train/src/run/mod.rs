@@ -3,6 +3,7 @@
 //! evaluated by the protocol of docs/evaluation.md against its baselines, with a
 //! checkpoint that resumes exactly.
 
+mod best;
 mod checkpoint;
 mod evaluation;
 mod film;
