@@ -52,6 +52,7 @@ pub mod rl_run;
 pub mod run;
 pub mod run_dir;
 pub mod run_training;
+pub mod skills;
 pub mod table;
 pub mod training;
 pub mod video;

@@ -27,6 +27,11 @@ pub struct Args {
     /// validation-chosen checkpoint scored on held-out demos.
     #[arg(long)]
     pub best: bool,
+    /// Also roll out each axis skill ±e_i of the explorer ρ (METRA) with its mean action, this
+    /// many episodes each (seeds 4 000 000, …), scored by the env's metric: how good the skill
+    /// π learns to reproduce is. 0: skip; explorers without skills have none.
+    #[arg(long, default_value_t = 5)]
+    pub skill_episodes: usize,
 }
 
 /// `--combine` values.
@@ -83,6 +88,28 @@ buffer→buffer {:.3}, demos covered {:.2}",
         d.buffer_nearest_end,
         d.demos_covered
     );
+    if args.skill_episodes > 0 {
+        super::check_count("--skill-episodes", args.skill_episodes, 100_000)?;
+        let skills = run.skill_scores_now(args.skill_episodes)?;
+        if !skills.is_empty() {
+            println!(
+                "\nρ's skills (mean action, {} episode(s) each from seed {}):",
+                args.skill_episodes,
+                onedemo_train::skills::SKILL_SEED_BASE
+            );
+        }
+        for s in &skills {
+            println!(
+                "  z {:?}: {} {:.4} (normalised {:.3}), length {:.1}, forward {:.3}",
+                s.skill,
+                run.spec().metric.name(),
+                s.score,
+                refs.normalise(s.score),
+                s.length,
+                s.forward
+            );
+        }
+    }
     println!("\nOne-Demo per demo:");
     for ep in &e.one_demo.episodes {
         println!(

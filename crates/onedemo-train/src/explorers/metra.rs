@@ -42,6 +42,7 @@ use super::{
     ExplorerEntry, ExplorerError, ExplorerKind, ExplorerSettings, ExplorerState, RunExplorer,
 };
 use crate::observation::ObservationScaling;
+use crate::skills::{SkillEpisode, SkillScore};
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use onedemo_core::algorithm::Explorer;
@@ -474,16 +475,20 @@ impl MetraSac {
 
     /// An evaluation episode of skill `z` on `env` reset with `seed`, acting
     /// with the mean action (neither SAC's noise stream, B nor the records
-    /// change): its final observation.
+    /// change): its final observation, rewards and forward position.
     pub fn skill_rollout(
         &mut self,
         env: &mut dyn Env,
         z: &[f32],
         seed: u64,
-    ) -> Result<Vec<f32>, EnvError> {
+    ) -> Result<SkillEpisode, EnvError> {
         let mut obs = env.reset(seed, None)?;
         let mut x = 0.0f64;
         let mut input = Vec::new();
+        let mut rewards = Vec::new();
+        // The forward position reached (as `positions`), whether or not ρ sees it.
+        let (velocity, dt) = (env.spec().forward_velocity, env.spec().dt);
+        let mut forward = velocity.map(|_| 0.0f64);
         for t in 0..env.spec().horizon {
             if let (Some((v, dt)), true) = (self.layout.position, t > 0) {
                 x += f64::from(obs[v]) * dt;
@@ -493,11 +498,19 @@ impl MetraSac {
             let action = self.sac.act(&input, true);
             let out = env.step(&action)?;
             obs = out.obs;
+            rewards.push(out.reward);
+            if let (Some(f), Some(v)) = (forward.as_mut(), velocity) {
+                *f += f64::from(obs[v]) * dt;
+            }
             if out.terminated || out.truncated {
                 break;
             }
         }
-        Ok(obs)
+        Ok(SkillEpisode {
+            final_obs: obs,
+            rewards,
+            forward,
+        })
     }
 
     /// x_0..x_T of trajectory `id`, computed once.
@@ -713,6 +726,18 @@ impl RunExplorer for MetraSac {
         Some(&mut self.sac)
     }
 
+    fn skill_scores(
+        &mut self,
+        env: &mut dyn Env,
+        episodes: usize,
+    ) -> Result<Vec<SkillScore>, EnvError> {
+        let skills = crate::skills::axis_skills(self.layout.skill_dim);
+        let metric = env.spec().metric;
+        crate::skills::measure(&skills, episodes, metric, &mut |z, seed| {
+            self.skill_rollout(env, z, seed)
+        })
+    }
+
     fn save(&self, dir: &Path, _: &mut ExplorerState) -> Result<(), CheckpointError> {
         self.sac.save(&dir.join("sac"))?;
         save_module(&self.phi, &dir.join("metra_phi.bpk"))?;
@@ -808,7 +833,7 @@ mod tests {
                 .map(|z| {
                     let z = if zero { [0.0, 0.0] } else { *z };
                     let end = m.skill_rollout(env, &z, 1_000).expect("rollout");
-                    end[..2].to_vec()
+                    end.final_obs[..2].to_vec()
                 })
                 .collect()
         };
@@ -824,6 +849,25 @@ mod tests {
         );
         assert!(untrained < 0.5, "untrained skills end {untrained:.3} apart");
         assert!(without < 1e-6, "zeroed skills end {without} apart");
+        // The skills' scores (`onedemo eval`'s ρ section): the axis skills in
+        // order, each the env's metric of its own mean-action episodes.
+        let scores = metra.skill_scores(&mut *env, 2).expect("skill scores");
+        let axes: Vec<_> = scores.iter().map(|s| s.skill.clone()).collect();
+        assert_eq!(axes, skills.map(|z| z.to_vec()));
+        for s in &scores {
+            let mut want = 0.0;
+            for k in 0..2 {
+                let seed = crate::skills::SKILL_SEED_BASE + k;
+                let e = metra.skill_rollout(&mut *env, &s.skill, seed).expect("rollout");
+                want += spec.metric.score(&e.rewards).expect("score") / 2.0;
+            }
+            assert_eq!(s.score, want);
+            assert!(s.length >= 1.0 && s.length <= spec.horizon as f64, "{s:?}");
+        }
+        assert!(
+            scores.windows(2).any(|w| w[0].score != w[1].score),
+            "every skill scores the same: {scores:?}"
+        );
     }
 
     #[test]

@@ -130,6 +130,18 @@ pub trait RunExplorer: Explorer {
         None
     }
 
+    /// Its axis skills ±e_i rolled out with the mean action, `episodes` each,
+    /// scored by the env's metric (`crate::skills`): only the latent
+    /// explorers whose skills are drawn per episode have any.
+    fn skill_scores(
+        &mut self,
+        env: &mut dyn Env,
+        episodes: usize,
+    ) -> Result<Vec<crate::skills::SkillScore>, EnvError> {
+        let _ = (env, episodes);
+        Ok(vec![])
+    }
+
     /// Writes its networks into the checkpoint directory `dir` and its
     /// scalar state into `state` (which the run writes into `state.json`).
     fn save(&self, dir: &Path, state: &mut ExplorerState) -> Result<(), CheckpointError>;

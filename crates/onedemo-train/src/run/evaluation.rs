@@ -192,6 +192,18 @@ impl Run {
             .map_err(|e| RunError::Diagnostics(format!("goal competence episodes: {e}")))
     }
 
+    /// What ρ's axis skills score under the env's metric, `episodes` each
+    /// with the mean action (empty for an explorer without skills; reset
+    /// with seeds of their own, so they change nothing the run does next).
+    pub fn skill_scores_now(
+        &mut self,
+        episodes: usize,
+    ) -> Result<Vec<crate::skills::SkillScore>, RunError> {
+        self.explorer
+            .skill_scores(self.env.as_mut(), episodes)
+            .map_err(|e| RunError::Diagnostics(format!("skill episodes: {e}")))
+    }
+
     /// Where B's trajectories and the demos end in the env's goal space
     /// (`None` when it declares none).
     pub fn endings(&self) -> Option<Endings> {
