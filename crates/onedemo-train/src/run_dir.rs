@@ -50,6 +50,9 @@ pub const RUN_FILES: &[&str] = &[
     "checkpoint",
     ".checkpoint.old",
     ".checkpoint.partial",
+    "best",
+    ".best.old",
+    ".best.partial",
     crate::lock::LOCK_FILE,
 ];
 

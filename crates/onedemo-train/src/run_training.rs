@@ -49,6 +49,20 @@ impl Training for Run {
             path: dir.root.clone(),
             source,
         })?;
+        // A best/ here is that of a run that stopped before its first
+        // checkpoint, which this one replaces: it must not pass for this run's.
+        for stale in [
+            dir.best(),
+            dir.root.join(".best.old"),
+            dir.root.join(".best.partial"),
+        ] {
+            if stale.exists() {
+                std::fs::remove_dir_all(&stale).map_err(|source| RunError::Output {
+                    path: stale.clone(),
+                    source,
+                })?;
+            }
+        }
         write(&dir.config(), run.config().to_toml().as_bytes())?;
         let refs = dir.root.join("references.json");
         write(&refs, &to_json(&refs, run.references(), true)?)?;

@@ -954,4 +954,21 @@ fn keep_best_keeps_the_state_of_the_best_record_exactly() {
     let resumed_best = Run::load(&resumed_dir.join("best")).expect("best/ after resume");
     let got: Vec<_> = resumed_best.records().iter().map(learned).collect();
     assert_eq!(got, want, "a resumed run kept another best");
+
+    // A run that stopped after a record and before its first checkpoint left
+    // best/ and config.toml: a fresh run there replaces it, best/ included.
+    let stale = tmp.path().join("stale");
+    std::fs::create_dir_all(stale.join("best")).expect("mkdir");
+    std::fs::copy(kept_dir.join("config.toml"), stale.join("config.toml")).expect("copy");
+    for f in std::fs::read_dir(kept_dir.join("best")).expect("best/") {
+        let f = f.expect("entry").path();
+        if f.is_file() {
+            std::fs::copy(&f, stale.join("best").join(f.file_name().expect("name"))).expect("copy");
+        }
+    }
+    train_fresh(every(3, false), &stale);
+    assert!(
+        !stale.join("best").exists(),
+        "a replaced run's best/ stayed"
+    );
 }
