@@ -45,6 +45,10 @@ one() { # name, seed, iterations, extra --set arguments...
 #   STAGE=9 (sixth sitting): L-mean-s101 again with keep_best = true (which changes nothing
 #            learned: the records must equal L-mean-s101's) to ITER iterations, so that best/
 #            holds the state at its best validation record for the held-out check
+#   STAGE=10: π hops at seed 100's iteration 70 while ρ's skills fall (§15.4): π learns a little
+#            each iteration, so it averages ρ's labels over iterations. One change each on L-mean
+#            (seed 100, the same B): loop.imitation_steps 30 (a longer average, L-mean-i30) and
+#            300 (π follows the latest ρ more closely, L-mean-i300); keep_best = true
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -68,5 +72,10 @@ case ${STAGE:-1} in
   9) one L-mean-s101-best 101 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
        --set metra.survival_bonus=0.1 --set metra.labels='"mean"' --set keep_best=true \
        > "$O/L-mean-s101-best.log" 2>&1 & ;;
+  10) for n in 30 300; do
+        one "L-mean-i$n" 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+          --set metra.survival_bonus=0.1 --set metra.labels='"mean"' --set keep_best=true \
+          --set loop.imitation_steps=$n > "$O/L-mean-i$n.log" 2>&1 &
+      done ;;
 esac
 wait
