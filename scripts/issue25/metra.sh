@@ -49,6 +49,8 @@ one() { # name, seed, iterations, extra --set arguments...
 #            each iteration, so it averages ρ's labels over iterations. One change each on L-mean
 #            (seed 100, the same B): loop.imitation_steps 30 (a longer average, L-mean-i30) and
 #            300 (π follows the latest ρ more closely, L-mean-i300); keep_best = true
+#   STAGE=11: L-mean-i300's setting on seeds 101 and 102 (L-mean-s101's and L-mean-s102's B),
+#            ITER iterations
 case ${STAGE:-1} in
   1) one M-2d 100 "$ITER" > "$O/M-2d.log" 2>&1 &
      one M-1d 100 "$ITER" --set metra.skill_dim=1 > "$O/M-1d.log" 2>&1 & ;;
@@ -76,6 +78,11 @@ case ${STAGE:-1} in
         one "L-mean-i$n" 100 "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
           --set metra.survival_bonus=0.1 --set metra.labels='"mean"' --set keep_best=true \
           --set loop.imitation_steps=$n > "$O/L-mean-i$n.log" 2>&1 &
+      done ;;
+  11) for seed in 101 102; do
+        one "L-mean-i300-s$seed" $seed "$ITER" --set metra.skill_dim=1 --set 'metra.phi_dims=[]' \
+          --set metra.survival_bonus=0.1 --set metra.labels='"mean"' --set keep_best=true \
+          --set loop.imitation_steps=300 > "$O/L-mean-i300-s$seed.log" 2>&1 &
       done ;;
 esac
 wait
